@@ -1,0 +1,287 @@
+//! `clarifind ask`: one object, asked about at the terminal or scripted.
+
+use anyhow::{bail, Context, Result};
+use clarifind_core::{
+    Answer, AnswerPrior, Dialogue, DialogueConfig, Policy, Prediction, Question, Schema, Step,
+};
+use clarifind_parse::{parse_answer, Parser};
+use serde_json::json;
+use std::collections::HashMap;
+use std::io::{BufRead, IsTerminal, Write};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum PolicyArg {
+    Informative,
+    Random,
+    None,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum PriorArg {
+    Uniform,
+    Model,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct AskArgs {
+    /// What to find, in your own words ("the silver fork next to the sink").
+    pub description: String,
+    /// Knowledge model: a model file, or `cooccur:PATH`. Default: the shipped model.
+    #[arg(long)]
+    pub model: Option<String>,
+    /// Ask when the confidence (max probability) is at or below this. Default: the model's.
+    #[arg(long)]
+    pub threshold: Option<f64>,
+    /// Most questions over both stages together.
+    #[arg(long, default_value_t = 2)]
+    pub max_questions: usize,
+    #[arg(long, value_enum, default_value_t = PolicyArg::Informative)]
+    pub policy: PolicyArg,
+    /// p'(v) in the information gain: uniform (the paper) or the model's prediction.
+    #[arg(long, value_enum, default_value_t = PriorArg::Uniform)]
+    pub answer_prior: PriorArg,
+    /// Predict the location without the predicted room (ablation).
+    #[arg(long)]
+    pub non_iterative: bool,
+    /// Scripted answers, e.g. `material=metal,cleanliness=dirty` (a part without `=`
+    /// continues the previous value: `colour=black,red`). Questions without a scripted
+    /// answer get "don't know".
+    #[arg(long)]
+    pub answers: Option<String>,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+    /// How many ranked rooms and locations to print.
+    #[arg(long, default_value_t = 3)]
+    pub top: usize,
+    /// Seed for the random policy.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+}
+
+/// Splits `type=value,...` into a map of type name -> answer text.
+pub fn parse_scripted(schema: &Schema, text: &str) -> Result<HashMap<String, String>> {
+    let mut map: HashMap<String, String> = HashMap::new();
+    let mut last: Option<String> = None;
+    for part in text.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+        match part.split_once('=') {
+            Some((k, v)) => {
+                let k = k.trim().to_lowercase();
+                let k = if k == "color" {
+                    "colour".to_string()
+                } else {
+                    k
+                };
+                let Some(t) = schema.type_id(&k) else {
+                    bail!(
+                        "--answers names unknown type '{k}'; types are: {}",
+                        schema
+                            .types()
+                            .iter()
+                            .map(|t| t.name.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    );
+                };
+                if !schema.feature_type(t).queryable {
+                    bail!("--answers: '{k}' is predicted, never asked");
+                }
+                map.insert(k.clone(), v.trim().to_string());
+                last = Some(k);
+            }
+            None => match &last {
+                Some(k) => {
+                    let e = map.entry(k.clone()).or_default();
+                    e.push_str(", ");
+                    e.push_str(part);
+                }
+                None => bail!("--answers: '{part}' has no type (write type=value)"),
+            },
+        }
+    }
+    Ok(map)
+}
+
+pub fn run(args: AskArgs) -> Result<()> {
+    let model = crate::models::load(args.model.as_deref())?;
+    let schema = model.schema().clone();
+    let parser = Parser::new(&schema);
+    let parsed = parser
+        .parse(&args.description)
+        .with_context(|| format!("cannot use the description \"{}\"", args.description.trim()))?;
+    let scripted = match &args.answers {
+        Some(a) => Some(parse_scripted(&schema, a)?),
+        None => None,
+    };
+    let threshold = args.threshold.unwrap_or_else(|| model.default_threshold());
+    let config = DialogueConfig {
+        threshold,
+        max_questions: args.max_questions,
+        policy: match args.policy {
+            PolicyArg::Informative => Policy::Informative {
+                prior: match args.answer_prior {
+                    PriorArg::Uniform => AnswerPrior::Uniform,
+                    PriorArg::Model => AnswerPrior::Model,
+                },
+            },
+            PolicyArg::Random => Policy::Random,
+            PolicyArg::None => Policy::None,
+        },
+        iterative: !args.non_iterative,
+        unknown_counts: false,
+        seed: args.seed,
+    };
+    let understood: Vec<String> = parsed
+        .features
+        .iter()
+        .map(|f| {
+            let name = format!(
+                "{}={}",
+                schema.type_name(f.feature.type_id),
+                schema.value_name(f.feature)
+            );
+            if f.corrected {
+                format!("{name} (read \"{}\" as a typo)", f.text)
+            } else {
+                name
+            }
+        })
+        .collect();
+    // Human-facing text goes to stderr under --json so stdout stays one JSON document.
+    let mut say: Box<dyn Write> = if args.json {
+        Box::new(std::io::stderr())
+    } else {
+        Box::new(std::io::stdout())
+    };
+    writeln!(say, "Understood: {}", understood.join(", "))?;
+    if !parsed.unrecognized.is_empty() {
+        writeln!(say, "Not understood: {}", parsed.unrecognized.join(", "))?;
+    }
+    if !parsed.ignored.is_empty() {
+        writeln!(say, "Not used: {}", parsed.ignored.join("; "))?;
+    }
+    writeln!(say, "Model: {} (threshold {threshold})", model.name())?;
+
+    let evidence = parsed.evidence(&args.description);
+    let (mut dialogue, mut step) = Dialogue::start(model.clone(), evidence, config)?;
+    let stdin = std::io::stdin();
+    let mut lines = stdin.lock().lines();
+    let mut n = 0;
+    let prediction = loop {
+        match step {
+            Step::Done(p) => break p,
+            Step::Ask(q) => {
+                n += 1;
+                let answer = match &scripted {
+                    Some(map) => scripted_answer(&schema, &parser, &q, map, &mut say)?,
+                    None => interactive_answer(&schema, &parser, &q, n, &mut lines, &mut say)?,
+                };
+                step = dialogue.answer(answer)?;
+            }
+        }
+    };
+    if args.json {
+        let out = json!({
+            "description": args.description,
+            "model": model.name(),
+            "threshold": threshold,
+            "understood": parsed.features.iter().map(|f| json!({
+                "type": schema.type_name(f.feature.type_id),
+                "value": schema.value_name(f.feature),
+                "text": f.text,
+                "corrected": f.corrected,
+            })).collect::<Vec<_>>(),
+            "not_understood": parsed.unrecognized,
+            "not_used": parsed.ignored,
+            "prediction": prediction,
+        });
+        println!("{}", serde_json::to_string_pretty(&out)?);
+    } else {
+        print_prediction(&prediction, args.top, &mut say)?;
+    }
+    Ok(())
+}
+
+fn question_line(q: &Question, n: usize) -> String {
+    format!(
+        "Q{n} [{} stage, confidence {:.2}{}]: {} ({}; or \"don't know\")",
+        match q.stage {
+            clarifind_core::Stage::Room => "room",
+            clarifind_core::Stage::Location => "location",
+        },
+        q.confidence,
+        q.gain
+            .map(|g| format!(", expected gain {g:.3} nats"))
+            .unwrap_or_default(),
+        q.text,
+        q.values.join(", ")
+    )
+}
+
+fn scripted_answer(
+    schema: &Schema,
+    parser: &Parser,
+    q: &Question,
+    map: &HashMap<String, String>,
+    say: &mut dyn Write,
+) -> Result<Answer> {
+    writeln!(say, "{}", question_line(q, 0).replacen("Q0 ", "Q ", 1))?;
+    match map.get(&q.type_name) {
+        Some(text) => {
+            writeln!(say, "> {text}")?;
+            parse_answer(schema, parser.lexicon(), q.type_id, text)
+                .with_context(|| format!("scripted answer for {}", q.type_name))
+        }
+        None => {
+            writeln!(
+                say,
+                "> (no scripted answer for {}: don't know)",
+                q.type_name
+            )?;
+            Ok(Answer::Unknown)
+        }
+    }
+}
+
+fn interactive_answer(
+    schema: &Schema,
+    parser: &Parser,
+    q: &Question,
+    n: usize,
+    lines: &mut impl Iterator<Item = std::io::Result<String>>,
+    say: &mut dyn Write,
+) -> Result<Answer> {
+    writeln!(say, "{}", question_line(q, n))?;
+    loop {
+        write!(say, "> ")?;
+        say.flush()?;
+        let Some(line) = lines.next() else {
+            bail!("no answer to \"{}\": input ended", q.text);
+        };
+        let line = line.context("cannot read the answer")?;
+        if !std::io::stdin().is_terminal() {
+            // Piped answers are not echoed by a terminal; show them so the transcript reads.
+            writeln!(say, "{}", line.trim())?;
+        }
+        match parse_answer(schema, parser.lexicon(), q.type_id, &line) {
+            Ok(a) => return Ok(a),
+            Err(e) => writeln!(say, "{e}")?,
+        }
+    }
+}
+
+fn print_prediction(p: &Prediction, top: usize, say: &mut dyn Write) -> Result<()> {
+    for (title, stage) in [("Room", &p.room), ("Location", &p.location)] {
+        let how = if stage.stated {
+            " (stated in the description)".to_string()
+        } else {
+            format!(" (confidence {:.2})", stage.confidence)
+        };
+        writeln!(say, "{title}: {}{how}", stage.predicted)?;
+        for (i, r) in stage.ranked.iter().take(top).enumerate() {
+            writeln!(say, "  {}. {:<14} {:.3}", i + 1, r.value, r.probability)?;
+        }
+    }
+    writeln!(say, "Questions asked: {}", p.questions_asked)?;
+    Ok(())
+}

@@ -1,0 +1,42 @@
+//! `clarifind`: find the object a person asked for, asking when unsure.
+
+mod ask;
+mod models;
+mod train;
+
+use anyhow::Result;
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(
+    name = "clarifind",
+    version,
+    about = "Find an object from an ambiguous description, asking the most informative question when unsure"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Predict the room and location of a described object, asking questions when unsure.
+    Ask(ask::AskArgs),
+    /// Train (or, for cooccur, count) a knowledge model from a corpus.
+    Train(train::TrainArgs),
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let result: Result<()> = match cli.command {
+        Command::Ask(a) => ask::run(a),
+        Command::Train(a) => train::run(a),
+    };
+    if let Err(e) = result {
+        eprintln!("error: {e}");
+        for cause in e.chain().skip(1) {
+            eprintln!("  caused by: {cause}");
+        }
+        std::process::exit(1);
+    }
+}

@@ -1,0 +1,64 @@
+//! Finding and loading knowledge models named on the command line.
+
+use anyhow::{bail, Context, Result};
+use clarifind_cooccur::CooccurModel;
+use clarifind_core::KnowledgeModel;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// The model `clarifind ask` uses when none is named.
+pub const DEFAULT_MODEL: &str = "models/cooccur.json";
+
+/// Where the default model is looked for: the working directory, then the checkout this
+/// binary was built from (so `cargo run` works from any folder of the clone).
+pub fn default_model_candidates() -> Vec<PathBuf> {
+    let mut v = Vec::new();
+    if let Ok(p) = std::env::var("CLARIFIND_MODEL") {
+        v.push(PathBuf::from(p));
+    }
+    v.push(PathBuf::from(DEFAULT_MODEL));
+    v.push(
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../..")
+            .join(DEFAULT_MODEL),
+    );
+    v
+}
+
+/// Loads `spec`: `cooccur:PATH`, or a bare PATH whose file says what it is.
+pub fn load(spec: Option<&str>) -> Result<Arc<dyn KnowledgeModel>> {
+    let spec = match spec {
+        Some(s) => s.to_string(),
+        None => {
+            let tried = default_model_candidates();
+            match tried.iter().find(|p| p.exists()) {
+                Some(p) => p.display().to_string(),
+                None => bail!(
+                    "no model given and the default model was not found (looked in: {}); \
+                     pass --model PATH or build one with `clarifind train --model cooccur`",
+                    tried
+                        .iter()
+                        .map(|p| p.display().to_string())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            }
+        }
+    };
+    let (kind, path) = match spec.split_once(':') {
+        Some((k, p)) if k == "cooccur" => (Some(k), p.to_string()),
+        _ => (None, spec.clone()),
+    };
+    let path = PathBuf::from(path);
+    if !path.exists() {
+        bail!("model file {} does not exist", path.display());
+    }
+    match kind {
+        Some("cooccur") | None => {
+            let m =
+                CooccurModel::load(&path).with_context(|| format!("cannot load model '{spec}'"))?;
+            Ok(Arc::new(m))
+        }
+        Some(other) => bail!("unknown model kind '{other}'"),
+    }
+}

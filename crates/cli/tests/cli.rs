@@ -1,0 +1,221 @@
+//! Drives the `clarifind` binary as a person or a script would.
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::{Command, Output, Stdio};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_clarifind"))
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("clarifind-cli-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A co-occurrence model from the hand-labelled fixture corpus.
+fn fixture_model(name: &str) -> PathBuf {
+    let out = tmp(name).join("tiny.json");
+    let o = bin()
+        .args(["train", "--model", "cooccur", "--corpus"])
+        .arg(root().join("fixtures/tiny-corpus.jsonl"))
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    out
+}
+
+fn run_with_stdin(args: &[&str], stdin: &str) -> Output {
+    let mut child = bin()
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(stdin.as_bytes())
+        .unwrap();
+    child.wait_with_output().unwrap()
+}
+
+fn text(o: &Output) -> (String, String) {
+    (
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn piped_answer_is_read_and_ranking_printed() {
+    let m = fixture_model("piped");
+    let m = m.to_str().unwrap();
+    // The fixture fork is dirty in the kitchen and clean in the dining room: the model
+    // asks about cleanliness first.
+    let o = run_with_stdin(&["ask", "the silver fork", "--model", m], "purple\ndirty\n");
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{out}\n{err}");
+    assert!(
+        out.contains("Understood: colour=silver, class=fork"),
+        "{out}"
+    );
+    assert!(out.contains("Is it clean or dirty?"), "{out}");
+    // The invalid answer is explained and the question asked again.
+    assert!(out.contains("'purple' is not a cleanliness"), "{out}");
+    let room = out.lines().find(|l| l.starts_with("Room:")).unwrap();
+    assert!(room.starts_with("Room: kitchen"), "{out}");
+    assert!(out.contains("Location: "), "{out}");
+}
+
+#[test]
+fn scripted_answers_and_json() {
+    let m = fixture_model("json");
+    let o = bin()
+        .args([
+            "ask",
+            "the silver fork",
+            "--json",
+            "--answers",
+            "cleanliness=dirty,material=metal",
+            "--model",
+        ])
+        .arg(&m)
+        .output()
+        .unwrap();
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).expect("stdout is one JSON document");
+    assert_eq!(
+        v["prediction"]["transcript"][0]["question"]["type_name"],
+        "cleanliness"
+    );
+    assert_eq!(v["prediction"]["transcript"][0]["answer"][0], "dirty");
+    assert_eq!(v["prediction"]["room"]["predicted"], "kitchen");
+    let evidence: Vec<&str> = v["prediction"]["evidence"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e.as_str().unwrap())
+        .collect();
+    assert!(
+        evidence.contains(&"cleanliness=dirty") && evidence.contains(&"room=kitchen"),
+        "{evidence:?}"
+    );
+    let ranked = v["prediction"]["room"]["ranked"].as_array().unwrap();
+    assert_eq!(ranked.len(), 7);
+    let total: f64 = ranked
+        .iter()
+        .map(|r| r["probability"].as_f64().unwrap())
+        .sum();
+    assert!((total - 1.0).abs() < 1e-9);
+}
+
+#[test]
+fn dont_know_is_accepted() {
+    let m = fixture_model("dontknow");
+    let o = run_with_stdin(
+        &["ask", "the silver fork", "--model", m.to_str().unwrap()],
+        "don't know\n",
+    );
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{out}{err}");
+    assert!(out.contains("Questions asked: 0"), "{out}");
+}
+
+fn fails_with(args: &[&str], stdin: &str, needle: &str) {
+    let o = run_with_stdin(args, stdin);
+    let (out, err) = text(&o);
+    assert!(!o.status.success(), "expected failure for {args:?}: {out}");
+    assert_eq!(o.status.code(), Some(1));
+    assert!(err.contains(needle), "stderr lacks '{needle}': {err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+#[test]
+fn bad_input_gives_clear_errors() {
+    let m = fixture_model("bad");
+    let m = m.to_str().unwrap();
+    fails_with(&["ask", "", "--model", m], "", "description is empty");
+    fails_with(
+        &["ask", "the thingamajig", "--model", m],
+        "",
+        "no word of the description is known",
+    );
+    fails_with(&["ask", "the silver fork", "--model", m], "", "input ended");
+    fails_with(
+        &[
+            "ask",
+            "the silver fork",
+            "--model",
+            m,
+            "--answers",
+            "cleanliness=purple",
+        ],
+        "",
+        "'purple' is not a cleanliness",
+    );
+    fails_with(
+        &[
+            "ask",
+            "the silver fork",
+            "--model",
+            m,
+            "--answers",
+            "smell=bad",
+        ],
+        "",
+        "unknown type 'smell'",
+    );
+    fails_with(
+        &["ask", "fork", "--model", "/nonexistent/model.json"],
+        "",
+        "does not exist",
+    );
+    let corrupt = tmp("corrupt").join("corrupt.json");
+    std::fs::write(
+        &corrupt,
+        "{\"format\": \"clarifind-cooccur\", \"version\": 1",
+    )
+    .unwrap();
+    fails_with(
+        &["ask", "fork", "--model", corrupt.to_str().unwrap()],
+        "",
+        "not a valid co-occurrence model",
+    );
+    fails_with(
+        &["ask", "fork", "--model", m, "--threshold", "2"],
+        "",
+        "threshold must lie in [0, 1]",
+    );
+}
+
+#[test]
+fn shipped_default_model_answers() {
+    // A fresh clone has a default model: `clarifind ask` needs no --model.
+    let o = bin()
+        .current_dir(root())
+        .args([
+            "ask",
+            "the silver fork",
+            "--answers",
+            "material=metal,cleanliness=dirty,reference object=sink",
+        ])
+        .output()
+        .unwrap();
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{out}\n{err}");
+    assert!(
+        out.contains("Room: ") && out.contains("Location: "),
+        "{out}"
+    );
+}

@@ -1,0 +1,68 @@
+//! The knowledge-model trait: the one thing the engine knows about a backend.
+
+use crate::distribution::{Distribution, DistributionError};
+use crate::evidence::Evidence;
+use crate::schema::{Schema, TypeId};
+
+#[derive(Debug, thiserror::Error)]
+pub enum KnowledgeError {
+    #[error("model '{model}' cannot predict type '{query}'")]
+    UnsupportedQuery { model: String, query: String },
+    #[error("model '{model}' returned {got} distributions for {asked} evidence sets")]
+    BatchMismatch {
+        model: String,
+        asked: usize,
+        got: usize,
+    },
+    #[error("model '{model}' produced an invalid distribution: {source}")]
+    Distribution {
+        model: String,
+        #[source]
+        source: DistributionError,
+    },
+    #[error("model '{model}' failed: {message}")]
+    Backend { model: String, message: String },
+}
+
+/// A source of semantic knowledge: for each evidence set of a batch, a probability
+/// distribution over the values of `query`.
+///
+/// The batch is the unit of work because one information-gain decision asks for dozens
+/// of hypothetical evidence sets at once; a neural backend answers them in one forward
+/// pass, an LLM backend reuses its prompt prefix.
+pub trait KnowledgeModel: Send + Sync {
+    /// A short name for tables and logs ("cooccur", "transformer", "llm:smollm2").
+    fn name(&self) -> String;
+
+    fn schema(&self) -> &Schema;
+
+    /// The confidence threshold theta that suits this model (0.65 for the custom encoders
+    /// in the paper, 0.99 for LLMs). Callers may override it.
+    fn default_threshold(&self) -> f64 {
+        0.65
+    }
+
+    /// One distribution per evidence set, over the values of `query`, in schema order.
+    fn distributions(
+        &self,
+        evidence: &[Evidence],
+        query: TypeId,
+    ) -> Result<Vec<Distribution>, KnowledgeError>;
+
+    /// Convenience for a single evidence set.
+    fn distribution(
+        &self,
+        evidence: &Evidence,
+        query: TypeId,
+    ) -> Result<Distribution, KnowledgeError> {
+        let mut out = self.distributions(std::slice::from_ref(evidence), query)?;
+        if out.len() != 1 {
+            return Err(KnowledgeError::BatchMismatch {
+                model: self.name(),
+                asked: 1,
+                got: out.len(),
+            });
+        }
+        Ok(out.remove(0))
+    }
+}

@@ -1,0 +1,158 @@
+//! Free-text answers to a clarifying question, mapped onto the asked type's values.
+
+use crate::lexicon::Lexicon;
+use crate::text::{canon, is_boundary, is_stopword, tokenize};
+use clarifind_core::{Answer, Schema, TypeId, ValueId};
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum AnswerError {
+    #[error("the answer is empty; type a value, or \"don't know\"")]
+    Empty,
+    #[error("'{text}' is not a {type_name}; expected one of: {expected}, or \"don't know\"")]
+    NoValue {
+        text: String,
+        type_name: String,
+        expected: String,
+    },
+}
+
+const UNKNOWN: &[&str] = &[
+    "none",
+    "n/a",
+    "na",
+    "unknown",
+    "dont know",
+    "don't know",
+    "do not know",
+    "i dont know",
+    "i don't know",
+    "i do not know",
+    "not sure",
+    "no idea",
+    "idk",
+    "skip",
+    "pass",
+    "unsure",
+    "can't say",
+    "cant say",
+    "no clue",
+    "?",
+    "-",
+];
+
+/// Maps `text` onto values of type `t`. Several values may be given ("black, red",
+/// "black and red"). Words around the value ("it is made of metal") are allowed; an
+/// answer in which no value of the type is found is an error, so nothing a person says
+/// is dropped silently.
+pub fn parse_answer(
+    schema: &Schema,
+    lexicon: &Lexicon,
+    t: TypeId,
+    text: &str,
+) -> Result<Answer, AnswerError> {
+    let trimmed = text.trim().to_lowercase().replace('\u{2019}', "'");
+    if trimmed.is_empty() {
+        return Err(AnswerError::Empty);
+    }
+    let squashed = trimmed.trim_end_matches(['.', '!']).trim();
+    if UNKNOWN.contains(&squashed) || UNKNOWN.contains(&squashed.replace('\'', "").as_str()) {
+        return Ok(Answer::Unknown);
+    }
+    let toks: Vec<String> = tokenize(&trimmed)
+        .into_iter()
+        .filter(|w| !is_boundary(w))
+        .map(|w| canon(&w))
+        .collect();
+    let mut values: Vec<ValueId> = Vec::new();
+    let mut i = 0;
+    while i < toks.len() {
+        let mut matched = 0;
+        for len in (1..=lexicon.max_len().min(toks.len() - i)).rev() {
+            let vs = lexicon.of_type(&toks[i..i + len].join(" "), t);
+            if !vs.is_empty() {
+                for v in vs {
+                    if !values.contains(&v) {
+                        values.push(v);
+                    }
+                }
+                matched = len;
+                break;
+            }
+        }
+        if matched == 0 && !is_stopword(&toks[i]) {
+            if let Some((_, fs)) = lexicon.correct(&toks[i]) {
+                for f in fs.iter().filter(|f| f.type_id == t) {
+                    if !values.contains(&f.value) {
+                        values.push(f.value);
+                    }
+                }
+            }
+        }
+        i += matched.max(1);
+    }
+    if values.is_empty() {
+        let ft = schema.feature_type(t);
+        return Err(AnswerError::NoValue {
+            text: text.trim().to_string(),
+            type_name: ft.name.clone(),
+            expected: ft
+                .values
+                .iter()
+                .map(|v| v.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", "),
+        });
+    }
+    Ok(Answer::Values(values))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn setup() -> (Schema, Lexicon) {
+        let s = Schema::default_schema();
+        let l = Lexicon::new(&s);
+        (s, l)
+    }
+
+    fn names(s: &Schema, t: TypeId, a: &Answer) -> Vec<String> {
+        match a {
+            Answer::Values(v) => v
+                .iter()
+                .map(|&v| s.value_name(clarifind_core::Feature::new(t, v)).to_string())
+                .collect(),
+            Answer::Unknown => vec!["?".into()],
+        }
+    }
+
+    #[test]
+    fn answers_map_onto_values() {
+        let (s, l) = setup();
+        let material = s.type_id("material").unwrap();
+        let colour = s.type_id("colour").unwrap();
+        let a = parse_answer(&s, &l, material, "Stainless steel").unwrap();
+        assert_eq!(names(&s, material, &a), vec!["metal"]);
+        let a = parse_answer(&s, &l, material, "it's made of metal").unwrap();
+        assert_eq!(names(&s, material, &a), vec!["metal"]);
+        let a = parse_answer(&s, &l, colour, "black, red").unwrap();
+        assert_eq!(names(&s, colour, &a), vec!["black", "red"]);
+        let a = parse_answer(&s, &l, colour, "Grey and white").unwrap();
+        assert_eq!(names(&s, colour, &a), vec!["gray", "white"]);
+        // "orange" as a colour here, because the question is about colour.
+        let a = parse_answer(&s, &l, colour, "orange").unwrap();
+        assert_eq!(names(&s, colour, &a), vec!["orange"]);
+    }
+
+    #[test]
+    fn dont_know_and_no_value() {
+        let (s, l) = setup();
+        let c = s.type_id("cleanliness").unwrap();
+        for text in ["I don't know", "none", "N/A", "not sure.", "dont know"] {
+            assert_eq!(parse_answer(&s, &l, c, text), Ok(Answer::Unknown), "{text}");
+        }
+        let err = parse_answer(&s, &l, c, "purple").unwrap_err();
+        assert!(err.to_string().contains("clean, dirty"), "{err}");
+        assert_eq!(parse_answer(&s, &l, c, "   "), Err(AnswerError::Empty));
+    }
+}

@@ -1,0 +1,10 @@
+//! Description text and free-text answers -> schema features.
+
+pub mod answer;
+pub mod lexicon;
+pub mod parser;
+pub mod text;
+
+pub use answer::{parse_answer, AnswerError};
+pub use lexicon::Lexicon;
+pub use parser::{Found, ParseError, Parsed, Parser};

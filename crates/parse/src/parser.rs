@@ -1,0 +1,546 @@
+//! Description text -> evidence.
+//!
+//! The paper split each expression into main and relative clauses with spaCy and took the
+//! class, colour, material, fullness and cleanliness from the main noun phrase and
+//! reference objects from the rest. This parser does the same with a small phrase
+//! grammar, which is enough for referring expressions ("the black bottle with an orange
+//! lid next to the sink"):
+//!
+//! 1. Tokens are split into segments at relation markers ("next to", "with", "on",
+//!    "that", ...) and at punctuation. Segments before any marker are *main* segments.
+//! 2. Schema phrases are matched longest-first within each segment (plurals folded,
+//!    synonyms from the schema, small typos corrected).
+//! 3. The object's class is the last class word of the first main segment that has one
+//!    (its head noun: "glass bottle" is a bottle); earlier words take their attribute
+//!    reading ("glass" -> material). Attributes come from main and relative clauses.
+//! 4. In spatial segments ("on the counter", "next to the sink") rooms and locations are
+//!    read as such, and the segment's head noun as a reference object; after "with", only
+//!    a head noun counts ("with the knife": reference; "with an orange lid": ignored).
+//!
+//! Everything not used is reported, so the caller can say what was not understood.
+
+use crate::lexicon::Lexicon;
+use crate::text::{canon, is_boundary, is_stopword, tokenize};
+use clarifind_core::{Evidence, Feature, Origin, Schema, TypeId};
+use serde::Serialize;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+enum SegmentKind {
+    Main,
+    /// "that is dirty", "which is red": more about the object itself.
+    Relative,
+    /// "next to", "near", "beside", "by", "behind", "in front of", "against".
+    Near,
+    /// "on", "in", "at", "inside", "under", ...: where it is.
+    Place,
+    /// "with", "without": parts or accompanying objects.
+    With,
+}
+
+const MARKERS: &[(&str, SegmentKind)] = &[
+    ("right next to", SegmentKind::Near),
+    ("next to", SegmentKind::Near),
+    ("close to", SegmentKind::Near),
+    ("in front of", SegmentKind::Near),
+    ("on top of", SegmentKind::Place),
+    ("in between", SegmentKind::Near),
+    ("near", SegmentKind::Near),
+    ("nearby", SegmentKind::Near),
+    ("beside", SegmentKind::Near),
+    ("besides", SegmentKind::Near),
+    ("by", SegmentKind::Near),
+    ("behind", SegmentKind::Near),
+    ("against", SegmentKind::Near),
+    ("between", SegmentKind::Near),
+    ("beneath", SegmentKind::Place),
+    ("underneath", SegmentKind::Place),
+    ("under", SegmentKind::Place),
+    ("below", SegmentKind::Place),
+    ("above", SegmentKind::Place),
+    ("over", SegmentKind::Place),
+    ("atop", SegmentKind::Place),
+    ("on", SegmentKind::Place),
+    ("upon", SegmentKind::Place),
+    ("in", SegmentKind::Place),
+    ("inside", SegmentKind::Place),
+    ("within", SegmentKind::Place),
+    ("at", SegmentKind::Place),
+    ("from", SegmentKind::Place),
+    ("with", SegmentKind::With),
+    ("without", SegmentKind::With),
+    ("that", SegmentKind::Relative),
+    ("which", SegmentKind::Relative),
+    ("who", SegmentKind::Relative),
+    ("it is", SegmentKind::Relative),
+    ("its", SegmentKind::Relative),
+];
+
+/// A feature found in the text, with the words it came from.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Found {
+    pub feature: Feature,
+    /// The words as written.
+    pub text: String,
+    /// Matched after correcting a typo.
+    pub corrected: bool,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Default)]
+pub struct Parsed {
+    pub features: Vec<Found>,
+    /// Content words that matched nothing in the schema.
+    pub unrecognized: Vec<String>,
+    /// Words that were recognised but not used, and why.
+    pub ignored: Vec<String>,
+}
+
+impl Parsed {
+    /// The evidence for the dialogue, with the description kept for text-reading models.
+    pub fn evidence(&self, description: &str) -> Evidence {
+        let mut e = Evidence::new().with_description(description.trim());
+        for f in &self.features {
+            e.push(f.feature, Origin::Description);
+        }
+        e
+    }
+}
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum ParseError {
+    #[error("the description is empty")]
+    Empty,
+    #[error("no word of the description is known (not understood: {})", unrecognized.join(", "))]
+    NothingKnown { unrecognized: Vec<String> },
+}
+
+#[derive(Debug, Clone)]
+struct Mention {
+    readings: Vec<Feature>,
+    text: String,
+    corrected: bool,
+    /// Position among the segment's content words, and whether it is the last one.
+    last_content: bool,
+}
+
+struct Segment {
+    kind: SegmentKind,
+    mentions: Vec<Mention>,
+}
+
+/// The description parser for one schema.
+#[derive(Debug, Clone)]
+pub struct Parser {
+    schema: Schema,
+    lexicon: Lexicon,
+    class: Option<TypeId>,
+    reference: Option<TypeId>,
+    attributes: Vec<TypeId>,
+}
+
+impl Parser {
+    pub fn new(schema: &Schema) -> Self {
+        let class = schema.type_id("class");
+        let reference = schema.type_id("reference object");
+        let attributes = schema
+            .type_ids()
+            .filter(|&t| Some(t) != class && Some(t) != reference && !schema.is_target(t))
+            .collect();
+        Self {
+            schema: schema.clone(),
+            lexicon: Lexicon::new(schema),
+            class,
+            reference,
+            attributes,
+        }
+    }
+
+    pub fn lexicon(&self) -> &Lexicon {
+        &self.lexicon
+    }
+
+    pub fn schema(&self) -> &Schema {
+        &self.schema
+    }
+
+    /// Parses a description; an empty one, or one with no known word, is an error.
+    pub fn parse(&self, text: &str) -> Result<Parsed, ParseError> {
+        let parsed = self.parse_lenient(text);
+        if tokenize(text).iter().all(|t| is_boundary(t)) {
+            return Err(ParseError::Empty);
+        }
+        if parsed.features.is_empty() {
+            return Err(ParseError::NothingKnown {
+                unrecognized: parsed.unrecognized,
+            });
+        }
+        Ok(parsed)
+    }
+
+    /// Parses without failing: whatever is found, possibly nothing.
+    pub fn parse_lenient(&self, text: &str) -> Parsed {
+        let tokens = tokenize(text);
+        let mut parsed = Parsed::default();
+        let segments = self.segments(&tokens, &mut parsed.unrecognized);
+        self.interpret(&segments, &mut parsed);
+        parsed
+    }
+
+    fn segments(&self, tokens: &[String], unrecognized: &mut Vec<String>) -> Vec<Segment> {
+        let mut segments = vec![Segment {
+            kind: SegmentKind::Main,
+            mentions: Vec::new(),
+        }];
+        let mut pending: Vec<(Mention, usize)> = Vec::new();
+        let mut content_words = 0usize;
+        let close = |segments: &mut Vec<Segment>, pending: &mut Vec<(Mention, usize)>, n: usize| {
+            if let Some(seg) = segments.last_mut() {
+                for (mut m, idx) in pending.drain(..) {
+                    m.last_content = idx + 1 == n;
+                    seg.mentions.push(m);
+                }
+            }
+        };
+        let mut i = 0;
+        while i < tokens.len() {
+            if is_boundary(&tokens[i]) {
+                close(&mut segments, &mut pending, content_words);
+                content_words = 0;
+                segments.push(Segment {
+                    kind: SegmentKind::Main,
+                    mentions: Vec::new(),
+                });
+                i += 1;
+                continue;
+            }
+            if let Some((len, kind)) = marker_at(tokens, i) {
+                close(&mut segments, &mut pending, content_words);
+                content_words = 0;
+                segments.push(Segment {
+                    kind,
+                    mentions: Vec::new(),
+                });
+                i += len;
+                continue;
+            }
+            let mut matched = 0;
+            let max = self.lexicon.max_len().min(tokens.len() - i);
+            for len in (1..=max).rev() {
+                let span = &tokens[i..i + len];
+                if span.iter().any(|t| is_boundary(t)) {
+                    continue;
+                }
+                let key: Vec<String> = span.iter().map(|t| canon(t)).collect();
+                if let Some(readings) = self.lexicon.lookup(&key.join(" ")) {
+                    pending.push((
+                        Mention {
+                            readings: readings.to_vec(),
+                            text: span.join(" "),
+                            corrected: false,
+                            last_content: false,
+                        },
+                        content_words,
+                    ));
+                    content_words += 1;
+                    matched = len;
+                    break;
+                }
+            }
+            if matched == 0 {
+                let tok = &tokens[i];
+                if !is_stopword(tok) {
+                    if let Some((_, readings)) = self.lexicon.correct(&canon(tok)) {
+                        pending.push((
+                            Mention {
+                                readings: readings.to_vec(),
+                                text: tok.clone(),
+                                corrected: true,
+                                last_content: false,
+                            },
+                            content_words,
+                        ));
+                    } else if !unrecognized.contains(tok) {
+                        unrecognized.push(tok.clone());
+                    }
+                    content_words += 1;
+                }
+                matched = 1;
+            }
+            i += matched;
+        }
+        close(&mut segments, &mut pending, content_words);
+        segments
+    }
+
+    fn interpret(&self, segments: &[Segment], out: &mut Parsed) {
+        let schema = &self.schema;
+        let is_class = |f: &Feature| Some(f.type_id) == self.class;
+        let is_ref = |f: &Feature| Some(f.type_id) == self.reference;
+        let is_attr = |f: &Feature| self.attributes.contains(&f.type_id);
+        let is_target = |f: &Feature| schema.is_target(f.type_id);
+        let push = |out: &mut Parsed, f: Feature, m: &Mention| {
+            if !out.features.iter().any(|x| x.feature == f) {
+                out.features.push(Found {
+                    feature: f,
+                    text: m.text.clone(),
+                    corrected: m.corrected,
+                });
+            }
+        };
+        // The object's head noun: the last class word of the first main segment with one,
+        // else of the first relative clause with one.
+        let head = [SegmentKind::Main, SegmentKind::Relative]
+            .iter()
+            .find_map(|&kind| {
+                segments.iter().enumerate().find_map(|(si, s)| {
+                    if s.kind != kind {
+                        return None;
+                    }
+                    s.mentions
+                        .iter()
+                        .rposition(|m| m.readings.iter().any(is_class))
+                        .map(|mi| (si, mi))
+                })
+            });
+        for (si, seg) in segments.iter().enumerate() {
+            for (mi, m) in seg.mentions.iter().enumerate() {
+                let ignore = |out: &mut Parsed, why: &str| {
+                    out.ignored.push(format!("'{}' ({why})", m.text));
+                };
+                // Room and location words are evidence wherever they stand, except that
+                // after "next to" a location word names a reference object ("next to the sink").
+                let targets: Vec<Feature> = m.readings.iter().copied().filter(is_target).collect();
+                match seg.kind {
+                    SegmentKind::Main | SegmentKind::Relative => {
+                        if head == Some((si, mi)) {
+                            if let Some(f) = m.readings.iter().copied().find(is_class) {
+                                push(out, f, m);
+                            }
+                            continue;
+                        }
+                        let attrs: Vec<Feature> =
+                            m.readings.iter().copied().filter(is_attr).collect();
+                        if !attrs.is_empty() {
+                            for f in attrs {
+                                push(out, f, m);
+                            }
+                        } else if !targets.is_empty() {
+                            for f in targets {
+                                push(out, f, m);
+                            }
+                        } else if m.readings.iter().any(is_class) {
+                            let same = head
+                                .and_then(|(hs, hm)| segments[hs].mentions.get(hm))
+                                .is_some_and(|h| h.readings.iter().any(|r| m.readings.contains(r)));
+                            if !same {
+                                ignore(out, "a second object name; the description's object is its head noun");
+                            }
+                        } else {
+                            ignore(out, "not a property of the object here");
+                        }
+                    }
+                    SegmentKind::Place | SegmentKind::Near => {
+                        let place_targets: Vec<Feature> = if seg.kind == SegmentKind::Near {
+                            targets
+                                .iter()
+                                .copied()
+                                .filter(|f| f.type_id == schema.room())
+                                .collect()
+                        } else {
+                            targets.clone()
+                        };
+                        if !place_targets.is_empty() {
+                            for f in place_targets {
+                                push(out, f, m);
+                            }
+                            continue;
+                        }
+                        if let Some(f) = m.readings.iter().copied().find(is_ref) {
+                            if m.last_content
+                                || seg.kind == SegmentKind::Near
+                                || !is_followed_by_ref(seg, mi, &is_ref)
+                            {
+                                push(out, f, m);
+                                continue;
+                            }
+                        }
+                        if m.readings.iter().any(is_attr) {
+                            ignore(out, "describes a nearby thing, not the object");
+                        } else {
+                            ignore(out, "not a reference object of the schema");
+                        }
+                    }
+                    SegmentKind::With => {
+                        if m.last_content {
+                            if let Some(f) = m.readings.iter().copied().find(is_ref) {
+                                push(out, f, m);
+                                continue;
+                            }
+                            if !targets.is_empty() {
+                                for f in targets {
+                                    push(out, f, m);
+                                }
+                                continue;
+                            }
+                        }
+                        ignore(out, "describes a part or another thing, not the object");
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Whether a later mention of the same segment can be a reference object (then this one
+/// is its modifier: "on the kitchen chair").
+fn is_followed_by_ref(seg: &Segment, mi: usize, is_ref: &dyn Fn(&Feature) -> bool) -> bool {
+    seg.mentions[mi + 1..]
+        .iter()
+        .any(|m| m.readings.iter().any(is_ref))
+}
+
+fn marker_at(tokens: &[String], i: usize) -> Option<(usize, SegmentKind)> {
+    for (phrase, kind) in MARKERS {
+        let words: Vec<&str> = phrase.split(' ').collect();
+        if i + words.len() <= tokens.len() && words.iter().zip(&tokens[i..]).all(|(w, t)| w == t) {
+            return Some((words.len(), *kind));
+        }
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Vec<String> {
+        let s = Schema::default_schema();
+        let p = Parser::new(&s).parse_lenient(text);
+        let mut v: Vec<String> = p
+            .features
+            .iter()
+            .map(|f| {
+                format!(
+                    "{}={}",
+                    s.type_name(f.feature.type_id),
+                    s.value_name(f.feature)
+                )
+            })
+            .collect();
+        v.sort();
+        v
+    }
+
+    #[test]
+    fn simple_phrases() {
+        assert_eq!(
+            parse("the silver fork"),
+            vec!["class=fork", "colour=silver"]
+        );
+        assert_eq!(parse("Silver Forks"), vec!["class=fork", "colour=silver"]);
+        assert_eq!(
+            parse("a stainless steel knife"),
+            vec!["class=knife", "material=metal"]
+        );
+        assert_eq!(parse("the grey sofa"), vec!["class=couch", "colour=gray"]);
+        assert_eq!(parse("my cell phone"), vec!["class=cell phone"]);
+        assert_eq!(
+            parse("the half full bottle"),
+            vec!["class=bottle", "fullness=half"]
+        );
+        assert_eq!(
+            parse("dirty coffee mug"),
+            vec!["class=cup", "cleanliness=dirty"]
+        );
+    }
+
+    #[test]
+    fn head_noun_decides_the_class() {
+        assert_eq!(
+            parse("the glass bottle"),
+            vec!["class=bottle", "material=glass"]
+        );
+        assert_eq!(parse("a glass"), vec!["class=wine glass"]);
+        assert_eq!(parse("the orange"), vec!["class=orange"]);
+        assert_eq!(
+            parse("the orange fork"),
+            vec!["class=fork", "colour=orange"]
+        );
+    }
+
+    #[test]
+    fn reference_objects_and_places() {
+        assert_eq!(
+            parse("the red apple next to the knife"),
+            vec!["class=apple", "colour=red", "reference object=knife"]
+        );
+        assert_eq!(
+            parse("remote near the couch"),
+            vec!["class=remote", "reference object=couch"]
+        );
+        assert_eq!(
+            parse("the laptop on the bed"),
+            vec!["class=laptop", "reference object=bed"]
+        );
+        assert_eq!(
+            parse("the cup by the sink"),
+            vec!["class=cup", "reference object=sink"]
+        );
+        assert_eq!(
+            parse("the cup in the sink"),
+            vec!["class=cup", "location=sink"]
+        );
+        assert_eq!(
+            parse("Silver fork on the counter"),
+            vec!["class=fork", "colour=silver", "location=counter"]
+        );
+        assert_eq!(
+            parse("book on the coffee table in the living room"),
+            vec!["class=book", "location=coffee table", "room=living room"]
+        );
+        assert_eq!(
+            parse("the fork with the knife"),
+            vec!["class=fork", "reference object=knife"]
+        );
+    }
+
+    #[test]
+    fn attributes_of_other_things_are_not_the_objects() {
+        assert_eq!(
+            parse("the black bottle with an orange lid"),
+            vec!["class=bottle", "colour=black"]
+        );
+        assert_eq!(
+            parse("the chair next to the white bed"),
+            vec!["class=chair", "reference object=bed"]
+        );
+        assert_eq!(
+            parse("the bottle that is empty"),
+            vec!["class=bottle", "fullness=empty"]
+        );
+    }
+
+    #[test]
+    fn typos_and_unknown_words_are_reported() {
+        let s = Schema::default_schema();
+        let p = Parser::new(&s)
+            .parse("the sliver laptopp with stickers")
+            .unwrap();
+        let got: Vec<_> = p
+            .features
+            .iter()
+            .map(|f| (s.value_name(f.feature), f.corrected))
+            .collect();
+        assert!(got.contains(&("laptop", true)), "{got:?}");
+        assert!(
+            p.unrecognized.contains(&"stickers".to_string()),
+            "{:?}",
+            p.unrecognized
+        );
+        assert_eq!(Parser::new(&s).parse("  ..."), Err(ParseError::Empty));
+        assert!(matches!(
+            Parser::new(&s).parse("the thingamajig"),
+            Err(ParseError::NothingKnown { .. })
+        ));
+    }
+}
