@@ -1,6 +1,7 @@
 //! `clarifind`: find the object a person asked for, asking when unsure.
 
 mod ask;
+mod corpus_cmd;
 mod models;
 mod train;
 
@@ -24,6 +25,9 @@ enum Command {
     Ask(ask::AskArgs),
     /// Train (or, for cooccur, count) a knowledge model from a corpus.
     Train(train::TrainArgs),
+    /// Build the training corpus from real sources, or report its coverage.
+    #[command(subcommand)]
+    Corpus(corpus_cmd::CorpusCommand),
 }
 
 fn main() {
@@ -31,6 +35,7 @@ fn main() {
     let result: Result<()> = match cli.command {
         Command::Ask(a) => ask::run(a),
         Command::Train(a) => train::run(a),
+        Command::Corpus(c) => corpus_cmd::run(c),
     };
     if let Err(e) = result {
         eprintln!("error: {e}");

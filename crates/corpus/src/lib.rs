@@ -1,1 +1,244 @@
+//! The training corpus, built from the real sources at hand (see `../shared/data/SOURCES.md`)
+//! in the role-value format of `clarifind_core::corpus`.
+//!
+//! Each source has a reader (one module) and a vocabulary mapping kept as a data file
+//! (`data/mappings/<source>.toml`). A source that is missing or malformed is reported
+//! and skipped; the rest of the build carries on.
 
+pub mod ai2thor;
+pub mod housekeep;
+pub mod mapping;
+pub mod report;
+pub mod stats;
+pub mod tidybot;
+pub mod vicomte;
+pub mod visual_genome;
+
+use clarifind_core::corpus::{InstanceRecord, Split};
+use clarifind_core::Schema;
+use clarifind_parse::Parser;
+use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
+use mapping::{Mapping, MappingError};
+use rand::seq::SliceRandom;
+use rand::SeedableRng;
+use report::BuildReport;
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+
+pub use stats::{CorpusStats, StatsError};
+
+/// One instance before splitting, with the key that keeps related instances together
+/// (a scene, an object, an image) so no split leaks it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RawRecord {
+    pub source: &'static str,
+    pub source_id: String,
+    pub group: String,
+    pub features: Vec<(String, String)>,
+    pub weight: f64,
+}
+
+/// Progress bars, visible or hidden (tests, `--quiet`).
+pub struct Progress {
+    multi: Option<MultiProgress>,
+}
+
+impl Progress {
+    pub fn visible() -> Self {
+        Self {
+            multi: Some(MultiProgress::new()),
+        }
+    }
+    pub fn hidden() -> Self {
+        Self { multi: None }
+    }
+    pub fn bar(&self, len: u64, label: &str) -> ProgressBar {
+        match &self.multi {
+            Some(m) => {
+                let b = m.add(ProgressBar::new(len));
+                b.set_style(
+                    ProgressStyle::with_template("{msg:>24} [{bar:40}] {pos}/{len} ({elapsed})")
+                        .unwrap_or_else(|_| ProgressStyle::default_bar())
+                        .progress_chars("=> "),
+                );
+                b.set_message(label.to_string());
+                b
+            }
+            None => ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::hidden()),
+        }
+    }
+    pub fn spinner(&self, label: &str) -> ProgressBar {
+        match &self.multi {
+            Some(m) => {
+                let b = m.add(ProgressBar::new_spinner());
+                b.set_style(
+                    ProgressStyle::with_template("{msg:>24} {spinner} {pos} ({elapsed})")
+                        .unwrap_or_else(|_| ProgressStyle::default_spinner()),
+                );
+                b.set_message(label.to_string());
+                b
+            }
+            None => ProgressBar::hidden(),
+        }
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum BuildError {
+    #[error("raw data folder {0} does not exist (see ../shared/data/SOURCES.md for where the sources come from)")]
+    MissingRaw(String),
+    #[error("no source was found under {0}; expected ai2thor/, housekeep/, vicomte/, tidybot/ or visual_genome/")]
+    NoSources(String),
+    #[error(transparent)]
+    Mapping(#[from] MappingError),
+    #[error("cannot write {path}: {source}")]
+    Write {
+        path: String,
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+#[derive(Debug, Clone)]
+pub struct BuildOptions {
+    pub raw: PathBuf,
+    pub seed: u64,
+    /// Folder with `<source>.toml` mappings; `None` uses the shipped ones.
+    pub mappings: Option<PathBuf>,
+    /// Fractions of groups for train and validation; the rest is test.
+    pub train: f64,
+    pub validation: f64,
+}
+
+impl BuildOptions {
+    pub fn new(raw: impl Into<PathBuf>) -> Self {
+        Self {
+            raw: raw.into(),
+            seed: 0,
+            mappings: None,
+            train: 0.70,
+            validation: 0.15,
+        }
+    }
+}
+
+pub struct Build {
+    pub records: Vec<InstanceRecord>,
+    pub report: BuildReport,
+}
+
+/// Reads every source found under `opts.raw`, maps it onto `schema`, and splits it.
+pub fn build(schema: &Schema, opts: &BuildOptions, progress: &Progress) -> Result<Build, BuildError> {
+    let raw = &opts.raw;
+    if !raw.is_dir() {
+        return Err(BuildError::MissingRaw(raw.display().to_string()));
+    }
+    let parser = Parser::new(schema);
+    let mut report = BuildReport {
+        seed: opts.seed,
+        ..Default::default()
+    };
+    let map = |s: &str| Mapping::load(opts.mappings.as_deref(), s, schema);
+    let mut raw_records: Vec<RawRecord> = Vec::new();
+    let mut found = 0;
+    let mut run = |name: &str, path: PathBuf, report: &mut BuildReport, f: &mut dyn FnMut(&Path, &mut BuildReport) -> Result<Vec<RawRecord>, String>| {
+        if !path.exists() {
+            report.missing.push(format!("{name}: {} not found", path.display()));
+            return;
+        }
+        found += 1;
+        match f(&path, report) {
+            Ok(mut r) => raw_records.append(&mut r),
+            Err(e) => report.skip(format!("{name} skipped: {e}")),
+        }
+    };
+    let m = map(ai2thor::SOURCE)?;
+    run(ai2thor::SOURCE, raw.join("ai2thor/ai2thor-object-metadata.json"), &mut report, &mut |p, r| {
+        ai2thor::read(p, &m, r, progress)
+    });
+    let m = map(housekeep::SOURCE)?;
+    run(housekeep::SOURCE, raw.join("housekeep/housekeep-votes.csv"), &mut report, &mut |p, r| {
+        housekeep::read(p, &m, r, progress)
+    });
+    let m = map(vicomte::SOURCE)?;
+    run("vicomte colour", raw.join("vicomte/color-dist.jsonl"), &mut report, &mut |p, r| {
+        vicomte::read(p, "colour", &m, r, progress)
+    });
+    run("vicomte material", raw.join("vicomte/material-dist.jsonl"), &mut report, &mut |p, r| {
+        vicomte::read(p, "material", &m, r, progress)
+    });
+    let m = map(tidybot::SOURCE)?;
+    run(tidybot::SOURCE, raw.join("tidybot/scenarios.yml"), &mut report, &mut |p, r| {
+        tidybot::read(p, &parser, &m, r, progress)
+    });
+    let m = map(visual_genome::SOURCE)?;
+    run(visual_genome::SOURCE, raw.join("visual_genome"), &mut report, &mut |p, r| {
+        visual_genome::read(p, &parser, &m, r, progress)
+    });
+    if found == 0 {
+        return Err(BuildError::NoSources(raw.display().to_string()));
+    }
+    let records = split(raw_records, opts);
+    for r in &records {
+        *report.instances.entry(r.source.clone()).or_default() += 1;
+    }
+    Ok(Build { records, report })
+}
+
+/// Assigns splits by group, per source: the sorted groups are shuffled with the seed and
+/// cut 70/15/15, so a scene, object or image never straddles two splits.
+pub fn split(mut records: Vec<RawRecord>, opts: &BuildOptions) -> Vec<InstanceRecord> {
+    let mut groups: BTreeMap<&'static str, BTreeSet<String>> = BTreeMap::new();
+    for r in &records {
+        groups.entry(r.source).or_default().insert(r.group.clone());
+    }
+    let mut assignment: BTreeMap<(&'static str, String), Split> = BTreeMap::new();
+    for (si, (source, set)) in groups.into_iter().enumerate() {
+        let mut list: Vec<String> = set.into_iter().collect();
+        let mut rng = rand::rngs::StdRng::seed_from_u64(opts.seed.wrapping_add(si as u64 * 7919));
+        list.shuffle(&mut rng);
+        let n = list.len();
+        let n_train = ((n as f64) * opts.train).round() as usize;
+        let n_val = ((n as f64) * opts.validation).round() as usize;
+        for (i, g) in list.into_iter().enumerate() {
+            let s = if i < n_train {
+                Split::Train
+            } else if i < n_train + n_val {
+                Split::Validation
+            } else {
+                Split::Test
+            };
+            assignment.insert((source, g), s);
+        }
+    }
+    records.sort_by(|a, b| (a.source, &a.source_id).cmp(&(b.source, &b.source_id)));
+    records
+        .into_iter()
+        .map(|r| {
+            let split = assignment.get(&(r.source, r.group.clone())).copied();
+            InstanceRecord {
+                features: r.features,
+                weight: r.weight,
+                source: r.source.to_string(),
+                source_id: r.source_id,
+                split,
+            }
+        })
+        .collect()
+}
+
+/// Writes `instances.jsonl` and `report.json` into `out`.
+pub fn write(build: &Build, out: &Path) -> Result<(), BuildError> {
+    let err = |path: &Path, source| BuildError::Write {
+        path: path.display().to_string(),
+        source,
+    };
+    std::fs::create_dir_all(out).map_err(|e| err(out, e))?;
+    let inst = out.join("instances.jsonl");
+    let mut f = std::io::BufWriter::new(std::fs::File::create(&inst).map_err(|e| err(&inst, e))?);
+    clarifind_core::corpus::write_records(&mut f, &build.records).map_err(|e| err(&inst, e))?;
+    let rep = out.join("report.json");
+    let text = serde_json::to_string_pretty(&build.report).map_err(|e| err(&rep, std::io::Error::other(e)))?;
+    std::fs::write(&rep, text).map_err(|e| err(&rep, e))?;
+    Ok(())
+}

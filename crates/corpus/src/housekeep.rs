@@ -1,0 +1,116 @@
+//! Housekeep human judgements (`raw/housekeep/housekeep-votes.csv`).
+//!
+//! One instance per (object, room, receptacle) row with any `correct` or `misplaced`
+//! votes, weighted by (w_c * correct + w_m * misplaced) / annotators (weights in the
+//! mapping file). Receptacles map to a location, and those that are themselves reference
+//! objects (bed, sofa, sink, ...) also give a reference object. Rooms outside the schema
+//! (closet, lobby, ...) leave the room out but keep the location. Rows that give no
+//! feature besides the class are dropped, and counted as such.
+
+use crate::mapping::Mapping;
+use crate::report::BuildReport;
+use crate::{Progress, RawRecord};
+use std::path::Path;
+
+pub const SOURCE: &str = "housekeep";
+
+pub fn read(path: &Path, mapping: &Mapping, report: &mut BuildReport, progress: &Progress) -> Result<Vec<RawRecord>, String> {
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(true)
+        .from_path(path)
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    let headers = reader
+        .headers()
+        .map_err(|e| format!("{}:1: {e}", path.display()))?
+        .clone();
+    let col = |name: &str| -> Result<usize, String> {
+        headers
+            .iter()
+            .position(|h| h == name)
+            .ok_or_else(|| format!("{}:1: missing column '{name}'", path.display()))
+    };
+    let (c_obj, c_room, c_recep, c_ok, c_mis) = (
+        col("object")?,
+        col("room")?,
+        col("receptacle")?,
+        col("correct")?,
+        col("misplaced")?,
+    );
+    let w_c = mapping.number("correct", 1.0);
+    let w_m = mapping.number("misplaced", 0.5);
+    let annotators = mapping.number("annotators", 10.0).max(1.0);
+    let bar = progress.spinner("housekeep rows");
+    let mut out = Vec::new();
+    let mut only_class = 0usize;
+    for (i, row) in reader.records().enumerate() {
+        bar.inc(1);
+        let line = i + 2;
+        let row = match row {
+            Ok(r) => r,
+            Err(e) => {
+                report.skip(format!("{}:{line}: {e}", path.display()));
+                continue;
+            }
+        };
+        let field = |c: usize| row.get(c).unwrap_or("").trim();
+        let votes = |c: usize| field(c).parse::<u32>();
+        let (ok, mis) = match (votes(c_ok), votes(c_mis)) {
+            (Ok(a), Ok(b)) => (a, b),
+            _ => {
+                report.skip(format!(
+                    "{}:{line}: vote counts '{}', '{}' are not whole numbers",
+                    path.display(),
+                    field(c_ok),
+                    field(c_mis)
+                ));
+                continue;
+            }
+        };
+        let weight = (w_c * ok as f64 + w_m * mis as f64) / annotators;
+        if weight <= 0.0 {
+            continue;
+        }
+        let (obj, room, recep) = (field(c_obj), field(c_room), field(c_recep));
+        let Some(class) = mapping.get("classes", obj) else {
+            report.unmapped(SOURCE, "object", obj);
+            continue;
+        };
+        let mut f = vec![("class".to_string(), class.to_string())];
+        match mapping.get("rooms", room) {
+            Some(r) => f.push(("room".into(), r.into())),
+            None => report.unmapped(SOURCE, "room", room),
+        }
+        let location = mapping
+            .get("locations", &format!("{room}|{recep}"))
+            .or_else(|| mapping.get("locations", recep));
+        let reference = mapping.get("references", recep);
+        if let Some(l) = location {
+            f.push(("location".into(), l.into()));
+        }
+        if let Some(r) = reference {
+            f.push(("reference object".into(), r.into()));
+        }
+        if location.is_none() && reference.is_none() {
+            report.unmapped(SOURCE, "receptacle", recep);
+        }
+        if f.len() < 2 {
+            only_class += 1;
+            continue;
+        }
+        out.push(RawRecord {
+            source: SOURCE,
+            source_id: format!("{obj}/{room}/{recep}"),
+            group: obj.to_string(),
+            features: f,
+            weight,
+        });
+    }
+    bar.finish();
+    if only_class > 0 {
+        report.skip(format!(
+            "{}: {only_class} voted rows mapped to a class only (room and receptacle outside the schema)",
+            path.display()
+        ));
+    }
+    Ok(out)
+}

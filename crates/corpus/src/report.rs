@@ -1,0 +1,34 @@
+//! What a build did: instances per source, names it could not map, lines it skipped.
+
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+#[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
+pub struct BuildReport {
+    pub seed: u64,
+    /// Instances written per source.
+    pub instances: BTreeMap<String, usize>,
+    /// source -> kind ("object type", "receptacle", "material", "room") -> name -> count.
+    pub unmapped: BTreeMap<String, BTreeMap<String, BTreeMap<String, usize>>>,
+    /// Problems that skipped a line, a record or a whole source, with file and line.
+    pub skipped: Vec<String>,
+    /// Sources that were not found and so not used.
+    pub missing: Vec<String>,
+}
+
+impl BuildReport {
+    pub fn unmapped(&mut self, source: &str, kind: &str, name: &str) {
+        *self
+            .unmapped
+            .entry(source.into())
+            .or_default()
+            .entry(kind.into())
+            .or_default()
+            .entry(name.into())
+            .or_default() += 1;
+    }
+
+    pub fn skip(&mut self, message: String) {
+        self.skipped.push(message);
+    }
+}
