@@ -44,7 +44,9 @@ pub struct StatsArgs {
 pub fn shared_data(sub: &str) -> Option<PathBuf> {
     [
         PathBuf::from("../shared/data").join(sub),
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data").join(sub),
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../../shared/data")
+            .join(sub),
     ]
     .into_iter()
     .find(|p| p.exists())
@@ -69,11 +71,18 @@ fn run_build(a: BuildArgs) -> Result<()> {
     let mut opts = BuildOptions::new(&raw);
     opts.seed = a.seed;
     opts.mappings = a.mappings;
-    let progress = if a.quiet { Progress::hidden() } else { Progress::visible() };
+    let progress = if a.quiet {
+        Progress::hidden()
+    } else {
+        Progress::visible()
+    };
     let b = build(&schema, &opts, &progress)?;
     write(&b, &a.out)?;
     let stats = CorpusStats::from_records(&b.records);
-    println!("\n{:<16} {:>8} {:>8} {:>8} {:>8}", "source", "train", "valid", "test", "total");
+    println!(
+        "\n{:<16} {:>8} {:>8} {:>8} {:>8}",
+        "source", "train", "valid", "test", "total"
+    );
     for (src, splits) in &stats.per_source {
         let g = |s: &str| splits.get(s).map(|x| x.0).unwrap_or(0);
         println!(
@@ -99,7 +108,10 @@ fn run_build(a: BuildArgs) -> Result<()> {
     for s in &b.report.skipped {
         println!("skipped: {s}");
     }
-    println!("\nwrote {}/instances.jsonl and report.json", a.out.display());
+    println!(
+        "\nwrote {}/instances.jsonl and report.json",
+        a.out.display()
+    );
     Ok(())
 }
 
@@ -110,8 +122,12 @@ fn run_stats(a: StatsArgs) -> Result<()> {
     let report: Option<BuildReport> = {
         let p = file.with_file_name("report.json");
         if p.exists() {
-            let text = std::fs::read_to_string(&p).with_context(|| format!("cannot read {}", p.display()))?;
-            Some(serde_json::from_str(&text).with_context(|| format!("{} is not a build report", p.display()))?)
+            let text = std::fs::read_to_string(&p)
+                .with_context(|| format!("cannot read {}", p.display()))?;
+            Some(
+                serde_json::from_str(&text)
+                    .with_context(|| format!("{} is not a build report", p.display()))?,
+            )
         } else {
             None
         }

@@ -2,6 +2,7 @@
 
 mod ask;
 mod corpus_cmd;
+mod eval_cmd;
 mod models;
 mod train;
 
@@ -28,6 +29,9 @@ enum Command {
     /// Build the training corpus from real sources, or report its coverage.
     #[command(subcommand)]
     Corpus(corpus_cmd::CorpusCommand),
+    /// Evaluate knowledge models.
+    #[command(subcommand)]
+    Eval(eval_cmd::EvalCommand),
 }
 
 fn main() {
@@ -36,6 +40,7 @@ fn main() {
         Command::Ask(a) => ask::run(a),
         Command::Train(a) => train::run(a),
         Command::Corpus(c) => corpus_cmd::run(c),
+        Command::Eval(c) => eval_cmd::run(c),
     };
     if let Err(e) = result {
         eprintln!("error: {e}");

@@ -219,3 +219,34 @@ fn shipped_default_model_answers() {
         "{out}"
     );
 }
+
+#[test]
+fn shipped_model_is_rebuilt_from_the_shipped_corpus() {
+    // models/cooccur.json must be what scripts/regenerate.sh makes from corpus/.
+    let out = tmp("rebuild").join("cooccur.json");
+    let o = bin()
+        .current_dir(root())
+        .args([
+            "train",
+            "--model",
+            "cooccur",
+            "--corpus",
+            "corpus",
+            "--combine",
+            "product",
+            "--smoothing",
+            "1",
+            "--threshold",
+            "0.66",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let shipped = std::fs::read(root().join("models/cooccur.json")).unwrap();
+    assert!(
+        std::fs::read(&out).unwrap() == shipped,
+        "models/cooccur.json is stale: run scripts/regenerate.sh"
+    );
+}

@@ -74,12 +74,16 @@ fn distance_to_box(p: Vec3, b: &Aabb) -> f64 {
     (dx * dx + dy * dy + dz * dz).sqrt()
 }
 
-pub fn read(path: &Path, mapping: &Mapping, report: &mut BuildReport, progress: &Progress) -> Result<Vec<RawRecord>, String> {
+pub fn read(
+    path: &Path,
+    mapping: &Mapping,
+    report: &mut BuildReport,
+    progress: &Progress,
+) -> Result<Vec<RawRecord>, String> {
     let file = std::fs::File::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let groups: HashMap<String, Vec<Vec<Object>>> =
-        serde_json::from_reader(std::io::BufReader::new(file)).map_err(|e| {
-            format!("{}:{}:{}: {e}", path.display(), e.line(), e.column())
-        })?;
+        serde_json::from_reader(std::io::BufReader::new(file))
+            .map_err(|e| format!("{}:{}:{}: {e}", path.display(), e.line(), e.column()))?;
     let mut names: Vec<&String> = groups.keys().collect();
     names.sort();
     let total: usize = groups
@@ -124,10 +128,9 @@ pub fn read(path: &Path, mapping: &Mapping, report: &mut BuildReport, progress: 
                 }
                 if location.is_none() {
                     if parents.is_empty() {
-                        let on_floor = obj
-                            .axis_aligned_bounding_box
-                            .as_ref()
-                            .is_some_and(|b| b.center.y - b.size.y / 2.0 <= floor + FLOOR_TOLERANCE);
+                        let on_floor = obj.axis_aligned_bounding_box.as_ref().is_some_and(|b| {
+                            b.center.y - b.size.y / 2.0 <= floor + FLOOR_TOLERANCE
+                        });
                         if on_floor {
                             location = mapping.get("locations", "Floor").map(str::to_string);
                         }
@@ -156,7 +159,8 @@ pub fn read(path: &Path, mapping: &Mapping, report: &mut BuildReport, progress: 
                 // Nearby reference objects, nearest first.
                 let mut near: Vec<(f64, &str)> = scene
                     .iter()
-                    .filter(|o| o.object_id != obj.object_id)
+                    // Not the object itself, nor its parts (a Sink's SinkBasin).
+                    .filter(|o| !o.object_id.starts_with(obj.object_id.as_str()))
                     .filter_map(|o| {
                         let r = mapping.get("references", &o.object_type)?;
                         let d = if parents.contains(&o.object_id) {
@@ -178,7 +182,11 @@ pub fn read(path: &Path, mapping: &Mapping, report: &mut BuildReport, progress: 
                     f.push(("reference object", r.to_string()));
                 }
                 if obj.can_fill_with_liquid {
-                    let v = if obj.is_filled_with_liquid { "full" } else { "empty" };
+                    let v = if obj.is_filled_with_liquid {
+                        "full"
+                    } else {
+                        "empty"
+                    };
                     f.push(("fullness", v.into()));
                 }
                 if obj.dirtyable {

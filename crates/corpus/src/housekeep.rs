@@ -14,7 +14,12 @@ use std::path::Path;
 
 pub const SOURCE: &str = "housekeep";
 
-pub fn read(path: &Path, mapping: &Mapping, report: &mut BuildReport, progress: &Progress) -> Result<Vec<RawRecord>, String> {
+pub fn read(
+    path: &Path,
+    mapping: &Mapping,
+    report: &mut BuildReport,
+    progress: &Progress,
+) -> Result<Vec<RawRecord>, String> {
     let mut reader = csv::ReaderBuilder::new()
         .has_headers(true)
         .from_path(path)

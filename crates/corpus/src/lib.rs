@@ -27,6 +27,9 @@ use std::path::{Path, PathBuf};
 
 pub use stats::{CorpusStats, StatsError};
 
+/// A source reader: the file or folder to read, the report to add to.
+type Reader<'a> = dyn FnMut(&Path, &mut BuildReport) -> Result<Vec<RawRecord>, String> + 'a;
+
 /// One instance before splitting, with the key that keeps related instances together
 /// (a scene, an object, an image) so no split leaks it.
 #[derive(Debug, Clone, PartialEq)]
@@ -90,7 +93,7 @@ pub enum BuildError {
     #[error("no source was found under {0}; expected ai2thor/, housekeep/, vicomte/, tidybot/ or visual_genome/")]
     NoSources(String),
     #[error(transparent)]
-    Mapping(#[from] MappingError),
+    Mapping(#[from] Box<MappingError>),
     #[error("cannot write {path}: {source}")]
     Write {
         path: String,
@@ -122,13 +125,18 @@ impl BuildOptions {
     }
 }
 
+#[derive(Debug)]
 pub struct Build {
     pub records: Vec<InstanceRecord>,
     pub report: BuildReport,
 }
 
 /// Reads every source found under `opts.raw`, maps it onto `schema`, and splits it.
-pub fn build(schema: &Schema, opts: &BuildOptions, progress: &Progress) -> Result<Build, BuildError> {
+pub fn build(
+    schema: &Schema,
+    opts: &BuildOptions,
+    progress: &Progress,
+) -> Result<Build, BuildError> {
     let raw = &opts.raw;
     if !raw.is_dir() {
         return Err(BuildError::MissingRaw(raw.display().to_string()));
@@ -138,12 +146,14 @@ pub fn build(schema: &Schema, opts: &BuildOptions, progress: &Progress) -> Resul
         seed: opts.seed,
         ..Default::default()
     };
-    let map = |s: &str| Mapping::load(opts.mappings.as_deref(), s, schema);
+    let map = |s: &str| Mapping::load(opts.mappings.as_deref(), s, schema).map_err(Box::new);
     let mut raw_records: Vec<RawRecord> = Vec::new();
     let mut found = 0;
-    let mut run = |name: &str, path: PathBuf, report: &mut BuildReport, f: &mut dyn FnMut(&Path, &mut BuildReport) -> Result<Vec<RawRecord>, String>| {
+    let mut run = |name: &str, path: PathBuf, report: &mut BuildReport, f: &mut Reader| {
         if !path.exists() {
-            report.missing.push(format!("{name}: {} not found", path.display()));
+            report
+                .missing
+                .push(format!("{name}: {} not found", path.display()));
             return;
         }
         found += 1;
@@ -153,28 +163,46 @@ pub fn build(schema: &Schema, opts: &BuildOptions, progress: &Progress) -> Resul
         }
     };
     let m = map(ai2thor::SOURCE)?;
-    run(ai2thor::SOURCE, raw.join("ai2thor/ai2thor-object-metadata.json"), &mut report, &mut |p, r| {
-        ai2thor::read(p, &m, r, progress)
-    });
+    run(
+        ai2thor::SOURCE,
+        raw.join("ai2thor/ai2thor-object-metadata.json"),
+        &mut report,
+        &mut |p, r| ai2thor::read(p, &m, r, progress),
+    );
     let m = map(housekeep::SOURCE)?;
-    run(housekeep::SOURCE, raw.join("housekeep/housekeep-votes.csv"), &mut report, &mut |p, r| {
-        housekeep::read(p, &m, r, progress)
-    });
+    run(
+        housekeep::SOURCE,
+        raw.join("housekeep/housekeep-votes.csv"),
+        &mut report,
+        &mut |p, r| housekeep::read(p, &m, r, progress),
+    );
     let m = map(vicomte::SOURCE)?;
-    run("vicomte colour", raw.join("vicomte/color-dist.jsonl"), &mut report, &mut |p, r| {
-        vicomte::read(p, "colour", &m, r, progress)
-    });
-    run("vicomte material", raw.join("vicomte/material-dist.jsonl"), &mut report, &mut |p, r| {
-        vicomte::read(p, "material", &m, r, progress)
-    });
+    run(
+        "vicomte colour",
+        raw.join("vicomte/color-dist.jsonl"),
+        &mut report,
+        &mut |p, r| vicomte::read(p, "colour", &m, r, progress),
+    );
+    run(
+        "vicomte material",
+        raw.join("vicomte/material-dist.jsonl"),
+        &mut report,
+        &mut |p, r| vicomte::read(p, "material", &m, r, progress),
+    );
     let m = map(tidybot::SOURCE)?;
-    run(tidybot::SOURCE, raw.join("tidybot/scenarios.yml"), &mut report, &mut |p, r| {
-        tidybot::read(p, &parser, &m, r, progress)
-    });
+    run(
+        tidybot::SOURCE,
+        raw.join("tidybot/scenarios.yml"),
+        &mut report,
+        &mut |p, r| tidybot::read(p, &parser, &m, r, progress),
+    );
     let m = map(visual_genome::SOURCE)?;
-    run(visual_genome::SOURCE, raw.join("visual_genome"), &mut report, &mut |p, r| {
-        visual_genome::read(p, &parser, &m, r, progress)
-    });
+    run(
+        visual_genome::SOURCE,
+        raw.join("visual_genome"),
+        &mut report,
+        &mut |p, r| visual_genome::read(p, &parser, &m, r, progress),
+    );
     if found == 0 {
         return Err(BuildError::NoSources(raw.display().to_string()));
     }
@@ -238,7 +266,8 @@ pub fn write(build: &Build, out: &Path) -> Result<(), BuildError> {
     let mut f = std::io::BufWriter::new(std::fs::File::create(&inst).map_err(|e| err(&inst, e))?);
     clarifind_core::corpus::write_records(&mut f, &build.records).map_err(|e| err(&inst, e))?;
     let rep = out.join("report.json");
-    let text = serde_json::to_string_pretty(&build.report).map_err(|e| err(&rep, std::io::Error::other(e)))?;
+    let text = serde_json::to_string_pretty(&build.report)
+        .map_err(|e| err(&rep, std::io::Error::other(e)))?;
     std::fs::write(&rep, text).map_err(|e| err(&rep, e))?;
     Ok(())
 }

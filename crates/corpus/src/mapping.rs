@@ -112,7 +112,10 @@ impl Mapping {
                 }
                 continue;
             }
-            let type_name = TABLE_TYPES.iter().find(|(t, _)| *t == table).map(|(_, n)| *n);
+            let type_name = TABLE_TYPES
+                .iter()
+                .find(|(t, _)| *t == table)
+                .map(|(_, n)| *n);
             let mut entries = BTreeMap::new();
             for (k, v) in body {
                 let Some(v) = v.as_str() else {
@@ -159,7 +162,13 @@ mod tests {
     #[test]
     fn shipped_mappings_are_valid() {
         let s = Schema::default_schema();
-        for src in ["ai2thor", "housekeep", "vicomte", "tidybot", "visual_genome"] {
+        for src in [
+            "ai2thor",
+            "housekeep",
+            "vicomte",
+            "tidybot",
+            "visual_genome",
+        ] {
             Mapping::load(None, src, &s).unwrap();
         }
     }

@@ -52,7 +52,10 @@ pub fn read(
 ) -> Result<Vec<RawRecord>, String> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let scenarios: Vec<Scenario> = serde_yaml::from_str(&text).map_err(|e| {
-        let at = e.location().map(|l| format!(":{}:{}", l.line(), l.column())).unwrap_or_default();
+        let at = e
+            .location()
+            .map(|l| format!(":{}:{}", l.line(), l.column()))
+            .unwrap_or_default();
         format!("{}{at}: {e}", path.display())
     })?;
     let schema = parser.schema();
@@ -65,13 +68,23 @@ pub fn read(
         if room.is_none() {
             report.unmapped(SOURCE, "room", &s.room);
         }
-        for (pi, (obj, recep)) in s.seen_placements.iter().chain(&s.unseen_placements).enumerate() {
+        for (pi, (obj, recep)) in s
+            .seen_placements
+            .iter()
+            .chain(&s.unseen_placements)
+            .enumerate()
+        {
             let parsed = parser.parse_lenient(obj);
             let mut f: Vec<(String, String)> = parsed
                 .features
                 .iter()
                 .filter(|x| keep.contains(&schema.type_name(x.feature.type_id)))
-                .map(|x| (schema.type_name(x.feature.type_id).to_string(), schema.value_name(x.feature).to_string()))
+                .map(|x| {
+                    (
+                        schema.type_name(x.feature.type_id).to_string(),
+                        schema.value_name(x.feature).to_string(),
+                    )
+                })
                 .collect();
             if !f.iter().any(|(t, _)| t == "class") {
                 report.unmapped(SOURCE, "object", obj);

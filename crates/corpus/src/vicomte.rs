@@ -18,11 +18,12 @@ pub const SOURCE: &str = "vicomte";
 
 /// The column order of the upstream files (see `SOURCES.md`).
 pub const COLOURS: [&str; 12] = [
-    "black", "blue", "brown", "gray", "green", "orange", "pink", "purple", "red", "silver", "white", "yellow",
+    "black", "blue", "brown", "gray", "green", "orange", "pink", "purple", "red", "silver",
+    "white", "yellow",
 ];
 pub const MATERIALS: [&str; 18] = [
-    "bronze", "ceramic", "cloth", "concrete", "cotton", "denim", "glass", "gold", "iron", "jade", "leather", "metal",
-    "paper", "plastic", "rubber", "stone", "tin", "wood",
+    "bronze", "ceramic", "cloth", "concrete", "cotton", "denim", "glass", "gold", "iron", "jade",
+    "leather", "metal", "paper", "plastic", "rubber", "stone", "tin", "wood",
 ];
 
 pub fn read(
@@ -62,7 +63,9 @@ pub fn read(
             report.unmapped(SOURCE, "class", name);
             continue;
         };
-        let acc = by_class.entry(class).or_insert_with(|| vec![0.0; columns.len()]);
+        let acc = by_class
+            .entry(class)
+            .or_insert_with(|| vec![0.0; columns.len()]);
         for (a, c) in acc.iter_mut().zip(counts) {
             *a += c.max(0.0);
         }

@@ -102,7 +102,11 @@ impl Lex<'_> {
         if let Some(v) = self.mapping.get(table, &key) {
             return vec![v.to_string()];
         }
-        let phrase: Vec<String> = tokenize(&key).iter().filter(|t| *t != ",").map(|t| canon(t)).collect();
+        let phrase: Vec<String> = tokenize(&key)
+            .iter()
+            .filter(|t| *t != ",")
+            .map(|t| canon(t))
+            .collect();
         let Some(t) = schema.type_id(type_name) else {
             return Vec::new();
         };
@@ -143,10 +147,16 @@ pub fn read(
     };
     let attrs: HashMap<(u64, u64), &Vec<String>> = attributes
         .iter()
-        .flat_map(|im| im.attributes.iter().map(move |a| ((im.image_id, a.object_id), &a.attributes)))
+        .flat_map(|im| {
+            im.attributes
+                .iter()
+                .map(move |a| ((im.image_id, a.object_id), &a.attributes))
+        })
         .collect();
-    let rels: HashMap<u64, &Vec<Relationship>> =
-        relationships.iter().map(|r| (r.image_id, &r.relationships)).collect();
+    let rels: HashMap<u64, &Vec<Relationship>> = relationships
+        .iter()
+        .map(|r| (r.image_id, &r.relationships))
+        .collect();
     let lex = Lex { parser, mapping };
     let bar = progress.bar(objects.len() as u64, "visual genome images");
     let mut out = Vec::new();
@@ -161,11 +171,21 @@ pub fn read(
                 }
             }
         }
-        let room = if rooms.len() == 1 { rooms.into_iter().next() } else { None };
-        let image_rels: &[Relationship] = rels.get(&image.image_id).map(|r| r.as_slice()).unwrap_or(&[]);
+        let room = if rooms.len() == 1 {
+            rooms.into_iter().next()
+        } else {
+            None
+        };
+        let image_rels: &[Relationship] = rels
+            .get(&image.image_id)
+            .map(|r| r.as_slice())
+            .unwrap_or(&[]);
         for o in &image.objects {
             let names = o.all_names();
-            let Some(class) = names.iter().find_map(|n| lex.values(n, "class").into_iter().next()) else {
+            let Some(class) = names
+                .iter()
+                .find_map(|n| lex.values(n, "class").into_iter().next())
+            else {
                 continue;
             };
             let mut f: Vec<(String, String)> = vec![("class".into(), class)];
@@ -174,7 +194,11 @@ pub fn read(
                     f.push((t.to_string(), v));
                 }
             };
-            for a in attrs.get(&(image.image_id, o.object_id)).map(|v| v.as_slice()).unwrap_or(&[]) {
+            for a in attrs
+                .get(&(image.image_id, o.object_id))
+                .map(|v| v.as_slice())
+                .unwrap_or(&[])
+            {
                 for t in ["colour", "material", "fullness", "cleanliness"] {
                     for v in lex.values(a, t) {
                         add(t, v);
@@ -182,7 +206,10 @@ pub fn read(
                 }
             }
             let mut location = None;
-            for r in image_rels.iter().filter(|r| r.subject.object_id == o.object_id) {
+            for r in image_rels
+                .iter()
+                .filter(|r| r.subject.object_id == o.object_id)
+            {
                 let predicate = r.predicate.trim().to_lowercase();
                 let kind = mapping.get("predicates", &predicate);
                 if kind.is_none() {

@@ -1,0 +1,357 @@
+//! Corpus build on small hand-made fixtures in each source's format, and (when the shared
+//! data is present) on the real sources.
+
+use clarifind_core::corpus::{InstanceRecord, Split};
+use clarifind_core::Schema;
+use clarifind_corpus::{build, split, BuildError, BuildOptions, CorpusStats, Progress, RawRecord};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+fn fixtures() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/sources")
+}
+
+/// Lays the fixtures out under the upstream file names in a fresh folder.
+fn raw_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("clarifind-corpus-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    let f = fixtures();
+    for (from, to) in [
+        ("ai2thor.json", "ai2thor/ai2thor-object-metadata.json"),
+        ("housekeep.csv", "housekeep/housekeep-votes.csv"),
+        ("vicomte-colour.json", "vicomte/color-dist.jsonl"),
+        ("vicomte-material.json", "vicomte/material-dist.jsonl"),
+        ("tidybot.yml", "tidybot/scenarios.yml"),
+        ("visual_genome/objects.json", "visual_genome/objects.json"),
+        (
+            "visual_genome/attributes.json",
+            "visual_genome/attributes.json",
+        ),
+        (
+            "visual_genome/relationships.json",
+            "visual_genome/relationships.json",
+        ),
+    ] {
+        let dst = d.join(to);
+        std::fs::create_dir_all(dst.parent().unwrap()).unwrap();
+        std::fs::copy(f.join(from), dst).unwrap();
+    }
+    d
+}
+
+fn feats(r: &InstanceRecord) -> Vec<String> {
+    let mut v: Vec<String> = r.features.iter().map(|(t, v)| format!("{t}={v}")).collect();
+    v.sort();
+    v
+}
+
+fn find<'a>(records: &'a [InstanceRecord], source: &str, id: &str) -> &'a InstanceRecord {
+    records
+        .iter()
+        .find(|r| r.source == source && r.source_id == id)
+        .unwrap_or_else(|| panic!("no {source} instance {id}"))
+}
+
+fn run(raw: &Path) -> clarifind_corpus::Build {
+    build(
+        &Schema::default_schema(),
+        &BuildOptions::new(raw),
+        &Progress::hidden(),
+    )
+    .unwrap()
+}
+
+#[test]
+fn every_source_maps_its_fixture() {
+    let b = run(&raw_dir("all"));
+    let r = &b.records;
+    let counts = &b.report.instances;
+    assert_eq!(counts["ai2thor"], 9, "{counts:?}");
+    assert_eq!(counts["housekeep"], 6);
+    assert_eq!(counts["vicomte"], 7);
+    assert_eq!(counts["tidybot"], 4);
+    assert_eq!(counts["visual_genome"], 4);
+
+    // AI2-THOR: location from the parent receptacle, references by distance (knife is
+    // nearer than the mug), materials mapped (Ceramic -> porcelain), states as recorded.
+    assert_eq!(
+        feats(find(r, "ai2thor", "kitchens/0/Fork|1")),
+        vec![
+            "class=fork",
+            "location=counter",
+            "material=metal",
+            "reference object=cup",
+            "reference object=knife",
+            "room=kitchen"
+        ]
+    );
+    assert_eq!(
+        feats(find(r, "ai2thor", "kitchens/0/Mug|1")),
+        vec![
+            "class=cup",
+            "cleanliness=dirty",
+            "fullness=empty",
+            "location=counter",
+            "material=porcelain",
+            "reference object=knife",
+            "room=kitchen"
+        ]
+    );
+    // Furniture with no receptacle standing at floor level is on the floor.
+    assert_eq!(
+        feats(find(r, "ai2thor", "kitchens/0/Fridge|1")),
+        vec!["class=refrigerator", "location=floor", "room=kitchen"]
+    );
+    // A parent receptacle that is a reference class gives the reference, not a location.
+    assert_eq!(
+        feats(find(r, "ai2thor", "bedrooms/0/Laptop|1")),
+        vec![
+            "class=laptop",
+            "material=metal",
+            "material=plastic",
+            "reference object=bed",
+            "room=bedroom"
+        ]
+    );
+    assert_eq!(
+        feats(find(r, "ai2thor", "kitchens/1/Bowl|1")),
+        vec![
+            "class=bowl",
+            "location=kitchen table",
+            "material=glass",
+            "room=kitchen"
+        ]
+    );
+    let un = &b.report.unmapped["ai2thor"];
+    assert_eq!(un["object type"]["Spatula"], 1);
+    assert_eq!(un["material"]["Fabric"], 2);
+    assert_eq!(un["receptacle"]["Dresser"], 1);
+    assert_eq!(un["scene group (no room label)"]["robothor"], 1);
+    assert!(!r.iter().any(|x| x.source_id.starts_with("robothor")));
+
+    // Housekeep: vote weights, room-specific table mapping, receptacle references.
+    let fork = find(r, "housekeep", "fork/kitchen/counter");
+    assert!((fork.weight - 0.9).abs() < 1e-12);
+    assert_eq!(
+        feats(find(r, "housekeep", "fork/kitchen/table")),
+        vec!["class=fork", "location=kitchen table", "room=kitchen"]
+    );
+    assert_eq!(
+        feats(find(r, "housekeep", "fork/bedroom/table")),
+        vec!["class=fork", "room=bedroom"]
+    );
+    assert_eq!(
+        feats(find(r, "housekeep", "mug/home_office/shelf")),
+        vec!["class=cup", "location=shelf", "room=office"]
+    );
+    assert_eq!(
+        feats(find(r, "housekeep", "laptop/bedroom/bed")),
+        vec!["class=laptop", "reference object=bed", "room=bedroom"]
+    );
+    assert!((find(r, "housekeep", "laptop/bedroom/bed").weight - 0.7).abs() < 1e-12);
+    assert!(b.report.unmapped["housekeep"]["object"].contains_key("action_figure"));
+    assert!(b.report.unmapped["housekeep"]["room"].contains_key("closet"));
+    assert!(
+        b.report
+            .skipped
+            .iter()
+            .any(|s| s.contains("housekeep-votes.csv:10:") && s.contains("not-a-number")),
+        "{:?}",
+        b.report.skipped
+    );
+
+    // ViComTe: class-level proportions, merged classes (mug + cup) and materials (iron -> metal).
+    assert!((find(r, "vicomte", "colour/fork/silver").weight - 0.75).abs() < 1e-12);
+    assert!((find(r, "vicomte", "colour/cup/white").weight - 0.6).abs() < 1e-12);
+    assert!((find(r, "vicomte", "material/fork/metal").weight - 25.0 / 30.0).abs() < 1e-12);
+    assert!(
+        !r.iter().any(|x| x.source_id.starts_with("colour/clock")),
+        "below min_count"
+    );
+    assert!(b
+        .report
+        .skipped
+        .iter()
+        .any(|s| s.contains("'spoon' has 17 counts")));
+    assert!(b.report.unmapped["vicomte"]["material"].contains_key("cloth"));
+
+    // TidyBot: object strings through the parser, receptacles through mapping and lexicon.
+    assert_eq!(
+        feats(find(r, "tidybot", "scenario0/0/silver fork")),
+        vec!["class=fork", "colour=silver", "room=kitchen"]
+    );
+    assert_eq!(
+        feats(find(r, "tidybot", "scenario0/1/white mug")),
+        vec![
+            "class=cup",
+            "colour=white",
+            "location=shelf",
+            "room=kitchen"
+        ]
+    );
+    assert_eq!(
+        feats(find(r, "tidybot", "scenario0/3/black laptop")),
+        vec![
+            "class=laptop",
+            "colour=black",
+            "reference object=couch",
+            "room=kitchen"
+        ]
+    );
+    assert_eq!(
+        feats(find(r, "tidybot", "scenario1/0/red book")),
+        vec!["class=book", "colour=red", "location=coffee table"]
+    );
+    assert!(b.report.unmapped["tidybot"]["object"].contains_key("Lego brick"));
+    assert!(b.report.unmapped["tidybot"]["receptacle"].contains_key("drawer"));
+
+    // Visual Genome: attributes, place and near relationships, room from one cue only.
+    assert_eq!(
+        feats(find(r, "visual_genome", "1/10")),
+        vec![
+            "class=fork",
+            "cleanliness=dirty",
+            "colour=silver",
+            "location=counter",
+            "material=metal",
+            "reference object=cup",
+            "room=kitchen"
+        ]
+    );
+    // Two room cues (bed, couch) in image 2: no room.
+    assert_eq!(
+        feats(find(r, "visual_genome", "2/20")),
+        vec!["class=laptop", "colour=gray", "reference object=bed"]
+    );
+    assert!(b.report.unmapped["visual_genome"]["predicate"].contains_key("wears"));
+}
+
+/// The key that must not straddle splits, recovered from the source id.
+fn group_of(r: &InstanceRecord) -> String {
+    let parts: Vec<&str> = r.source_id.split('/').collect();
+    match r.source.as_str() {
+        "ai2thor" => format!("{}/{}", parts[0], parts[1]),
+        "vicomte" => parts[1].to_string(),
+        _ => parts[0].to_string(),
+    }
+}
+
+fn assert_no_leak(records: &[InstanceRecord]) {
+    let mut seen: HashMap<(String, String), Split> = HashMap::new();
+    for r in records {
+        let s = r.split.expect("every built instance has a split");
+        let key = (r.source.clone(), group_of(r));
+        if let Some(prev) = seen.insert(key.clone(), s) {
+            assert_eq!(prev, s, "{key:?} is in two splits");
+        }
+    }
+}
+
+#[test]
+fn splits_do_not_leak_and_are_deterministic() {
+    let raw = raw_dir("split");
+    let a = run(&raw);
+    let b = run(&raw);
+    assert_eq!(a.records, b.records, "same seed, same corpus");
+    assert_no_leak(&a.records);
+}
+
+#[test]
+fn split_proportions() {
+    let records: Vec<RawRecord> = (0..200)
+        .map(|i| RawRecord {
+            source: "x",
+            source_id: format!("g{}/{i}", i / 2),
+            group: format!("g{}", i / 2),
+            features: vec![("class".into(), "fork".into())],
+            weight: 1.0,
+        })
+        .collect();
+    let out = split(records, &BuildOptions::new("unused"));
+    let count = |s: Split| out.iter().filter(|r| r.split == Some(s)).count();
+    assert_eq!(
+        (
+            count(Split::Train),
+            count(Split::Validation),
+            count(Split::Test)
+        ),
+        (140, 30, 30)
+    );
+    assert_no_leak(&out);
+}
+
+#[test]
+fn bad_input_is_reported_and_the_build_goes_on() {
+    let s = Schema::default_schema();
+    let err = build(
+        &s,
+        &BuildOptions::new("/nonexistent/raw"),
+        &Progress::hidden(),
+    )
+    .unwrap_err();
+    assert!(matches!(err, BuildError::MissingRaw(_)));
+    let empty = std::env::temp_dir().join(format!("clarifind-empty-{}", std::process::id()));
+    std::fs::create_dir_all(&empty).unwrap();
+    assert!(matches!(
+        build(&s, &BuildOptions::new(&empty), &Progress::hidden()),
+        Err(BuildError::NoSources(_))
+    ));
+    let raw = raw_dir("malformed");
+    std::fs::write(
+        raw.join("ai2thor/ai2thor-object-metadata.json"),
+        "{\"kitchens\": [[{\"objectType\": }]]}",
+    )
+    .unwrap();
+    let b = run(&raw);
+    let msg = b
+        .report
+        .skipped
+        .iter()
+        .find(|m| m.starts_with("ai2thor skipped"))
+        .expect("ai2thor reported");
+    assert!(msg.contains("ai2thor-object-metadata.json:1:"), "{msg}");
+    assert!(!b.report.instances.contains_key("ai2thor"));
+    assert_eq!(
+        b.report.instances["housekeep"], 6,
+        "the other sources still build"
+    );
+    std::fs::remove_dir_all(raw.join("visual_genome")).unwrap();
+    let b = run(&raw);
+    assert!(b
+        .report
+        .missing
+        .iter()
+        .any(|m| m.starts_with("visual_genome")));
+}
+
+#[test]
+fn real_sources_headline_counts() {
+    let raw = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/raw");
+    if !raw.exists() {
+        eprintln!("skipping: {} not present", raw.display());
+        return;
+    }
+    let b = run(&raw);
+    let c = &b.report.instances;
+    assert_eq!(c["ai2thor"], 1237);
+    assert_eq!(c["housekeep"], 3358);
+    assert_eq!(c["vicomte"], 555);
+    assert_eq!(c["tidybot"], 277);
+    assert_no_leak(&b.records);
+    let schema = Schema::default_schema();
+    let stats = CorpusStats::from_records(&b.records);
+    let gaps = stats.uncovered(&schema);
+    // Every room has instances; of the locations only "wall" is a known gap (SOURCES.md).
+    assert!(!gaps.contains_key("room"), "{gaps:?}");
+    assert_eq!(gaps.get("location"), Some(&vec!["wall".to_string()]));
+    // The shipped corpus build is this build.
+    let shipped = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../corpus/instances.jsonl");
+    let on_disk = CorpusStats::read(&shipped).unwrap();
+    let first_diff = on_disk.iter().zip(&b.records).position(|(a, b)| a != b);
+    assert!(
+        on_disk.len() == b.records.len() && first_diff.is_none(),
+        "corpus/ is stale (first difference at {first_diff:?}, {} vs {} instances): rerun `clarifind corpus build`",
+        on_disk.len(),
+        b.records.len()
+    );
+}

@@ -1,0 +1,287 @@
+//! Evaluation of knowledge models on corpus splits: HIT@1/@3 for room and location (the
+//! analogue of the paper's Table "semantic_results") and the confidence analysis of its
+//! section "Confidence Values and Thresholds", from which theta is chosen.
+//!
+//! Protocol: for the room, the evidence is every feature of the instance except room and
+//! location; for the location, every feature except the location (the room included,
+//! as in iterative prediction). Instances without the target type are skipped. Scores
+//! are weighted by instance weight (Housekeep rows carry their votes) and ties are
+//! ranked pessimistically.
+
+use clarifind_core::corpus::{Instance, Split};
+use clarifind_core::{Evidence, KnowledgeError, KnowledgeModel, TypeId};
+use serde::Serialize;
+
+/// Mean and standard deviation (weighted).
+#[derive(Debug, Clone, Copy, Default, Serialize, PartialEq)]
+pub struct MeanStd {
+    pub mean: f64,
+    pub std: f64,
+    pub n: usize,
+}
+
+fn mean_std(values: &[(f64, f64)]) -> MeanStd {
+    let w: f64 = values.iter().map(|v| v.1).sum();
+    if w <= 0.0 {
+        return MeanStd::default();
+    }
+    let mean = values.iter().map(|(x, wt)| x * wt).sum::<f64>() / w;
+    let var = values
+        .iter()
+        .map(|(x, wt)| wt * (x - mean).powi(2))
+        .sum::<f64>()
+        / w;
+    MeanStd {
+        mean,
+        std: var.sqrt(),
+        n: values.len(),
+    }
+}
+
+#[derive(Debug, Clone, Default, Serialize, PartialEq)]
+pub struct TargetEval {
+    pub instances: usize,
+    pub hit1: f64,
+    pub hit3: f64,
+    /// Confidence C of correct (HIT@1) and incorrect predictions.
+    pub confidence_correct: MeanStd,
+    pub confidence_incorrect: MeanStd,
+}
+
+impl TargetEval {
+    /// The threshold halfway between the mean confidences of correct and incorrect
+    /// predictions: below it a prediction is more likely wrong than right.
+    pub fn midpoint_threshold(&self) -> f64 {
+        (self.confidence_correct.mean + self.confidence_incorrect.mean) / 2.0
+    }
+}
+
+#[derive(Debug, Clone, Default, Serialize, PartialEq)]
+pub struct CorpusEval {
+    pub model: String,
+    pub split: String,
+    pub room: TargetEval,
+    pub location: TargetEval,
+}
+
+const BATCH: usize = 256;
+
+fn evaluate_target(
+    model: &dyn KnowledgeModel,
+    instances: &[&Instance],
+    target: TypeId,
+    drop: &[TypeId],
+) -> Result<TargetEval, KnowledgeError> {
+    let mut rows = Vec::new();
+    for inst in instances {
+        let truths: Vec<_> = inst
+            .features
+            .iter()
+            .filter(|f| f.type_id == target)
+            .map(|f| f.value)
+            .collect();
+        if truths.is_empty() {
+            continue;
+        }
+        let evidence = Evidence::from_features(
+            inst.features
+                .iter()
+                .copied()
+                .filter(|f| !drop.contains(&f.type_id)),
+        );
+        rows.push((evidence, truths, inst.weight));
+    }
+    let mut hits1 = 0.0;
+    let mut hits3 = 0.0;
+    let mut total = 0.0;
+    let mut correct = Vec::new();
+    let mut incorrect = Vec::new();
+    for chunk in rows.chunks(BATCH) {
+        let evidence: Vec<Evidence> = chunk.iter().map(|r| r.0.clone()).collect();
+        let dists = model.distributions(&evidence, target)?;
+        for ((_, truths, w), d) in chunk.iter().zip(&dists) {
+            // An instance with several true values (rare) counts a hit for any of them.
+            let h1 = truths.iter().any(|&t| d.hit_at(t, 1));
+            let h3 = truths.iter().any(|&t| d.hit_at(t, 3));
+            total += w;
+            if h1 {
+                hits1 += w;
+                correct.push((d.confidence(), *w));
+            } else {
+                incorrect.push((d.confidence(), *w));
+            }
+            if h3 {
+                hits3 += w;
+            }
+        }
+    }
+    let denom = if total > 0.0 { total } else { 1.0 };
+    Ok(TargetEval {
+        instances: rows.len(),
+        hit1: hits1 / denom,
+        hit3: hits3 / denom,
+        confidence_correct: mean_std(&correct),
+        confidence_incorrect: mean_std(&incorrect),
+    })
+}
+
+/// HIT@k and confidence analysis of `model` on the instances of `split`.
+pub fn evaluate_corpus(
+    model: &dyn KnowledgeModel,
+    instances: &[Instance],
+    split: Split,
+) -> Result<CorpusEval, KnowledgeError> {
+    let s = model.schema();
+    let chosen: Vec<&Instance> = instances
+        .iter()
+        .filter(|i| i.split == Some(split))
+        .collect();
+    Ok(CorpusEval {
+        model: model.name(),
+        split: split.name().to_string(),
+        room: evaluate_target(model, &chosen, s.room(), &[s.room(), s.location()])?,
+        location: evaluate_target(model, &chosen, s.location(), &[s.location()])?,
+    })
+}
+
+/// The majority-class baseline: always the most frequent value of the training split.
+pub struct Majority {
+    schema: clarifind_core::Schema,
+    counts: Vec<Vec<f64>>,
+}
+
+impl Majority {
+    pub fn new(schema: clarifind_core::Schema, instances: &[Instance]) -> Self {
+        let mut counts: Vec<Vec<f64>> = schema
+            .type_ids()
+            .map(|t| vec![0.0; schema.num_values(t)])
+            .collect();
+        for i in instances
+            .iter()
+            .filter(|i| i.split.is_none_or(|s| s == Split::Train))
+        {
+            for f in &i.features {
+                counts[f.type_id.0][f.value.0] += i.weight;
+            }
+        }
+        Self { schema, counts }
+    }
+}
+
+impl KnowledgeModel for Majority {
+    fn name(&self) -> String {
+        "majority".into()
+    }
+    fn schema(&self) -> &clarifind_core::Schema {
+        &self.schema
+    }
+    fn distributions(
+        &self,
+        evidence: &[Evidence],
+        query: TypeId,
+    ) -> Result<Vec<clarifind_core::Distribution>, KnowledgeError> {
+        let c = &self.counts[query.0];
+        // A point mass on the most frequent value, so HIT@3 is not flattered by ties.
+        let best = c
+            .iter()
+            .enumerate()
+            .fold(0, |b, (i, &x)| if x > c[b] { i } else { b });
+        let mut scores = vec![0.0; c.len()];
+        scores[best] = 1.0;
+        let d = clarifind_core::Distribution::from_scores(scores).map_err(|source| {
+            KnowledgeError::Distribution {
+                model: self.name(),
+                source,
+            }
+        })?;
+        Ok(vec![d; evidence.len()])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clarifind_core::corpus::InstanceRecord;
+    use clarifind_core::Schema;
+
+    fn inst(s: &Schema, pairs: &[(&str, &str)], split: Split) -> Instance {
+        let mut r = InstanceRecord::new(
+            pairs
+                .iter()
+                .map(|(a, b)| (a.to_string(), b.to_string()))
+                .collect(),
+            1.0,
+            "t",
+            "x",
+        );
+        r.split = Some(split);
+        r.resolve(s, "t", 1).unwrap()
+    }
+
+    #[test]
+    fn hit_at_k_by_hand() {
+        let s = Schema::default_schema();
+        let train = vec![
+            inst(
+                &s,
+                &[
+                    ("class", "fork"),
+                    ("room", "kitchen"),
+                    ("location", "counter"),
+                ],
+                Split::Train,
+            ),
+            inst(
+                &s,
+                &[
+                    ("class", "fork"),
+                    ("room", "kitchen"),
+                    ("location", "counter"),
+                ],
+                Split::Train,
+            ),
+            inst(
+                &s,
+                &[("class", "book"), ("room", "office"), ("location", "shelf")],
+                Split::Train,
+            ),
+        ];
+        let test = vec![
+            inst(
+                &s,
+                &[("class", "fork"), ("room", "kitchen"), ("location", "sink")],
+                Split::Test,
+            ),
+            inst(
+                &s,
+                &[
+                    ("class", "book"),
+                    ("room", "bedroom"),
+                    ("location", "shelf"),
+                ],
+                Split::Test,
+            ),
+        ];
+        let cfg = clarifind_cooccur::CooccurConfig {
+            smoothing: 0.0,
+            ..Default::default()
+        };
+        let m = clarifind_cooccur::CooccurModel::build(s.clone(), &train, cfg).unwrap();
+        let all: Vec<Instance> = train.into_iter().chain(test).collect();
+        let e = evaluate_corpus(&m, &all, Split::Test).unwrap();
+        // Room: fork -> kitchen (hit), book -> office (miss; bedroom has p = 0 and ties
+        // with five other rooms at 0, so its pessimistic rank is 7: no HIT@3 either).
+        assert_eq!(e.room.instances, 2);
+        assert!((e.room.hit1 - 0.5).abs() < 1e-12);
+        assert!((e.room.hit3 - 0.5).abs() < 1e-12);
+        assert!((e.room.confidence_correct.mean - 1.0).abs() < 1e-12);
+        // Location: fork+kitchen -> counter (sink misses), book+bedroom -> shelf (hit).
+        assert!((e.location.hit1 - 0.5).abs() < 1e-12);
+        let maj = Majority::new(s, &all);
+        let b = evaluate_corpus(&maj, &all, Split::Test).unwrap();
+        assert!(
+            (b.room.hit1 - 0.5).abs() < 1e-12,
+            "kitchen is the majority room"
+        );
+    }
+}
