@@ -12,9 +12,20 @@ $bin corpus build --raw "$raw" --out corpus --seed 0
 $bin corpus stats --corpus corpus --out docs/corpus.md
 
 # The paper's Co-Occur rule (mean of per-feature frequencies) and the naive-Bayes
-# product, both with Laplace smoothing 1; theta is chosen on the validation split below.
-$bin train --model cooccur --corpus corpus --combine mean --smoothing 1 --threshold 0.52 --out models/cooccur-mean.json
-$bin train --model cooccur --corpus corpus --combine product --smoothing 1 --threshold 0.66 --out models/cooccur.json
+# product, both with Laplace smoothing 1. Theta is then chosen on the validation split:
+# the midpoint between the mean room confidence of correct and incorrect predictions.
+theta_for() { # model file -> midpoint threshold on validation
+  $bin eval corpus --corpus corpus --split validation --model "$1" --json target/theta.json >/dev/null
+  python3 -c 'import json; r = json.load(open("target/theta.json"))[-1]["room"]; print(round((r["confidence_correct"]["mean"] + r["confidence_incorrect"]["mean"]) / 2, 2))'
+}
+mkdir -p target
+for combine in mean product; do
+  out=models/cooccur.json; [ "$combine" = mean ] && out=models/cooccur-mean.json
+  $bin train --model cooccur --corpus corpus --combine $combine --smoothing 1 --out "$out"
+  theta=$(theta_for "$out")
+  $bin train --model cooccur --corpus corpus --combine $combine --smoothing 1 --threshold "$theta" --out "$out"
+  echo "$combine: theta $theta"
+done
 
 $bin eval corpus --corpus corpus --split validation \
   --model models/cooccur-mean.json --model models/cooccur.json --out target/validation.md

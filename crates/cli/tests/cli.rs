@@ -224,6 +224,9 @@ fn shipped_default_model_answers() {
 fn shipped_model_is_rebuilt_from_the_shipped_corpus() {
     // models/cooccur.json must be what scripts/regenerate.sh makes from corpus/.
     let out = tmp("rebuild").join("cooccur.json");
+    let shipped = std::fs::read(root().join("models/cooccur.json")).unwrap();
+    let meta: serde_json::Value = serde_json::from_slice(&shipped).unwrap();
+    let theta = meta["config"]["threshold"].as_f64().unwrap().to_string();
     let o = bin()
         .current_dir(root())
         .args([
@@ -237,14 +240,13 @@ fn shipped_model_is_rebuilt_from_the_shipped_corpus() {
             "--smoothing",
             "1",
             "--threshold",
-            "0.66",
+            &theta,
             "--out",
         ])
         .arg(&out)
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let shipped = std::fs::read(root().join("models/cooccur.json")).unwrap();
     assert!(
         std::fs::read(&out).unwrap() == shipped,
         "models/cooccur.json is stale: run scripts/regenerate.sh"

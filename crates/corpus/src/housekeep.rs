@@ -17,6 +17,7 @@ pub const SOURCE: &str = "housekeep";
 pub fn read(
     path: &Path,
     mapping: &Mapping,
+    parser: &clarifind_parse::Parser,
     report: &mut BuildReport,
     progress: &Progress,
 ) -> Result<Vec<RawRecord>, String> {
@@ -76,7 +77,7 @@ pub fn read(
             continue;
         }
         let (obj, room, recep) = (field(c_obj), field(c_room), field(c_recep));
-        let Some(class) = mapping.get("classes", obj) else {
+        let Some(class) = crate::class_of(obj, mapping, parser) else {
             report.unmapped(SOURCE, "object", obj);
             continue;
         };

@@ -27,6 +27,27 @@ use std::path::{Path, PathBuf};
 
 pub use stats::{CorpusStats, StatsError};
 
+/// The schema class a source's object name means: the mapping file first, then the
+/// schema lexicon (names and synonyms, plurals folded; `_` read as a space), so common
+/// names need no hand-written entry.
+pub fn class_of(name: &str, mapping: &Mapping, parser: &Parser) -> Option<String> {
+    if let Some(v) = mapping.get("classes", name) {
+        return Some(v.to_string());
+    }
+    let schema = parser.schema();
+    let class = schema.type_id("class")?;
+    let words: Vec<String> = clarifind_parse::text::tokenize(&name.replace('_', " "))
+        .iter()
+        .filter(|t| *t != ",")
+        .map(|t| clarifind_parse::text::canon(t))
+        .collect();
+    let readings = parser.lexicon().lookup(&words.join(" "))?;
+    readings
+        .iter()
+        .find(|f| f.type_id == class)
+        .map(|f| schema.value_name(*f).to_string())
+}
+
 /// A source reader: the file or folder to read, the report to add to.
 type Reader<'a> = dyn FnMut(&Path, &mut BuildReport) -> Result<Vec<RawRecord>, String> + 'a;
 
@@ -174,20 +195,20 @@ pub fn build(
         housekeep::SOURCE,
         raw.join("housekeep/housekeep-votes.csv"),
         &mut report,
-        &mut |p, r| housekeep::read(p, &m, r, progress),
+        &mut |p, r| housekeep::read(p, &m, &parser, r, progress),
     );
     let m = map(vicomte::SOURCE)?;
     run(
         "vicomte colour",
         raw.join("vicomte/color-dist.jsonl"),
         &mut report,
-        &mut |p, r| vicomte::read(p, "colour", &m, r, progress),
+        &mut |p, r| vicomte::read(p, "colour", &m, &parser, r, progress),
     );
     run(
         "vicomte material",
         raw.join("vicomte/material-dist.jsonl"),
         &mut report,
-        &mut |p, r| vicomte::read(p, "material", &m, r, progress),
+        &mut |p, r| vicomte::read(p, "material", &m, &parser, r, progress),
     );
     let m = map(tidybot::SOURCE)?;
     run(

@@ -30,6 +30,7 @@ pub fn read(
     path: &Path,
     attribute: &str,
     mapping: &Mapping,
+    parser: &clarifind_parse::Parser,
     report: &mut BuildReport,
     progress: &Progress,
 ) -> Result<Vec<RawRecord>, String> {
@@ -46,7 +47,7 @@ pub fn read(
     names.sort();
     let bar = progress.bar(names.len() as u64, &format!("vicomte {type_name}"));
     // Several source classes may map to one schema class (mug, cup): sum their counts.
-    let mut by_class: BTreeMap<&str, Vec<f64>> = BTreeMap::new();
+    let mut by_class: BTreeMap<String, Vec<f64>> = BTreeMap::new();
     for name in names {
         bar.inc(1);
         let counts = &data[name];
@@ -59,7 +60,7 @@ pub fn read(
             ));
             continue;
         }
-        let Some(class) = mapping.get("classes", name) else {
+        let Some(class) = crate::class_of(name, mapping, parser) else {
             report.unmapped(SOURCE, "class", name);
             continue;
         };
@@ -95,8 +96,11 @@ pub fn read(
             out.push(RawRecord {
                 source: SOURCE,
                 source_id: format!("{type_name}/{class}/{v}"),
-                group: class.to_string(),
-                features: vec![("class".into(), class.into()), (type_name.into(), v.into())],
+                group: class.clone(),
+                features: vec![
+                    ("class".into(), class.clone()),
+                    (type_name.into(), v.into()),
+                ],
                 weight: n / total * per_class,
             });
         }

@@ -334,8 +334,8 @@ fn real_sources_headline_counts() {
     let b = run(&raw);
     let c = &b.report.instances;
     assert_eq!(c["ai2thor"], 1237);
-    assert_eq!(c["housekeep"], 3358);
-    assert_eq!(c["vicomte"], 555);
+    assert_eq!(c["housekeep"], 3562);
+    assert_eq!(c["vicomte"], 574);
     assert_eq!(c["tidybot"], 277);
     assert_no_leak(&b.records);
     let schema = Schema::default_schema();
