@@ -147,9 +147,9 @@ impl InstanceRecord {
     }
 }
 
-/// Reads a JSONL corpus file and resolves every instance against `schema`. Blank lines
-/// are skipped; any other bad line is an error naming the file and line.
-pub fn read_instances(path: &Path, schema: &Schema) -> Result<Vec<Instance>, CorpusError> {
+/// Reads a JSONL corpus file as written, with the line number of each record. Blank
+/// lines are skipped; any other bad line is an error naming the file and line.
+pub fn read_records(path: &Path) -> Result<Vec<(usize, InstanceRecord)>, CorpusError> {
     let name = path.display().to_string();
     let file = std::fs::File::open(path).map_err(|source| CorpusError::Io {
         path: name.clone(),
@@ -170,9 +170,18 @@ pub fn read_instances(path: &Path, schema: &Schema) -> Result<Vec<Instance>, Cor
                 line: i + 1,
                 message: e.to_string(),
             })?;
-        out.push(record.resolve(schema, &name, i + 1)?);
+        out.push((i + 1, record));
     }
     Ok(out)
+}
+
+/// Reads a JSONL corpus file and resolves every instance against `schema`.
+pub fn read_instances(path: &Path, schema: &Schema) -> Result<Vec<Instance>, CorpusError> {
+    let name = path.display().to_string();
+    read_records(path)?
+        .into_iter()
+        .map(|(line, r)| r.resolve(schema, &name, line))
+        .collect()
 }
 
 pub fn write_records<W: Write>(out: &mut W, records: &[InstanceRecord]) -> std::io::Result<()> {

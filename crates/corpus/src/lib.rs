@@ -25,7 +25,7 @@ use report::BuildReport;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
-pub use stats::{CorpusStats, StatsError};
+pub use stats::CorpusStats;
 
 /// The schema class a source's object name means: the mapping file first, then the
 /// schema lexicon (names and synonyms, plurals folded; `_` read as a space), so common

@@ -1,28 +1,11 @@
 //! The coverage report of a corpus build (`clarifind corpus stats`).
 
 use crate::report::BuildReport;
-use clarifind_core::corpus::{InstanceRecord, Split};
+use clarifind_core::corpus::{CorpusError, InstanceRecord, Split};
 use clarifind_core::Schema;
 use std::collections::BTreeMap;
 use std::fmt::Write;
-use std::io::BufRead;
 use std::path::Path;
-
-#[derive(Debug, thiserror::Error)]
-pub enum StatsError {
-    #[error("cannot read {path}: {source}")]
-    Io {
-        path: String,
-        #[source]
-        source: std::io::Error,
-    },
-    #[error("{path}:{line}: {message}")]
-    Malformed {
-        path: String,
-        line: usize,
-        message: String,
-    },
-}
 
 #[derive(Debug, Default)]
 pub struct CorpusStats {
@@ -81,30 +64,11 @@ impl CorpusStats {
         s
     }
 
-    pub fn read(path: &Path) -> Result<Vec<InstanceRecord>, StatsError> {
-        let p = path.display().to_string();
-        let file = std::fs::File::open(path).map_err(|source| StatsError::Io {
-            path: p.clone(),
-            source,
-        })?;
-        let mut out = Vec::new();
-        for (i, line) in std::io::BufReader::new(file).lines().enumerate() {
-            let line = line.map_err(|source| StatsError::Io {
-                path: p.clone(),
-                source,
-            })?;
-            if line.trim().is_empty() {
-                continue;
-            }
-            out.push(
-                serde_json::from_str(&line).map_err(|e| StatsError::Malformed {
-                    path: p.clone(),
-                    line: i + 1,
-                    message: e.to_string(),
-                })?,
-            );
-        }
-        Ok(out)
+    pub fn read(path: &Path) -> Result<Vec<InstanceRecord>, CorpusError> {
+        Ok(clarifind_core::corpus::read_records(path)?
+            .into_iter()
+            .map(|(_, r)| r)
+            .collect())
     }
 
     /// Schema values that no instance has, per type.
