@@ -502,3 +502,61 @@ mod tests {
         ));
     }
 }
+
+#[cfg(test)]
+mod properties {
+    use super::*;
+    use clarifind_core::{Feature, ValueId};
+    use proptest::prelude::*;
+
+    fn model(combine: Combine) -> CooccurModel {
+        let s = Schema::default_schema();
+        let text = include_str!("../../../fixtures/tiny-corpus.jsonl");
+        let instances: Vec<Instance> = text
+            .lines()
+            .enumerate()
+            .map(|(i, l)| {
+                serde_json::from_str::<clarifind_core::corpus::InstanceRecord>(l)
+                    .unwrap()
+                    .resolve(&s, "tiny", i + 1)
+                    .unwrap()
+            })
+            .collect();
+        let cfg = CooccurConfig {
+            combine,
+            ..Default::default()
+        };
+        CooccurModel::build(s, &instances, cfg).unwrap()
+    }
+
+    proptest! {
+        /// For any evidence, every distribution sums to one, and a batch gives exactly what
+        /// the same evidence sets give one by one.
+        #[test]
+        fn batch_equals_one_by_one(
+            picks in proptest::collection::vec(proptest::collection::vec((0usize..8, 0usize..49), 0..5), 1..6),
+            product in any::<bool>(),
+        ) {
+            let m = model(if product { Combine::Product } else { Combine::Mean });
+            let s = m.schema().clone();
+            let batch: Vec<Evidence> = picks
+                .iter()
+                .map(|p| {
+                    Evidence::from_features(p.iter().map(|&(t, v)| {
+                        let t = clarifind_core::TypeId(t);
+                        Feature::new(t, ValueId(v % s.num_values(t)))
+                    }))
+                })
+                .collect();
+            for q in [s.room(), s.location(), s.type_id("colour").unwrap()] {
+                let together = m.distributions(&batch, q).unwrap();
+                prop_assert_eq!(together.len(), batch.len());
+                for (e, d) in batch.iter().zip(&together) {
+                    let sum: f64 = d.probs().iter().sum();
+                    prop_assert!((sum - 1.0).abs() < 1e-9);
+                    prop_assert_eq!(&m.distribution(e, q).unwrap(), d);
+                }
+            }
+        }
+    }
+}
