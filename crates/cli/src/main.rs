@@ -43,9 +43,16 @@ fn main() {
         Command::Eval(c) => eval_cmd::run(c),
     };
     if let Err(e) = result {
-        eprintln!("error: {e}");
+        // Library errors already quote their source in their message; print a cause only
+        // when it says something new.
+        let mut shown = e.to_string();
+        eprintln!("error: {shown}");
         for cause in e.chain().skip(1) {
-            eprintln!("  caused by: {cause}");
+            let c = cause.to_string();
+            if !shown.contains(&c) {
+                eprintln!("  caused by: {c}");
+                shown.push_str(&c);
+            }
         }
         std::process::exit(1);
     }
