@@ -511,17 +511,9 @@ mod properties {
 
     fn model(combine: Combine) -> CooccurModel {
         let s = Schema::default_schema();
-        let text = include_str!("../../../fixtures/tiny-corpus.jsonl");
-        let instances: Vec<Instance> = text
-            .lines()
-            .enumerate()
-            .map(|(i, l)| {
-                serde_json::from_str::<clarifind_core::corpus::InstanceRecord>(l)
-                    .unwrap()
-                    .resolve(&s, "tiny", i + 1)
-                    .unwrap()
-            })
-            .collect();
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../fixtures/tiny-corpus.jsonl");
+        let instances = clarifind_core::corpus::read_instances(&path, &s).unwrap();
         let cfg = CooccurConfig {
             combine,
             ..Default::default()

@@ -28,24 +28,13 @@ use std::path::{Path, PathBuf};
 pub use stats::CorpusStats;
 
 /// The schema class a source's object name means: the mapping file first, then the
-/// schema lexicon (names and synonyms, plurals folded; `_` read as a space), so common
+/// schema lexicon (names and synonyms, plurals folded; `_` splits words), so common
 /// names need no hand-written entry.
 pub fn class_of(name: &str, mapping: &Mapping, parser: &Parser) -> Option<String> {
     if let Some(v) = mapping.get("classes", name) {
         return Some(v.to_string());
     }
-    let schema = parser.schema();
-    let class = schema.type_id("class")?;
-    let words: Vec<String> = clarifind_parse::text::tokenize(&name.replace('_', " "))
-        .iter()
-        .filter(|t| *t != ",")
-        .map(|t| clarifind_parse::text::canon(t))
-        .collect();
-    let readings = parser.lexicon().lookup(&words.join(" "))?;
-    readings
-        .iter()
-        .find(|f| f.type_id == class)
-        .map(|f| schema.value_name(*f).to_string())
+    parser.values_named(name, "class").into_iter().next()
 }
 
 /// A source reader: the file or folder to read, the report to add to.

@@ -6,7 +6,6 @@
 use crate::mapping::Mapping;
 use crate::report::BuildReport;
 use crate::{Progress, RawRecord};
-use clarifind_parse::text::{canon, tokenize};
 use clarifind_parse::Parser;
 use serde::Deserialize;
 use std::path::Path;
@@ -27,18 +26,11 @@ fn receptacle(parser: &Parser, mapping: &Mapping, recep: &str) -> (Option<String
     let mut loc = mapping.get("locations", &key).map(str::to_string);
     let mut reference = mapping.get("references", &key).map(str::to_string);
     if loc.is_none() && reference.is_none() {
-        let schema = parser.schema();
-        let phrase: Vec<String> = tokenize(&key).iter().map(|t| canon(t)).collect();
-        if let Some(readings) = parser.lexicon().lookup(&phrase.join(" ")) {
-            for f in readings {
-                if f.type_id == schema.location() && loc.is_none() {
-                    loc = Some(schema.value_name(*f).to_string());
-                }
-                if Some(f.type_id) == schema.type_id("reference object") && reference.is_none() {
-                    reference = Some(schema.value_name(*f).to_string());
-                }
-            }
-        }
+        loc = parser.values_named(&key, "location").into_iter().next();
+        reference = parser
+            .values_named(&key, "reference object")
+            .into_iter()
+            .next();
     }
     (loc, reference)
 }

@@ -14,7 +14,6 @@
 use crate::mapping::Mapping;
 use crate::report::BuildReport;
 use crate::{Progress, RawRecord};
-use clarifind_parse::text::{canon, tokenize};
 use clarifind_parse::Parser;
 use serde::Deserialize;
 use std::collections::{BTreeSet, HashMap};
@@ -90,7 +89,6 @@ struct Lex<'a> {
 impl Lex<'_> {
     /// Schema values of `type_name` that a name can mean.
     fn values(&self, name: &str, type_name: &str) -> Vec<String> {
-        let schema = self.parser.schema();
         let key = name.trim().to_lowercase();
         let table = match type_name {
             "class" => "classes",
@@ -102,24 +100,7 @@ impl Lex<'_> {
         if let Some(v) = self.mapping.get(table, &key) {
             return vec![v.to_string()];
         }
-        let phrase: Vec<String> = tokenize(&key)
-            .iter()
-            .filter(|t| *t != ",")
-            .map(|t| canon(t))
-            .collect();
-        let Some(t) = schema.type_id(type_name) else {
-            return Vec::new();
-        };
-        self.parser
-            .lexicon()
-            .lookup(&phrase.join(" "))
-            .map(|fs| {
-                fs.iter()
-                    .filter(|f| f.type_id == t)
-                    .map(|f| schema.value_name(*f).to_string())
-                    .collect()
-            })
-            .unwrap_or_default()
+        self.parser.values_named(&key, type_name)
     }
 }
 

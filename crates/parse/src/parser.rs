@@ -163,6 +163,25 @@ impl Parser {
         &self.schema
     }
 
+    /// The values of `type_name` that a whole name can mean ("remote control" -> remote),
+    /// by the schema lexicon: names and synonyms, plurals and case folded. Source readers
+    /// use it so that common names need no hand-written mapping.
+    pub fn values_named(&self, name: &str, type_name: &str) -> Vec<String> {
+        let Some(t) = self.schema.type_id(type_name) else {
+            return Vec::new();
+        };
+        let words: Vec<String> = tokenize(name)
+            .iter()
+            .filter(|w| !is_boundary(w))
+            .map(|w| canon(w))
+            .collect();
+        self.lexicon
+            .of_type(&words.join(" "), t)
+            .into_iter()
+            .map(|v| self.schema.value_name(Feature::new(t, v)).to_string())
+            .collect()
+    }
+
     /// Parses a description; an empty one, or one with no known word, is an error.
     pub fn parse(&self, text: &str) -> Result<Parsed, ParseError> {
         let parsed = self.parse_lenient(text);
