@@ -10,6 +10,9 @@ use std::path::PathBuf;
 pub enum EvalCommand {
     /// HIT@1/@3 for room and location on a corpus split, and the confidence analysis.
     Corpus(CorpusArgs),
+    /// The paper's user-experiment tables on the Expression Dataset: every model and
+    /// condition, with a simulated user answering from the Object Features Data.
+    Expressions(crate::eval_expressions::ExpressionArgs),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -39,6 +42,7 @@ pub struct CorpusArgs {
 pub fn run(cmd: EvalCommand) -> Result<()> {
     match cmd {
         EvalCommand::Corpus(a) => run_corpus(a),
+        EvalCommand::Expressions(a) => crate::eval_expressions::run(a),
     }
 }
 

@@ -3,7 +3,9 @@
 mod ask;
 mod corpus_cmd;
 mod eval_cmd;
+mod eval_expressions;
 mod models;
+mod plot;
 mod train;
 
 use anyhow::Result;

@@ -8,6 +8,9 @@
 //! are weighted by instance weight (Housekeep rows carry their votes) and ties are
 //! ranked pessimistically.
 
+pub mod expressions;
+pub mod pickle;
+
 use clarifind_core::corpus::{Instance, Split};
 use clarifind_core::{Evidence, KnowledgeError, KnowledgeModel, TypeId};
 use serde::Serialize;

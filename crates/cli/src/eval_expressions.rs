@@ -1,0 +1,291 @@
+//! `clarifind eval expressions`: the paper's user-experiment tables on the Expression Dataset.
+
+use anyhow::{bail, Context, Result};
+use clarifind_core::corpus::read_instances;
+use clarifind_core::{AnswerPrior, KnowledgeModel, Schema};
+use clarifind_eval::expressions::{
+    evaluate_expressions, parse_expressions, Condition, ConditionResult, ExpressionDataset,
+    ExpressionOptions, FeatureMapping,
+};
+use clarifind_eval::Majority;
+use clarifind_parse::Parser;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// Where the development half lives in this workspace layout.
+pub const DEFAULT_DATA: &str = "../shared/data/expression-dataset-dev";
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ConditionArg {
+    Base,
+    Iterative,
+    Random,
+    Informative,
+    InformativeNonIterative,
+}
+
+impl From<ConditionArg> for Condition {
+    fn from(c: ConditionArg) -> Self {
+        match c {
+            ConditionArg::Base => Condition::Base,
+            ConditionArg::Iterative => Condition::Iterative,
+            ConditionArg::Random => Condition::Random,
+            ConditionArg::Informative => Condition::Informative,
+            ConditionArg::InformativeNonIterative => Condition::InformativeNonIterative,
+        }
+    }
+}
+
+#[derive(Debug, clap::Args)]
+pub struct ExpressionArgs {
+    /// The Expression Dataset folder in the upstream layout.
+    #[arg(long, default_value = DEFAULT_DATA)]
+    pub data: PathBuf,
+    /// Models to evaluate (repeatable); default: every model file in `models/`.
+    #[arg(long)]
+    pub model: Vec<String>,
+    /// Conditions to run (repeatable); default: all.
+    #[arg(long, value_enum)]
+    pub condition: Vec<ConditionArg>,
+    /// Corpus for the majority-class baseline row.
+    #[arg(long, default_value = "corpus")]
+    pub corpus: PathBuf,
+    /// Confidence threshold for every model; default: each model's own.
+    #[arg(long)]
+    pub threshold: Option<f64>,
+    #[arg(long, default_value_t = 2)]
+    pub max_questions: usize,
+    /// p'(v) in the information gain: uniform (the paper) or the model's prediction.
+    #[arg(long, value_enum, default_value_t = crate::ask::PriorArg::Uniform)]
+    pub answer_prior: crate::ask::PriorArg,
+    /// Use rooms and locations stated in a description as evidence (the paper drops them).
+    #[arg(long)]
+    pub use_stated_places: bool,
+    /// Seed of the random condition.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Write the Markdown tables here.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Write every result, per expression included, as JSON here.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Write a bar chart (SVG) here.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+}
+
+/// Every model file under `models/` (cwd first, then the checkout).
+pub fn shipped_models() -> Vec<PathBuf> {
+    let dirs = [
+        PathBuf::from("models"),
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models"),
+    ];
+    for d in dirs {
+        if let Ok(rd) = std::fs::read_dir(&d) {
+            let mut v: Vec<PathBuf> = rd
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| p.extension().is_some_and(|x| x == "json"))
+                .collect();
+            v.sort();
+            if !v.is_empty() {
+                return v;
+            }
+        }
+    }
+    Vec::new()
+}
+
+pub fn run(a: ExpressionArgs) -> Result<()> {
+    let schema = Schema::default_schema();
+    let dataset = ExpressionDataset::load(&a.data, &schema, &FeatureMapping::shipped())
+        .with_context(|| "cannot read the Expression Dataset (pass --data DIR)".to_string())?;
+    let parser = Parser::new(&schema);
+    let parsed = parse_expressions(&dataset, &parser, a.use_stated_places);
+    eprintln!(
+        "{} objects, {} expressions kept by the upstream filter ({} dropped)",
+        dataset.objects.len(),
+        dataset.kept(),
+        dataset.objects.iter().map(|o| o.dropped.len()).sum::<usize>()
+    );
+    let specs: Vec<String> = if a.model.is_empty() {
+        let v: Vec<String> = shipped_models()
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect();
+        if v.is_empty() {
+            bail!("no --model given and no model files found in models/");
+        }
+        v
+    } else {
+        a.model.clone()
+    };
+    let conditions: Vec<Condition> = if a.condition.is_empty() {
+        Condition::ALL.to_vec()
+    } else {
+        a.condition.iter().map(|&c| c.into()).collect()
+    };
+    let options = ExpressionOptions {
+        threshold: a.threshold,
+        max_questions: a.max_questions,
+        answer_prior: match a.answer_prior {
+            crate::ask::PriorArg::Uniform => AnswerPrior::Uniform,
+            crate::ask::PriorArg::Model => AnswerPrior::Model,
+        },
+        use_stated_places: a.use_stated_places,
+        seed: a.seed,
+    };
+    let mut models: Vec<(String, Arc<dyn KnowledgeModel>)> = Vec::new();
+    match crate::train::corpus_file(&a.corpus).and_then(|f| Ok(read_instances(&f, &schema)?)) {
+        Ok(instances) => models.push((
+            "corpus majority".into(),
+            Arc::new(Majority::new(schema.clone(), &instances)),
+        )),
+        Err(e) => eprintln!("no majority baseline row: {e:#}"),
+    }
+    for s in &specs {
+        let m = crate::models::load(Some(s))?;
+        let label = Path::new(s)
+            .file_stem()
+            .map(|x| x.to_string_lossy().to_string())
+            .unwrap_or_else(|| s.clone());
+        models.push((label, m));
+    }
+    let runs: usize = models
+        .iter()
+        .map(|(l, _)| if l == "corpus majority" { 1 } else { conditions.len() })
+        .sum();
+    let bar = ProgressBar::new((runs * parsed.len()) as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} dialogues {elapsed} {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let mut results: Vec<(String, ConditionResult)> = Vec::new();
+    for (label, model) in &models {
+        let conds: &[Condition] = if label == "corpus majority" {
+            &[Condition::Base]
+        } else {
+            &conditions
+        };
+        for &c in conds {
+            bar.set_message(format!("{label} / {}", c.name()));
+            let r = evaluate_expressions(
+                model,
+                &dataset,
+                &parsed,
+                c,
+                &options,
+                &schema,
+                &mut || bar.inc(1),
+            )
+            .with_context(|| format!("evaluating {label} ({})", c.name()))?;
+            results.push((label.clone(), r));
+        }
+    }
+    bar.finish_and_clear();
+    let md = markdown(&results, &dataset, &a);
+    print!("{md}");
+    if let Some(p) = &a.out {
+        std::fs::write(p, &md).with_context(|| format!("cannot write {}", p.display()))?;
+    }
+    if let Some(p) = &a.json {
+        let v: Vec<serde_json::Value> = results
+            .iter()
+            .map(|(label, r)| serde_json::json!({"label": label, "result": r}))
+            .collect();
+        std::fs::write(p, serde_json::to_string_pretty(&v)?)
+            .with_context(|| format!("cannot write {}", p.display()))?;
+    }
+    if let Some(p) = &a.plot {
+        crate::plot::condition_bars(p, &results)
+            .with_context(|| format!("cannot draw {}", p.display()))?;
+        eprintln!("bar chart written to {}", p.display());
+    }
+    Ok(())
+}
+
+fn row(md: &mut String, name: &str, r: &ConditionResult) {
+    let _ = writeln!(
+        md,
+        "| {name} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} |",
+        r.room.hit1, r.room.hit3, r.location.hit1, r.location.hit3, r.mean_questions
+    );
+}
+
+fn markdown(results: &[(String, ConditionResult)], dataset: &ExpressionDataset, a: &ExpressionArgs) -> String {
+    let mut md = String::new();
+    let n_room = results.first().map(|r| r.1.room.n).unwrap_or(0);
+    let n_loc = results.first().map(|r| r.1.location.n).unwrap_or(0);
+    let _ = writeln!(
+        md,
+        "Expression Dataset `{}`: {} objects, {} expressions (room scored on {n_room}, location on {n_loc}); {}; at most {} questions.\n",
+        a.data.display(),
+        dataset.objects.len(),
+        dataset.kept(),
+        if a.use_stated_places {
+            "stated rooms/locations used as evidence"
+        } else {
+            "paper protocol: stated rooms/locations not used"
+        },
+        a.max_questions
+    );
+    let _ = writeln!(md, "Base and `Inf_Clar` rows (the paper's Table \"MTurkResults_embedding\"):\n");
+    let _ = writeln!(md, "| model | R_H@1 | R_H@3 | L_H@1 | L_H@3 | questions |");
+    let _ = writeln!(md, "|---|---:|---:|---:|---:|---:|");
+    for (label, r) in results {
+        match r.condition {
+            Condition::Base => row(&mut md, label, r),
+            Condition::Informative => row(&mut md, &format!("{label} Inf_Clar (θ={:.2})", r.threshold), r),
+            _ => {}
+        }
+    }
+    let _ = writeln!(md, "\nAblation (the paper's Table \"MTurkResults\"):\n");
+    let _ = writeln!(md, "| model | iterative | clarification | R_H@1 | R_H@3 | L_H@1 | L_H@3 | questions |");
+    let _ = writeln!(md, "|---|---|---|---:|---:|---:|---:|---:|");
+    for (label, r) in results.iter().filter(|(l, _)| l != "corpus majority") {
+        let c = r.condition;
+        let _ = writeln!(
+            md,
+            "| {label} | {} | {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} |",
+            if c.iterative() { "yes" } else { "no" },
+            c.clarification(),
+            r.room.hit1,
+            r.room.hit3,
+            r.location.hit1,
+            r.location.hit3,
+            r.mean_questions
+        );
+    }
+    let _ = writeln!(md, "\nPer object (base → informative):\n");
+    let _ = writeln!(md, "| model | object | class | n | R_H@1 | R_H@3 | L_H@1 | L_H@3 | questions |");
+    let _ = writeln!(md, "|---|---:|---|---:|---|---|---|---|---:|");
+    for (label, base) in results.iter().filter(|(_, r)| r.condition == Condition::Base) {
+        let Some((_, inf)) = results
+            .iter()
+            .find(|(l, r)| l == label && r.condition == Condition::Informative)
+        else {
+            continue;
+        };
+        for (b, i) in base.per_object.iter().zip(&inf.per_object) {
+            let pair = |x: f64, y: f64| format!("{x:.2} → {y:.2}");
+            let loc = |h: &clarifind_eval::expressions::HitScores, v: f64| if h.n == 0 { "–".to_string() } else { format!("{v:.2}") };
+            let _ = writeln!(
+                md,
+                "| {label} | {} | {} | {} | {} | {} | {} → {} | {} → {} | {:.2} |",
+                b.object,
+                b.class_name,
+                b.expressions,
+                pair(b.room.hit1, i.room.hit1),
+                pair(b.room.hit3, i.room.hit3),
+                loc(&b.location, b.location.hit1),
+                loc(&i.location, i.location.hit1),
+                loc(&b.location, b.location.hit3),
+                loc(&i.location, i.location.hit3),
+                i.mean_questions
+            );
+        }
+    }
+    md
+}

@@ -1,0 +1,729 @@
+//! The Expression Dataset (Dogan et al. 2024) and the paper's user-experiment protocol.
+//!
+//! Layout as published: `expression_data/object<N>.txt`, one crowd-sourced description per
+//! line, and `object_features_data.obj`, the Object Features Data as a pickle (read by the
+//! restricted reader in [`crate::pickle`]). The upstream `process_data.py` filter skips
+//! object 19 and drops every expression whose lower-cased text contains a room or place
+//! string. Each kept expression is parsed once; then, for each condition, a dialogue runs
+//! with a simulated user who answers from the object's features ("none"/"N/A": don't know,
+//! which the paper protocol skips without using up a question).
+
+use crate::pickle::{read_object_features, ObjectFeatureTable, PickleError};
+use clarifind_core::{
+    Answer, AnswerPrior, Dialogue, DialogueConfig, DialogueError, Evidence, KnowledgeModel,
+    Policy, Question, Schema, Step, TypeId, ValueId,
+};
+use clarifind_parse::Parser;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// Object 19 is skipped upstream as noisy.
+pub const SKIPPED_OBJECTS: &[u32] = &[19];
+/// An expression containing one of these (lower-cased) is dropped upstream.
+pub const ROOM_STRINGS: &[&str] = &[
+    "living room",
+    "bedroom",
+    "bathroom",
+    "office",
+    "dining room",
+    "kitchen",
+    "garage",
+];
+pub const PLACE_STRINGS: &[&str] = &[
+    "in sink",
+    "on wall",
+    "on shelf",
+    "on countertop",
+    "on floor",
+    "on coffee table",
+    "on kitchen table",
+    "on bedside table",
+];
+
+const FEATURES_FILE: &str = "object_features_data.obj";
+const EXPRESSION_DIR: &str = "expression_data";
+
+/// Whether the upstream filter keeps an expression.
+pub fn kept_by_protocol(text: &str) -> bool {
+    let lower = text.to_lowercase();
+    !ROOM_STRINGS
+        .iter()
+        .chain(PLACE_STRINGS)
+        .any(|s| lower.contains(s))
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum DatasetError {
+    #[error("Expression Dataset folder {0} does not exist (expected the upstream layout: expression_data/object<N>.txt and object_features_data.obj)")]
+    Missing(String),
+    #[error("cannot read {path}: {source}")]
+    Io {
+        path: String,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{path}: {source}")]
+    Pickle {
+        path: String,
+        #[source]
+        source: PickleError,
+    },
+    #[error("object {id} has features but no {path}")]
+    NoExpressions { id: u32, path: String },
+    #[error("feature mapping {path}: {message}")]
+    Mapping { path: String, message: String },
+    #[error("object {id}: feature '{key}' = '{value}' names no {type_name} of the schema; add it to [values.\"{type_name}\"] of the feature mapping")]
+    UnmappedValue {
+        id: u32,
+        key: String,
+        value: String,
+        type_name: String,
+    },
+}
+
+/// How the Object Features Data's keys and strings map onto the schema (a data file).
+#[derive(Debug, Clone, Deserialize)]
+pub struct FeatureMapping {
+    pub unknown: Vec<String>,
+    pub strip_prefixes: Vec<String>,
+    pub keys: BTreeMap<String, String>,
+    #[serde(default)]
+    pub values: BTreeMap<String, BTreeMap<String, String>>,
+}
+
+impl FeatureMapping {
+    pub fn shipped() -> Self {
+        // The shipped file is checked by a unit test; a parse failure here is a build bug.
+        toml::from_str(include_str!(
+            "../../../data/mappings/expression_dataset.toml"
+        ))
+        .unwrap_or_else(|e| panic!("data/mappings/expression_dataset.toml is invalid: {e}"))
+    }
+
+    pub fn load(path: &Path) -> Result<Self, DatasetError> {
+        let text = std::fs::read_to_string(path).map_err(|source| DatasetError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        toml::from_str(&text).map_err(|e| DatasetError::Mapping {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })
+    }
+}
+
+/// The ground truth of one object, on the schema. `None` = unknown ("none", "N/A").
+#[derive(Debug, Clone, Serialize)]
+pub struct ObjectTruth {
+    pub raw: BTreeMap<String, String>,
+    values: Vec<Option<Vec<ValueId>>>,
+}
+
+impl ObjectTruth {
+    pub fn values(&self, t: TypeId) -> Option<&[ValueId]> {
+        self.values.get(t.0).and_then(|v| v.as_deref())
+    }
+
+    /// What the simulated user says when asked about `t`.
+    pub fn answer(&self, t: TypeId) -> Answer {
+        match self.values(t) {
+            Some(v) if !v.is_empty() => Answer::Values(v.to_vec()),
+            _ => Answer::Unknown,
+        }
+    }
+
+    /// Builds the truth from an upstream feature dict.
+    pub fn from_raw(
+        id: u32,
+        raw: &BTreeMap<String, String>,
+        schema: &Schema,
+        parser: &Parser,
+        mapping: &FeatureMapping,
+    ) -> Result<Self, DatasetError> {
+        let mut values: Vec<Option<Vec<ValueId>>> = vec![None; schema.types().len()];
+        for (key, value) in raw {
+            let Some(type_name) = mapping.keys.get(key) else {
+                continue;
+            };
+            let t = schema.type_id(type_name).ok_or_else(|| DatasetError::Mapping {
+                path: "expression_dataset.toml".into(),
+                message: format!("[keys] {key} -> '{type_name}' is not a schema type"),
+            })?;
+            let mut found = Vec::new();
+            for part in value.split(',') {
+                let mut p = part.trim().to_lowercase();
+                if mapping.unknown.iter().any(|u| *u == p) {
+                    continue;
+                }
+                for prefix in &mapping.strip_prefixes {
+                    if let Some(rest) = p.strip_prefix(prefix.as_str()) {
+                        p = rest.trim().to_string();
+                    }
+                }
+                let names = match mapping.values.get(type_name).and_then(|m| m.get(&p)) {
+                    Some(target) => vec![target.clone()],
+                    None => parser.values_named(&p, type_name),
+                };
+                let ids: Vec<ValueId> = names
+                    .iter()
+                    .filter_map(|n| schema.value_id(t, n))
+                    .collect();
+                if ids.is_empty() {
+                    return Err(DatasetError::UnmappedValue {
+                        id,
+                        key: key.clone(),
+                        value: p,
+                        type_name: type_name.clone(),
+                    });
+                }
+                for v in ids {
+                    if !found.contains(&v) {
+                        found.push(v);
+                    }
+                }
+            }
+            if !found.is_empty() {
+                values[t.0] = Some(found);
+            }
+        }
+        Ok(Self {
+            raw: raw.clone(),
+            values,
+        })
+    }
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Expression {
+    pub object: u32,
+    /// 1-based line in `object<N>.txt`.
+    pub line: usize,
+    pub text: String,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct DatasetObject {
+    pub id: u32,
+    pub class_name: String,
+    pub truth: ObjectTruth,
+    pub expressions: Vec<Expression>,
+    /// Expressions the upstream filter dropped (they name a room or place), and blank lines.
+    pub dropped: Vec<Expression>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct ExpressionDataset {
+    pub root: PathBuf,
+    pub objects: Vec<DatasetObject>,
+}
+
+impl ExpressionDataset {
+    /// Reads the upstream layout under `root` and applies the upstream filter.
+    pub fn load(
+        root: &Path,
+        schema: &Schema,
+        mapping: &FeatureMapping,
+    ) -> Result<Self, DatasetError> {
+        if !root.is_dir() {
+            return Err(DatasetError::Missing(root.display().to_string()));
+        }
+        let fpath = root.join(FEATURES_FILE);
+        let bytes = std::fs::read(&fpath).map_err(|source| DatasetError::Io {
+            path: fpath.display().to_string(),
+            source,
+        })?;
+        let table: ObjectFeatureTable =
+            read_object_features(&bytes).map_err(|source| DatasetError::Pickle {
+                path: fpath.display().to_string(),
+                source,
+            })?;
+        let parser = Parser::new(schema);
+        let mut objects = Vec::new();
+        for (&id, raw) in &table {
+            if SKIPPED_OBJECTS.contains(&id) {
+                continue;
+            }
+            let path = root.join(EXPRESSION_DIR).join(format!("object{id}.txt"));
+            if !path.exists() {
+                return Err(DatasetError::NoExpressions {
+                    id,
+                    path: path.display().to_string(),
+                });
+            }
+            let text = std::fs::read_to_string(&path).map_err(|source| DatasetError::Io {
+                path: path.display().to_string(),
+                source,
+            })?;
+            let truth = ObjectTruth::from_raw(id, raw, schema, &parser, mapping)?;
+            let mut expressions = Vec::new();
+            let mut dropped = Vec::new();
+            for (i, line) in text.lines().enumerate() {
+                let e = Expression {
+                    object: id,
+                    line: i + 1,
+                    text: line.trim().to_string(),
+                };
+                if !e.text.is_empty() && kept_by_protocol(&e.text) {
+                    expressions.push(e);
+                } else {
+                    dropped.push(e);
+                }
+            }
+            objects.push(DatasetObject {
+                id,
+                class_name: raw.get("class").cloned().unwrap_or_default(),
+                truth,
+                expressions,
+                dropped,
+            });
+        }
+        Ok(Self {
+            root: root.to_path_buf(),
+            objects,
+        })
+    }
+
+    pub fn kept(&self) -> usize {
+        self.objects.iter().map(|o| o.expressions.len()).sum()
+    }
+
+    pub fn object(&self, id: u32) -> Option<&DatasetObject> {
+        self.objects.iter().find(|o| o.id == id)
+    }
+}
+
+/// The paper's simulated user: answers from the Object Features Data.
+pub struct SimulatedUser<'a> {
+    pub truth: &'a ObjectTruth,
+}
+
+impl SimulatedUser<'_> {
+    pub fn answer(&self, q: &Question) -> Answer {
+        self.truth.answer(q.type_id)
+    }
+}
+
+/// The inference conditions of the paper's Tables "MTurkResults_embedding" and "MTurkResults".
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Condition {
+    /// No questions, location predicted from the description alone: the paper's base rows
+    /// (ablation row 1).
+    Base,
+    /// No questions, predicted room added before the location stage (ablation row 2).
+    Iterative,
+    /// Random questions when unsure, iterative (ablation row 3).
+    Random,
+    /// Informative questions, iterative: `Inf_Clar` (ablation row 4).
+    Informative,
+    /// Informative questions without iterative prediction (not in the paper).
+    InformativeNonIterative,
+}
+
+impl Condition {
+    pub const ALL: [Condition; 5] = [
+        Condition::Base,
+        Condition::Iterative,
+        Condition::Random,
+        Condition::Informative,
+        Condition::InformativeNonIterative,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Condition::Base => "base",
+            Condition::Iterative => "iterative",
+            Condition::Random => "random",
+            Condition::Informative => "informative",
+            Condition::InformativeNonIterative => "informative-non-iterative",
+        }
+    }
+
+    pub fn iterative(self) -> bool {
+        !matches!(
+            self,
+            Condition::Base | Condition::InformativeNonIterative
+        )
+    }
+
+    pub fn clarification(self) -> &'static str {
+        match self {
+            Condition::Base | Condition::Iterative => "none",
+            Condition::Random => "random",
+            Condition::Informative | Condition::InformativeNonIterative => "informative",
+        }
+    }
+
+    pub fn config(self, options: &ExpressionOptions, threshold: f64) -> DialogueConfig {
+        let policy = match self {
+            Condition::Base | Condition::Iterative => Policy::None,
+            Condition::Random => Policy::Random,
+            Condition::Informative | Condition::InformativeNonIterative => Policy::Informative {
+                prior: options.answer_prior,
+            },
+        };
+        DialogueConfig {
+            threshold,
+            max_questions: options.max_questions,
+            policy,
+            iterative: self.iterative(),
+            unknown_counts: false,
+            seed: options.seed,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct ExpressionOptions {
+    /// Overrides the model's own threshold.
+    pub threshold: Option<f64>,
+    pub max_questions: usize,
+    pub answer_prior: AnswerPrior,
+    /// Use room and location words of the description as evidence (the paper drops them).
+    pub use_stated_places: bool,
+    pub seed: u64,
+}
+
+impl Default for ExpressionOptions {
+    fn default() -> Self {
+        Self {
+            threshold: None,
+            max_questions: 2,
+            answer_prior: AnswerPrior::Uniform,
+            use_stated_places: false,
+            seed: 0,
+        }
+    }
+}
+
+/// One expression, parsed once for every model and condition.
+#[derive(Debug, Clone, Serialize)]
+pub struct ParsedExpression {
+    pub object: u32,
+    pub line: usize,
+    pub text: String,
+    pub evidence: Evidence,
+    /// `type=value` as parsed (before the protocol drops places).
+    pub features: Vec<String>,
+}
+
+/// Parses every kept expression with the description parser.
+pub fn parse_expressions(
+    dataset: &ExpressionDataset,
+    parser: &Parser,
+    use_stated_places: bool,
+) -> Vec<ParsedExpression> {
+    let schema = parser.schema();
+    let targets = [schema.room(), schema.location()];
+    let mut out = Vec::new();
+    for o in &dataset.objects {
+        for e in &o.expressions {
+            let parsed = parser.parse_lenient(&e.text);
+            let full = parsed.evidence(&e.text);
+            let evidence = if use_stated_places {
+                full.clone()
+            } else {
+                full.without_types(&targets)
+            };
+            out.push(ParsedExpression {
+                object: o.id,
+                line: e.line,
+                text: e.text.clone(),
+                features: full.describe(schema),
+                evidence,
+            });
+        }
+    }
+    out
+}
+
+/// HIT@1 / HIT@3 over the expressions that have a truth for the target.
+#[derive(Debug, Clone, Copy, Default, Serialize, PartialEq)]
+pub struct HitScores {
+    pub n: usize,
+    pub hit1: f64,
+    pub hit3: f64,
+}
+
+#[derive(Default)]
+struct HitCount {
+    n: usize,
+    h1: usize,
+    h3: usize,
+}
+
+impl HitCount {
+    fn add(&mut self, rank: Option<usize>) {
+        if let Some(r) = rank {
+            self.n += 1;
+            self.h1 += usize::from(r <= 1);
+            self.h3 += usize::from(r <= 3);
+        }
+    }
+    fn scores(&self) -> HitScores {
+        let d = self.n.max(1) as f64;
+        HitScores {
+            n: self.n,
+            hit1: self.h1 as f64 / d,
+            hit3: self.h3 as f64 / d,
+        }
+    }
+}
+
+/// What happened with one expression.
+#[derive(Debug, Clone, Serialize)]
+pub struct ExpressionOutcome {
+    pub object: u32,
+    pub line: usize,
+    /// Pessimistic rank (1 = first) of the true room / location; `None` when unknown.
+    pub room_rank: Option<usize>,
+    pub location_rank: Option<usize>,
+    pub predicted_room: String,
+    pub predicted_location: String,
+    pub questions: usize,
+    /// Question types asked, with the answers ("" = don't know).
+    pub asked: Vec<(String, String)>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct ObjectScores {
+    pub object: u32,
+    pub class_name: String,
+    pub expressions: usize,
+    pub room: HitScores,
+    pub location: HitScores,
+    pub mean_questions: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct ConditionResult {
+    pub model: String,
+    pub condition: Condition,
+    pub threshold: f64,
+    pub expressions: usize,
+    pub room: HitScores,
+    pub location: HitScores,
+    pub mean_questions: f64,
+    pub per_object: Vec<ObjectScores>,
+    pub outcomes: Vec<ExpressionOutcome>,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error(transparent)]
+    Dialogue(#[from] DialogueError),
+    #[error("model '{model}' uses schema '{model_schema}', the parser '{parser_schema}'")]
+    SchemaMismatch {
+        model: String,
+        model_schema: String,
+        parser_schema: String,
+    },
+    #[error("the dialogue asked more than {0} questions; the budget is broken")]
+    Runaway(usize),
+}
+
+fn best_rank(dist: Option<&clarifind_core::Distribution>, truth: Option<&[ValueId]>) -> Option<usize> {
+    let (d, t) = (dist?, truth?);
+    t.iter().map(|&v| d.pessimistic_rank(v)).min()
+}
+
+/// Runs one dialogue for one expression with the simulated user.
+pub fn run_expression(
+    model: &Arc<dyn KnowledgeModel>,
+    expression: &ParsedExpression,
+    truth: &ObjectTruth,
+    config: DialogueConfig,
+) -> Result<ExpressionOutcome, RunError> {
+    let schema = model.schema();
+    let user = SimulatedUser { truth };
+    let limit = schema.types().len() + config.max_questions + 1;
+    let (mut dialogue, mut step) =
+        Dialogue::start(Arc::clone(model), expression.evidence.clone(), config)?;
+    let mut turns = 0;
+    let prediction = loop {
+        match step {
+            Step::Done(p) => break p,
+            Step::Ask(q) => {
+                turns += 1;
+                if turns > limit {
+                    return Err(RunError::Runaway(limit));
+                }
+                step = dialogue.answer(user.answer(&q))?;
+            }
+        }
+    };
+    Ok(ExpressionOutcome {
+        object: expression.object,
+        line: expression.line,
+        room_rank: best_rank(prediction.room.distribution(), truth.values(schema.room())),
+        location_rank: best_rank(
+            prediction.location.distribution(),
+            truth.values(schema.location()),
+        ),
+        predicted_room: prediction.room.predicted.clone(),
+        predicted_location: prediction.location.predicted.clone(),
+        questions: prediction.questions_asked,
+        asked: prediction
+            .transcript
+            .iter()
+            .map(|t| (t.question.type_name.clone(), t.answer.join(", ")))
+            .collect(),
+    })
+}
+
+/// Evaluates one model under one condition on all parsed expressions. `progress` is called
+/// once per expression.
+pub fn evaluate_expressions(
+    model: &Arc<dyn KnowledgeModel>,
+    dataset: &ExpressionDataset,
+    expressions: &[ParsedExpression],
+    condition: Condition,
+    options: &ExpressionOptions,
+    parser_schema: &Schema,
+    progress: &mut dyn FnMut(),
+) -> Result<ConditionResult, RunError> {
+    if model.schema().signature() != parser_schema.signature() {
+        return Err(RunError::SchemaMismatch {
+            model: model.name(),
+            model_schema: model.schema().name().to_string(),
+            parser_schema: parser_schema.name().to_string(),
+        });
+    }
+    let threshold = options.threshold.unwrap_or_else(|| model.default_threshold());
+    let mut outcomes = Vec::with_capacity(expressions.len());
+    for (i, e) in expressions.iter().enumerate() {
+        let Some(object) = dataset.object(e.object) else {
+            continue;
+        };
+        let mut config = condition.config(options, threshold);
+        // One seed per expression, so the random condition does not depend on the order.
+        config.seed = options.seed.wrapping_add(i as u64);
+        outcomes.push(run_expression(model, e, &object.truth, config)?);
+        progress();
+    }
+    let summarise = |items: &[&ExpressionOutcome]| {
+        let mut room = HitCount::default();
+        let mut location = HitCount::default();
+        let mut questions = 0usize;
+        for o in items {
+            room.add(o.room_rank);
+            location.add(o.location_rank);
+            questions += o.questions;
+        }
+        (
+            room.scores(),
+            location.scores(),
+            questions as f64 / items.len().max(1) as f64,
+        )
+    };
+    let all: Vec<&ExpressionOutcome> = outcomes.iter().collect();
+    let (room, location, mean_questions) = summarise(&all);
+    let per_object = dataset
+        .objects
+        .iter()
+        .map(|o| {
+            let items: Vec<&ExpressionOutcome> =
+                outcomes.iter().filter(|x| x.object == o.id).collect();
+            let (room, location, mean_questions) = summarise(&items);
+            ObjectScores {
+                object: o.id,
+                class_name: o.class_name.clone(),
+                expressions: items.len(),
+                room,
+                location,
+                mean_questions,
+            }
+        })
+        .collect();
+    Ok(ConditionResult {
+        model: model.name(),
+        condition,
+        threshold,
+        expressions: outcomes.len(),
+        room,
+        location,
+        mean_questions,
+        per_object,
+        outcomes,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_filter_drops_room_and_place_strings() {
+        assert!(kept_by_protocol("The silver fork"));
+        assert!(!kept_by_protocol("Silver fork on the KITCHEN counter"));
+        assert!(!kept_by_protocol("the bottle on floor"));
+        // "on the floor" is not the upstream string "on floor": kept.
+        assert!(kept_by_protocol("the bottle on the floor"));
+        assert!(!kept_by_protocol("notebook in the home office room"));
+    }
+
+    #[test]
+    fn the_shipped_feature_mapping_parses() {
+        let m = FeatureMapping::shipped();
+        assert_eq!(m.keys["class2"], "reference object");
+        assert_eq!(m.keys["purity"], "cleanliness");
+        assert_eq!(m.keys["spatial_distribution"], "fullness");
+        assert_eq!(m.keys["specific_place"], "location");
+    }
+
+    #[test]
+    fn truth_maps_lists_unknowns_and_places() {
+        let schema = Schema::default_schema();
+        let parser = Parser::new(&schema);
+        let raw: BTreeMap<String, String> = [
+            ("class", "fork"),
+            ("color", "black, red"),
+            ("specific_place", "on countertop"),
+            ("spatial_distribution", "N/A"),
+            ("material", "none"),
+            ("class2", "cup, knife, sink"),
+        ]
+        .into_iter()
+        .map(|(a, b)| (a.to_string(), b.to_string()))
+        .collect();
+        let t = ObjectTruth::from_raw(1, &raw, &schema, &parser, &FeatureMapping::shipped())
+            .unwrap();
+        let colour = schema.type_id("colour").unwrap();
+        let names: Vec<&str> = t
+            .values(colour)
+            .unwrap()
+            .iter()
+            .map(|&v| schema.value_name(clarifind_core::Feature::new(colour, v)))
+            .collect();
+        assert_eq!(names, ["black", "red"]);
+        let loc = schema.location();
+        assert_eq!(
+            t.values(loc).map(|v| v.len()),
+            Some(1),
+            "'on countertop' is one location"
+        );
+        assert_eq!(
+            schema.value_name(clarifind_core::Feature::new(loc, t.values(loc).unwrap()[0])),
+            "counter"
+        );
+        let refs = schema.type_id("reference object").unwrap();
+        assert_eq!(t.values(refs).unwrap().len(), 3);
+        let fullness = schema.type_id("fullness").unwrap();
+        assert_eq!(t.answer(fullness), Answer::Unknown);
+        assert_eq!(t.answer(schema.type_id("material").unwrap()), Answer::Unknown);
+        assert_eq!(t.answer(schema.room()), Answer::Unknown);
+    }
+
+    #[test]
+    fn an_unmappable_value_is_an_error_not_a_silent_unknown() {
+        let schema = Schema::default_schema();
+        let parser = Parser::new(&schema);
+        let raw: BTreeMap<String, String> =
+            [("material".to_string(), "unobtainium".to_string())].into();
+        let err = ObjectTruth::from_raw(4, &raw, &schema, &parser, &FeatureMapping::shipped())
+            .unwrap_err();
+        assert!(err.to_string().contains("unobtainium"), "{err}");
+    }
+}
