@@ -13,6 +13,8 @@ pub enum EvalCommand {
     /// The paper's user-experiment tables on the Expression Dataset: every model and
     /// condition, with a simulated user answering from the Object Features Data.
     Expressions(crate::eval_expressions::ExpressionArgs),
+    /// Per-type precision and recall of the description parser against hand labels.
+    Parser(crate::eval_expressions::ParserArgs),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -43,6 +45,7 @@ pub fn run(cmd: EvalCommand) -> Result<()> {
     match cmd {
         EvalCommand::Corpus(a) => run_corpus(a),
         EvalCommand::Expressions(a) => crate::eval_expressions::run(a),
+        EvalCommand::Parser(a) => crate::eval_expressions::run_parser(a),
     }
 }
 

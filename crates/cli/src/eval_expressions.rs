@@ -108,7 +108,11 @@ pub fn run(a: ExpressionArgs) -> Result<()> {
         "{} objects, {} expressions kept by the upstream filter ({} dropped)",
         dataset.objects.len(),
         dataset.kept(),
-        dataset.objects.iter().map(|o| o.dropped.len()).sum::<usize>()
+        dataset
+            .objects
+            .iter()
+            .map(|o| o.dropped.len())
+            .sum::<usize>()
     );
     let specs: Vec<String> = if a.model.is_empty() {
         let v: Vec<String> = shipped_models()
@@ -155,7 +159,13 @@ pub fn run(a: ExpressionArgs) -> Result<()> {
     }
     let runs: usize = models
         .iter()
-        .map(|(l, _)| if l == "corpus majority" { 1 } else { conditions.len() })
+        .map(|(l, _)| {
+            if l == "corpus majority" {
+                1
+            } else {
+                conditions.len()
+            }
+        })
         .sum();
     let bar = ProgressBar::new((runs * parsed.len()) as u64);
     bar.set_style(
@@ -171,16 +181,11 @@ pub fn run(a: ExpressionArgs) -> Result<()> {
         };
         for &c in conds {
             bar.set_message(format!("{label} / {}", c.name()));
-            let r = evaluate_expressions(
-                model,
-                &dataset,
-                &parsed,
-                c,
-                &options,
-                &schema,
-                &mut || bar.inc(1),
-            )
-            .with_context(|| format!("evaluating {label} ({})", c.name()))?;
+            let r =
+                evaluate_expressions(model, &dataset, &parsed, c, &options, &schema, &mut || {
+                    bar.inc(1)
+                })
+                .with_context(|| format!("evaluating {label} ({})", c.name()))?;
             results.push((label.clone(), r));
         }
     }
@@ -214,7 +219,11 @@ fn row(md: &mut String, name: &str, r: &ConditionResult) {
     );
 }
 
-fn markdown(results: &[(String, ConditionResult)], dataset: &ExpressionDataset, a: &ExpressionArgs) -> String {
+fn markdown(
+    results: &[(String, ConditionResult)],
+    dataset: &ExpressionDataset,
+    a: &ExpressionArgs,
+) -> String {
     let mut md = String::new();
     let n_room = results.first().map(|r| r.1.room.n).unwrap_or(0);
     let n_loc = results.first().map(|r| r.1.location.n).unwrap_or(0);
@@ -231,18 +240,28 @@ fn markdown(results: &[(String, ConditionResult)], dataset: &ExpressionDataset, 
         },
         a.max_questions
     );
-    let _ = writeln!(md, "Base and `Inf_Clar` rows (the paper's Table \"MTurkResults_embedding\"):\n");
+    let _ = writeln!(
+        md,
+        "Base and `Inf_Clar` rows (the paper's Table \"MTurkResults_embedding\"):\n"
+    );
     let _ = writeln!(md, "| model | R_H@1 | R_H@3 | L_H@1 | L_H@3 | questions |");
     let _ = writeln!(md, "|---|---:|---:|---:|---:|---:|");
     for (label, r) in results {
         match r.condition {
             Condition::Base => row(&mut md, label, r),
-            Condition::Informative => row(&mut md, &format!("{label} Inf_Clar (θ={:.2})", r.threshold), r),
+            Condition::Informative => row(
+                &mut md,
+                &format!("{label} Inf_Clar (θ={:.2})", r.threshold),
+                r,
+            ),
             _ => {}
         }
     }
     let _ = writeln!(md, "\nAblation (the paper's Table \"MTurkResults\"):\n");
-    let _ = writeln!(md, "| model | iterative | clarification | R_H@1 | R_H@3 | L_H@1 | L_H@3 | questions |");
+    let _ = writeln!(
+        md,
+        "| model | iterative | clarification | R_H@1 | R_H@3 | L_H@1 | L_H@3 | questions |"
+    );
     let _ = writeln!(md, "|---|---|---|---:|---:|---:|---:|---:|");
     for (label, r) in results.iter().filter(|(l, _)| l != "corpus majority") {
         let c = r.condition;
@@ -259,9 +278,15 @@ fn markdown(results: &[(String, ConditionResult)], dataset: &ExpressionDataset, 
         );
     }
     let _ = writeln!(md, "\nPer object (base → informative):\n");
-    let _ = writeln!(md, "| model | object | class | n | R_H@1 | R_H@3 | L_H@1 | L_H@3 | questions |");
+    let _ = writeln!(
+        md,
+        "| model | object | class | n | R_H@1 | R_H@3 | L_H@1 | L_H@3 | questions |"
+    );
     let _ = writeln!(md, "|---|---:|---|---:|---|---|---|---|---:|");
-    for (label, base) in results.iter().filter(|(_, r)| r.condition == Condition::Base) {
+    for (label, base) in results
+        .iter()
+        .filter(|(_, r)| r.condition == Condition::Base)
+    {
         let Some((_, inf)) = results
             .iter()
             .find(|(l, r)| l == label && r.condition == Condition::Informative)
@@ -270,7 +295,13 @@ fn markdown(results: &[(String, ConditionResult)], dataset: &ExpressionDataset, 
         };
         for (b, i) in base.per_object.iter().zip(&inf.per_object) {
             let pair = |x: f64, y: f64| format!("{x:.2} → {y:.2}");
-            let loc = |h: &clarifind_eval::expressions::HitScores, v: f64| if h.n == 0 { "–".to_string() } else { format!("{v:.2}") };
+            let loc = |h: &clarifind_eval::expressions::HitScores, v: f64| {
+                if h.n == 0 {
+                    "–".to_string()
+                } else {
+                    format!("{v:.2}")
+                }
+            };
             let _ = writeln!(
                 md,
                 "| {label} | {} | {} | {} | {} | {} | {} → {} | {} → {} | {:.2} |",
@@ -288,4 +319,112 @@ fn markdown(results: &[(String, ConditionResult)], dataset: &ExpressionDataset, 
         }
     }
     md
+}
+
+#[derive(Debug, clap::Args)]
+pub struct ParserArgs {
+    /// The Expression Dataset folder in the upstream layout.
+    #[arg(long, default_value = DEFAULT_DATA)]
+    pub data: PathBuf,
+    /// Hand labels (object, line, text hash, features).
+    #[arg(long)]
+    pub labels: Option<PathBuf>,
+    /// Word lists of the parser's lexicon: all (schema synonyms and WordNet), schema
+    /// (no WordNet), names-wordnet (value names and WordNet, no hand-written synonym).
+    #[arg(long, value_enum, default_value_t = LexiconArg::All)]
+    pub lexicon: LexiconArg,
+    /// Also list every expression where parser and labels disagree.
+    #[arg(long)]
+    pub show_disagreements: bool,
+    /// Write the scores as JSON here.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum LexiconArg {
+    All,
+    Schema,
+    NamesWordnet,
+}
+
+impl LexiconArg {
+    pub fn sources(self) -> clarifind_parse::LexiconSources {
+        use clarifind_parse::LexiconSources as L;
+        match self {
+            LexiconArg::All => L::ALL,
+            LexiconArg::Schema => L::SCHEMA,
+            LexiconArg::NamesWordnet => L::NAMES_AND_WORDNET,
+        }
+    }
+}
+
+pub const DEFAULT_LABELS: &str = "tests/fixtures/expression-labels.tsv";
+
+/// `clarifind eval parser`: per-type precision and recall of the description parser.
+pub fn run_parser(a: ParserArgs) -> Result<()> {
+    use clarifind_eval::parser_eval::{read_labels, score_parser};
+    let schema = Schema::default_schema();
+    let labels_path = match &a.labels {
+        Some(p) => p.clone(),
+        None => [
+            PathBuf::from(DEFAULT_LABELS),
+            Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("../..")
+                .join(DEFAULT_LABELS),
+        ]
+        .into_iter()
+        .find(|p| p.exists())
+        .unwrap_or_else(|| PathBuf::from(DEFAULT_LABELS)),
+    };
+    let text = std::fs::read_to_string(&labels_path)
+        .with_context(|| format!("cannot read labels {}", labels_path.display()))?;
+    let labels = read_labels(&text, &schema)?;
+    let dataset = ExpressionDataset::load(&a.data, &schema, &FeatureMapping::shipped())
+        .with_context(|| "cannot read the Expression Dataset (pass --data DIR)".to_string())?;
+    let parser = Parser::with_sources(&schema, a.lexicon.sources());
+    let scores = score_parser(&parser, &dataset, &labels)?;
+    println!(
+        "Parser (lexicon: {:?}) against {} hand-labelled expressions ({}): {} parsed exactly.\n",
+        a.lexicon,
+        scores.expressions,
+        labels_path.display(),
+        scores.exact
+    );
+    println!("| type | labelled | found | correct | precision | recall |");
+    println!("|---|---:|---:|---:|---:|---:|");
+    for s in scores
+        .per_type
+        .iter()
+        .chain(std::iter::once(&scores.overall))
+    {
+        let labelled = s.true_positives + s.false_negatives;
+        let found = s.true_positives + s.false_positives;
+        if labelled == 0 && found == 0 {
+            continue;
+        }
+        println!(
+            "| {} | {labelled} | {found} | {} | {:.3} | {:.3} |",
+            s.type_name, s.true_positives, s.precision, s.recall
+        );
+    }
+    if a.show_disagreements {
+        println!("\n| object | line | text | missed | extra |");
+        println!("|---:|---:|---|---|---|");
+        for d in &scores.disagreements {
+            println!(
+                "| {} | {} | {} | {} | {} |",
+                d.object,
+                d.line,
+                d.text,
+                d.missed.join(", "),
+                d.extra.join(", ")
+            );
+        }
+    }
+    if let Some(p) = &a.json {
+        std::fs::write(p, serde_json::to_string_pretty(&scores)?)
+            .with_context(|| format!("cannot write {}", p.display()))?;
+    }
+    Ok(())
 }

@@ -4,6 +4,7 @@ mod ask;
 mod corpus_cmd;
 mod eval_cmd;
 mod eval_expressions;
+mod lexicon_cmd;
 mod models;
 mod plot;
 mod train;
@@ -34,6 +35,9 @@ enum Command {
     /// Evaluate knowledge models.
     #[command(subcommand)]
     Eval(eval_cmd::EvalCommand),
+    /// Regenerate derived lexicons (WordNet).
+    #[command(subcommand)]
+    Lexicon(lexicon_cmd::LexiconCommand),
 }
 
 fn main() {
@@ -43,6 +47,7 @@ fn main() {
         Command::Train(a) => train::run(a),
         Command::Corpus(c) => corpus_cmd::run(c),
         Command::Eval(c) => eval_cmd::run(c),
+        Command::Lexicon(c) => lexicon_cmd::run(c),
     };
     if let Err(e) = result {
         // Library errors already quote their source in their message; print a cause only

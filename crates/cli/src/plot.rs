@@ -28,7 +28,10 @@ pub fn condition_bars(path: &Path, results: &[(String, ConditionResult)]) -> Res
     root.fill(&WHITE).map_err(|e| anyhow!("{e}"))?;
     let n = groups.len() as f64;
     let mut chart = ChartBuilder::on(&root)
-        .caption("Expression Dataset: HIT@k by model and condition", ("sans-serif", 20))
+        .caption(
+            "Expression Dataset: HIT@k by model and condition",
+            ("sans-serif", 20),
+        )
         .margin(12)
         .x_label_area_size(150)
         .y_label_area_size(50)

@@ -151,7 +151,7 @@ pub fn build(
     if !raw.is_dir() {
         return Err(BuildError::MissingRaw(raw.display().to_string()));
     }
-    let parser = Parser::new(schema);
+    let parser = Parser::with_sources(schema, clarifind_parse::LexiconSources::SCHEMA);
     let mut report = BuildReport {
         seed: opts.seed,
         ..Default::default()

@@ -10,8 +10,8 @@
 
 use crate::pickle::{read_object_features, ObjectFeatureTable, PickleError};
 use clarifind_core::{
-    Answer, AnswerPrior, Dialogue, DialogueConfig, DialogueError, Evidence, KnowledgeModel,
-    Policy, Question, Schema, Step, TypeId, ValueId,
+    Answer, AnswerPrior, Dialogue, DialogueConfig, DialogueError, Evidence, KnowledgeModel, Policy,
+    Question, Schema, Step, TypeId, ValueId,
 };
 use clarifind_parse::Parser;
 use serde::{Deserialize, Serialize};
@@ -147,14 +147,16 @@ impl ObjectTruth {
             let Some(type_name) = mapping.keys.get(key) else {
                 continue;
             };
-            let t = schema.type_id(type_name).ok_or_else(|| DatasetError::Mapping {
-                path: "expression_dataset.toml".into(),
-                message: format!("[keys] {key} -> '{type_name}' is not a schema type"),
-            })?;
+            let t = schema
+                .type_id(type_name)
+                .ok_or_else(|| DatasetError::Mapping {
+                    path: "expression_dataset.toml".into(),
+                    message: format!("[keys] {key} -> '{type_name}' is not a schema type"),
+                })?;
             let mut found = Vec::new();
             for part in value.split(',') {
                 let mut p = part.trim().to_lowercase();
-                if mapping.unknown.iter().any(|u| *u == p) {
+                if mapping.unknown.contains(&p) {
                     continue;
                 }
                 for prefix in &mapping.strip_prefixes {
@@ -166,10 +168,8 @@ impl ObjectTruth {
                     Some(target) => vec![target.clone()],
                     None => parser.values_named(&p, type_name),
                 };
-                let ids: Vec<ValueId> = names
-                    .iter()
-                    .filter_map(|n| schema.value_id(t, n))
-                    .collect();
+                let ids: Vec<ValueId> =
+                    names.iter().filter_map(|n| schema.value_id(t, n)).collect();
                 if ids.is_empty() {
                     return Err(DatasetError::UnmappedValue {
                         id,
@@ -239,7 +239,8 @@ impl ExpressionDataset {
                 path: fpath.display().to_string(),
                 source,
             })?;
-        let parser = Parser::new(schema);
+        // Ground truth goes through the schema's own words only.
+        let parser = Parser::with_sources(schema, clarifind_parse::LexiconSources::SCHEMA);
         let mut objects = Vec::new();
         for (&id, raw) in &table {
             if SKIPPED_OBJECTS.contains(&id) {
@@ -342,10 +343,7 @@ impl Condition {
     }
 
     pub fn iterative(self) -> bool {
-        !matches!(
-            self,
-            Condition::Base | Condition::InformativeNonIterative
-        )
+        !matches!(self, Condition::Base | Condition::InformativeNonIterative)
     }
 
     pub fn clarification(self) -> &'static str {
@@ -524,7 +522,10 @@ pub enum RunError {
     Runaway(usize),
 }
 
-fn best_rank(dist: Option<&clarifind_core::Distribution>, truth: Option<&[ValueId]>) -> Option<usize> {
+fn best_rank(
+    dist: Option<&clarifind_core::Distribution>,
+    truth: Option<&[ValueId]>,
+) -> Option<usize> {
     let (d, t) = (dist?, truth?);
     t.iter().map(|&v| d.pessimistic_rank(v)).min()
 }
@@ -591,7 +592,9 @@ pub fn evaluate_expressions(
             parser_schema: parser_schema.name().to_string(),
         });
     }
-    let threshold = options.threshold.unwrap_or_else(|| model.default_threshold());
+    let threshold = options
+        .threshold
+        .unwrap_or_else(|| model.default_threshold());
     let mut outcomes = Vec::with_capacity(expressions.len());
     for (i, e) in expressions.iter().enumerate() {
         let Some(object) = dataset.object(e.object) else {
@@ -688,8 +691,8 @@ mod tests {
         .into_iter()
         .map(|(a, b)| (a.to_string(), b.to_string()))
         .collect();
-        let t = ObjectTruth::from_raw(1, &raw, &schema, &parser, &FeatureMapping::shipped())
-            .unwrap();
+        let t =
+            ObjectTruth::from_raw(1, &raw, &schema, &parser, &FeatureMapping::shipped()).unwrap();
         let colour = schema.type_id("colour").unwrap();
         let names: Vec<&str> = t
             .values(colour)
@@ -712,7 +715,10 @@ mod tests {
         assert_eq!(t.values(refs).unwrap().len(), 3);
         let fullness = schema.type_id("fullness").unwrap();
         assert_eq!(t.answer(fullness), Answer::Unknown);
-        assert_eq!(t.answer(schema.type_id("material").unwrap()), Answer::Unknown);
+        assert_eq!(
+            t.answer(schema.type_id("material").unwrap()),
+            Answer::Unknown
+        );
         assert_eq!(t.answer(schema.room()), Answer::Unknown);
     }
 

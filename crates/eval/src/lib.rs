@@ -9,6 +9,7 @@
 //! ranked pessimistically.
 
 pub mod expressions;
+pub mod parser_eval;
 pub mod pickle;
 
 use clarifind_core::corpus::{Instance, Split};

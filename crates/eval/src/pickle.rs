@@ -126,14 +126,14 @@ impl<'a> Machine<'a> {
     }
     /// Everything above the topmost mark, which is removed.
     fn pop_mark(&mut self, at: usize) -> Result<Vec<Value>, PickleError> {
-        let m = self
-            .stack
-            .iter()
-            .rposition(|v| *v == Value::Mark)
-            .ok_or(PickleError::Malformed {
-                offset: at,
-                what: "no mark on the stack".into(),
-            })?;
+        let m =
+            self.stack
+                .iter()
+                .rposition(|v| *v == Value::Mark)
+                .ok_or(PickleError::Malformed {
+                    offset: at,
+                    what: "no mark on the stack".into(),
+                })?;
         let items = self.stack.split_off(m + 1);
         self.stack.pop();
         Ok(items)
@@ -162,13 +162,10 @@ impl<'a> Machine<'a> {
         }
     }
     fn memo_get(&self, key: u32, at: usize) -> Result<Value, PickleError> {
-        self.memo
-            .get(&key)
-            .cloned()
-            .ok_or(PickleError::Malformed {
-                offset: at,
-                what: format!("memo key {key} was never stored"),
-            })
+        self.memo.get(&key).cloned().ok_or(PickleError::Malformed {
+            offset: at,
+            what: format!("memo key {key} was never stored"),
+        })
     }
 
     fn run(&mut self) -> Result<Value, PickleError> {
@@ -310,7 +307,12 @@ impl<'a> Machine<'a> {
                         (Value::Global(Global::Dict), Value::Tuple(a)) if a.is_empty() => {
                             Value::Dict(Vec::new())
                         }
-                        _ => return Err(PickleError::Opcode { opcode: op, offset: at }),
+                        _ => {
+                            return Err(PickleError::Opcode {
+                                opcode: op,
+                                offset: at,
+                            })
+                        }
                     };
                     self.stack.push(made);
                 }
@@ -333,7 +335,12 @@ impl<'a> Machine<'a> {
                         d.push((k, v));
                     }
                 }
-                _ => return Err(PickleError::Opcode { opcode: op, offset: at }),
+                _ => {
+                    return Err(PickleError::Opcode {
+                        opcode: op,
+                        offset: at,
+                    })
+                }
             }
         }
     }
@@ -358,8 +365,15 @@ pub fn read_object_features(data: &[u8]) -> Result<ObjectFeatureTable, PickleErr
     let mut out = ObjectFeatureTable::new();
     for (k, v) in objects {
         let id = match k {
-            Value::Int(i) => u32::try_from(i).map_err(|_| PickleError::Shape(format!("object id {i}")))?,
-            other => return Err(PickleError::Shape(format!("{} as an object id", other.kind()))),
+            Value::Int(i) => {
+                u32::try_from(i).map_err(|_| PickleError::Shape(format!("object id {i}")))?
+            }
+            other => {
+                return Err(PickleError::Shape(format!(
+                    "{} as an object id",
+                    other.kind()
+                )))
+            }
         };
         let Value::Dict(fields) = v else {
             return Err(PickleError::Shape(format!("{} for object {id}", v.kind())));
@@ -404,12 +418,14 @@ mod tests {
         b.extend_from_slice(&[0x93, 0x94]);
         s(&mut b, "builtins");
         s(&mut b, "dict");
-        b.extend_from_slice(&[0x93, 0x94, 0x85, 0x94, b'R', 0x94, b'K', 1, b'}', 0x94, b'(']);
+        b.extend_from_slice(&[
+            0x93, 0x94, 0x85, 0x94, b'R', 0x94, b'K', 1, b'}', 0x94, b'(',
+        ]);
         s(&mut b, "class");
         s(&mut b, "fork");
         s(&mut b, "room");
         s(&mut b, "kitchen");
-        b.extend_from_slice(&[b'u', b's', b'.']);
+        b.extend_from_slice(b"us.");
         b
     }
 

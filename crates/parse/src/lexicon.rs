@@ -1,4 +1,5 @@
-//! Surface forms of every schema value, built from the schema's names and synonyms.
+//! Surface forms of every schema value: the schema's names and synonyms, and words mapped
+//! onto them through WordNet (`data/lexicon/wordnet.tsv`, see [`crate::wordnet`]).
 
 use crate::text::{canon, tokenize};
 use clarifind_core::{Feature, Schema, TypeId, ValueId};
@@ -7,6 +8,37 @@ use std::collections::HashMap;
 /// Phrase (canonical tokens joined by spaces) -> the features it can mean. One phrase may
 /// mean several things ("orange": a class, a colour, a reference object); the parser
 /// picks by position.
+/// The WordNet-derived lexicon shipped with clarifind.
+pub const SHIPPED_WORDNET: &str = include_str!("../../../data/lexicon/wordnet.tsv");
+
+/// Which word lists a lexicon is built from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LexiconSources {
+    /// The synonyms written in the schema (value names are always used).
+    pub schema_synonyms: bool,
+    /// Words mapped through WordNet, for words the schema does not list.
+    pub wordnet: bool,
+}
+
+impl LexiconSources {
+    pub const ALL: Self = Self {
+        schema_synonyms: true,
+        wordnet: true,
+    };
+    /// What the corpus readers use: names and schema synonyms only, so the corpus does not
+    /// change when the WordNet lexicon is regenerated.
+    pub const SCHEMA: Self = Self {
+        schema_synonyms: true,
+        wordnet: false,
+    };
+    /// Value names and WordNet only: what a general lexical resource gives without any
+    /// hand-written synonym.
+    pub const NAMES_AND_WORDNET: Self = Self {
+        schema_synonyms: false,
+        wordnet: true,
+    };
+}
+
 #[derive(Debug, Clone)]
 pub struct Lexicon {
     phrases: HashMap<String, Vec<Feature>>,
@@ -17,12 +49,21 @@ pub struct Lexicon {
 
 impl Lexicon {
     pub fn new(schema: &Schema) -> Self {
+        Self::with_sources(schema, LexiconSources::ALL)
+    }
+
+    pub fn with_sources(schema: &Schema, sources: LexiconSources) -> Self {
         let mut phrases: HashMap<String, Vec<Feature>> = HashMap::new();
         let mut max_len = 1;
         for t in schema.type_ids() {
             for (j, v) in schema.feature_type(t).values.iter().enumerate() {
                 let f = Feature::new(t, ValueId(j));
-                for surface in std::iter::once(&v.name).chain(&v.synonyms) {
+                let synonyms: &[String] = if sources.schema_synonyms {
+                    &v.synonyms
+                } else {
+                    &[]
+                };
+                for surface in std::iter::once(&v.name).chain(synonyms) {
                     let toks: Vec<String> = tokenize(surface)
                         .iter()
                         .filter(|t| *t != ",")
@@ -39,9 +80,35 @@ impl Lexicon {
                 }
             }
         }
+        let mut derived_only: std::collections::HashSet<String> = Default::default();
+        if sources.wordnet {
+            // Derived words only fill gaps: a word the schema lists keeps its meanings.
+            let derived = crate::wordnet::parse_tsv(SHIPPED_WORDNET, schema);
+            let mut added: HashMap<String, Vec<Feature>> = HashMap::new();
+            for (phrase, f) in derived {
+                if phrases.contains_key(&phrase) || crate::text::is_stopword(&phrase) {
+                    continue;
+                }
+                // A WordNet compound made only of words the schema knows ("blue book")
+                // would swallow a colour the person said; read its words one by one.
+                let words: Vec<&str> = phrase.split(' ').collect();
+                if words.len() > 1 && words.iter().all(|w| phrases.contains_key(*w)) {
+                    continue;
+                }
+                max_len = max_len.max(phrase.split(' ').count());
+                let e = added.entry(phrase).or_default();
+                if !e.contains(&f) {
+                    e.push(f);
+                }
+            }
+            derived_only.extend(added.keys().cloned());
+            phrases.extend(added);
+        }
+        // Typos are corrected towards the schema's own words only: WordNet's long tail
+        // ("lounger") lies one edit away from too many ordinary words ("longer").
         let mut words: Vec<String> = phrases
             .keys()
-            .filter(|k| !k.contains(' '))
+            .filter(|k| !k.contains(' ') && !derived_only.contains(*k))
             .cloned()
             .collect();
         words.sort();
@@ -98,6 +165,27 @@ impl Lexicon {
             Some((_, w)) if !tie => Some((w, self.phrases[w].as_slice())),
             _ => None,
         }
+    }
+
+    /// Colour words with the suffix "-ish" ("bluish", "reddish", "whitish"): the colour of
+    /// the stem, tried as written, with a final "e" restored and with a doubled last
+    /// consonant undone.
+    pub fn ish_colour(&self, word: &str, colour: TypeId) -> Option<&[Feature]> {
+        let stem = word.strip_suffix("ish")?;
+        if stem.len() < 2 {
+            return None;
+        }
+        let mut candidates = vec![stem.to_string(), format!("{stem}e")];
+        let b = stem.as_bytes();
+        if b.len() >= 2 && b[b.len() - 1] == b[b.len() - 2] {
+            candidates.push(stem[..stem.len() - 1].to_string());
+        }
+        candidates.iter().find_map(|c| {
+            self.phrases
+                .get(c)
+                .filter(|fs| fs.iter().any(|f| f.type_id == colour))
+                .map(|v| v.as_slice())
+        })
     }
 
     /// Values of one type that a phrase can mean.

@@ -4,7 +4,8 @@ pub mod answer;
 pub mod lexicon;
 pub mod parser;
 pub mod text;
+pub mod wordnet;
 
 pub use answer::{parse_answer, AnswerError};
-pub use lexicon::Lexicon;
+pub use lexicon::{Lexicon, LexiconSources};
 pub use parser::{Found, ParseError, Parsed, Parser};

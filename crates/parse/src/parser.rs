@@ -19,7 +19,7 @@
 //!
 //! Everything not used is reported, so the caller can say what was not understood.
 
-use crate::lexicon::Lexicon;
+use crate::lexicon::{Lexicon, LexiconSources};
 use crate::text::{canon, is_boundary, is_stopword, tokenize};
 use clarifind_core::{Evidence, Feature, Origin, Schema, TypeId};
 use serde::Serialize;
@@ -135,22 +135,29 @@ pub struct Parser {
     lexicon: Lexicon,
     class: Option<TypeId>,
     reference: Option<TypeId>,
+    colour: Option<TypeId>,
     attributes: Vec<TypeId>,
 }
 
 impl Parser {
     pub fn new(schema: &Schema) -> Self {
+        Self::with_sources(schema, LexiconSources::ALL)
+    }
+
+    pub fn with_sources(schema: &Schema, sources: LexiconSources) -> Self {
         let class = schema.type_id("class");
         let reference = schema.type_id("reference object");
+        let colour = schema.type_id("colour");
         let attributes = schema
             .type_ids()
             .filter(|&t| Some(t) != class && Some(t) != reference && !schema.is_target(t))
             .collect();
         Self {
             schema: schema.clone(),
-            lexicon: Lexicon::new(schema),
+            lexicon: Lexicon::with_sources(schema, sources),
             class,
             reference,
+            colour,
             attributes,
         }
     }
@@ -268,7 +275,25 @@ impl Parser {
             if matched == 0 {
                 let tok = &tokens[i];
                 if !is_stopword(tok) {
-                    if let Some((_, readings)) = self.lexicon.correct(&canon(tok)) {
+                    let ish = self
+                        .colour
+                        .and_then(|c| self.lexicon.ish_colour(&canon(tok), c));
+                    if let Some(readings) = ish {
+                        let readings: Vec<Feature> = readings
+                            .iter()
+                            .copied()
+                            .filter(|f| Some(f.type_id) == self.colour)
+                            .collect();
+                        pending.push((
+                            Mention {
+                                readings,
+                                text: tok.clone(),
+                                corrected: false,
+                                last_content: false,
+                            },
+                            content_words,
+                        ));
+                    } else if let Some((_, readings)) = self.lexicon.correct(&canon(tok)) {
                         pending.push((
                             Mention {
                                 readings: readings.to_vec(),

@@ -197,6 +197,19 @@ pub const STOPWORDS: &[&str] = &[
     "hello",
     "thanks",
     "thank",
+    // Numerals are counts, not features ("two black remotes").
+    "two",
+    "three",
+    "four",
+    "five",
+    "six",
+    "seven",
+    "eight",
+    "nine",
+    "ten",
+    "several",
+    "many",
+    "few",
 ];
 
 pub fn is_stopword(tok: &str) -> bool {
