@@ -339,6 +339,9 @@ pub struct ParserArgs {
     /// Write the scores as JSON here.
     #[arg(long)]
     pub json: Option<PathBuf>,
+    /// Also write the Markdown table here.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -349,6 +352,14 @@ pub enum LexiconArg {
 }
 
 impl LexiconArg {
+    pub fn name(self) -> &'static str {
+        match self {
+            LexiconArg::All => "all",
+            LexiconArg::Schema => "schema",
+            LexiconArg::NamesWordnet => "names-wordnet",
+        }
+    }
+
     pub fn sources(self) -> clarifind_parse::LexiconSources {
         use clarifind_parse::LexiconSources as L;
         match self {
@@ -384,15 +395,20 @@ pub fn run_parser(a: ParserArgs) -> Result<()> {
         .with_context(|| "cannot read the Expression Dataset (pass --data DIR)".to_string())?;
     let parser = Parser::with_sources(&schema, a.lexicon.sources());
     let scores = score_parser(&parser, &dataset, &labels)?;
-    println!(
-        "Parser (lexicon: {:?}) against {} hand-labelled expressions ({}): {} parsed exactly.\n",
-        a.lexicon,
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "Parser (lexicon `{}`) against {} hand-labelled expressions (`clarifind eval parser --lexicon {}`): {} parsed exactly.\n",
+        a.lexicon.name(),
         scores.expressions,
-        labels_path.display(),
+        a.lexicon.name(),
         scores.exact
     );
-    println!("| type | labelled | found | correct | precision | recall |");
-    println!("|---|---:|---:|---:|---:|---:|");
+    let _ = writeln!(
+        md,
+        "| type | labelled | found | correct | precision | recall |"
+    );
+    let _ = writeln!(md, "|---|---:|---:|---:|---:|---:|");
     for s in scores
         .per_type
         .iter()
@@ -403,16 +419,18 @@ pub fn run_parser(a: ParserArgs) -> Result<()> {
         if labelled == 0 && found == 0 {
             continue;
         }
-        println!(
+        let _ = writeln!(
+            md,
             "| {} | {labelled} | {found} | {} | {:.3} | {:.3} |",
             s.type_name, s.true_positives, s.precision, s.recall
         );
     }
     if a.show_disagreements {
-        println!("\n| object | line | text | missed | extra |");
-        println!("|---:|---:|---|---|---|");
+        let _ = writeln!(md, "\n| object | line | text | missed | extra |");
+        let _ = writeln!(md, "|---:|---:|---|---|---|");
         for d in &scores.disagreements {
-            println!(
+            let _ = writeln!(
+                md,
                 "| {} | {} | {} | {} | {} |",
                 d.object,
                 d.line,
@@ -421,6 +439,10 @@ pub fn run_parser(a: ParserArgs) -> Result<()> {
                 d.extra.join(", ")
             );
         }
+    }
+    print!("{md}");
+    if let Some(p) = &a.out {
+        std::fs::write(p, &md).with_context(|| format!("cannot write {}", p.display()))?;
     }
     if let Some(p) = &a.json {
         std::fs::write(p, serde_json::to_string_pretty(&scores)?)

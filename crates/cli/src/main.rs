@@ -8,6 +8,7 @@ mod lexicon_cmd;
 mod models;
 mod plot;
 mod train;
+mod train_neural;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};

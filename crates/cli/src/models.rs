@@ -46,12 +46,27 @@ pub fn load(spec: Option<&str>) -> Result<Arc<dyn KnowledgeModel>> {
         }
     };
     let (kind, path) = match spec.split_once(':') {
-        Some((k, p)) if k == "cooccur" => (Some(k), p.to_string()),
+        Some((k, p)) if ["cooccur", "transformer", "nalp", "tucker"].contains(&k) => {
+            (Some(k), p.to_string())
+        }
         _ => (None, spec.clone()),
     };
     let path = PathBuf::from(path);
     if !path.exists() {
         bail!("model file {} does not exist", path.display());
+    }
+    let neural = match kind {
+        Some("cooccur") => false,
+        Some(_) => true,
+        // A bare path: the file says what it is.
+        None => std::fs::read_to_string(&path)
+            .map(|t| t.contains("\"clarifind-neural\""))
+            .unwrap_or(false),
+    };
+    if neural {
+        let m =
+            clarifind_neural::load(&path).with_context(|| format!("cannot load model '{spec}'"))?;
+        return Ok(m);
     }
     match kind {
         Some("cooccur") | None => {

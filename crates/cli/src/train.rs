@@ -10,6 +10,10 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum ModelKind {
     Cooccur,
+    /// LINK's masked role-value Transformer.
+    Transformer,
+    Nalp,
+    Tucker,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -36,9 +40,37 @@ pub struct TrainArgs {
     /// Co-Occur: additive smoothing.
     #[arg(long, default_value_t = 1.0)]
     pub smoothing: f64,
-    /// Confidence threshold stored with the model.
-    #[arg(long, default_value_t = 0.65)]
-    pub threshold: f64,
+    /// Confidence threshold stored with the model. Neural models: default is chosen on the
+    /// validation split (midpoint of the mean room confidence of correct and incorrect
+    /// predictions, the paper's confidence analysis).
+    #[arg(long)]
+    pub threshold: Option<f64>,
+    /// Neural models: most epochs (early stopping usually ends sooner).
+    #[arg(long)]
+    pub epochs: Option<usize>,
+    /// Neural models: learning rate (default: the model's published setting).
+    #[arg(long)]
+    pub learning_rate: Option<f64>,
+    /// Neural models: batch size.
+    #[arg(long)]
+    pub batch_size: Option<usize>,
+    /// Neural models: epochs without a better validation score before stopping.
+    #[arg(long)]
+    pub patience: Option<usize>,
+    /// Neural models: seed of initialisation, shuffling, dropout and negatives.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Neural models: hyper-parameters as JSON, merged over the defaults
+    /// (e.g. '{"d_model": 64}').
+    #[arg(long)]
+    pub config: Option<String>,
+    /// Neural models: checkpoint path; training resumes from it when it exists.
+    /// Default: beside --out (`<out>.ckpt.json` / `.ckpt.safetensors`).
+    #[arg(long)]
+    pub checkpoint: Option<PathBuf>,
+    /// Neural models: ignore and overwrite an existing checkpoint.
+    #[arg(long)]
+    pub fresh: bool,
 }
 
 /// The instances file of a corpus folder, or the file itself.
@@ -65,8 +97,9 @@ pub fn run(args: TrainArgs) -> Result<()> {
     let all = read_instances(&file, &schema)?;
     // Instances without a split (a hand-made corpus) all count as training data.
     let train: Vec<_> = all
-        .into_iter()
+        .iter()
         .filter(|i| i.split.is_none_or(|s| s == Split::Train))
+        .cloned()
         .collect();
     if train.is_empty() {
         bail!("corpus {} has no training instances", file.display());
@@ -79,7 +112,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
                     CombineArg::Product => Combine::Product,
                 },
                 smoothing: args.smoothing,
-                threshold: args.threshold,
+                threshold: args.threshold.unwrap_or(0.65),
             };
             let model = CooccurModel::build(schema, &train, config)?.with_provenance(json!({
                 "corpus": file.display().to_string(),
@@ -96,6 +129,9 @@ pub fn run(args: TrainArgs) -> Result<()> {
                 train.len(),
                 args.out.display()
             );
+        }
+        ModelKind::Transformer | ModelKind::Nalp | ModelKind::Tucker => {
+            crate::train_neural::run(&args, schema, &file, all)?
         }
     }
     Ok(())

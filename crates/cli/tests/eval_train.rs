@@ -1,0 +1,258 @@
+//! `clarifind eval expressions`, `eval parser`, `lexicon` and neural `train`, driven as a
+//! user would, on fixtures (no third-party data needed).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_clarifind"))
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn text(o: &Output) -> (String, String) {
+    (
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+/// The expression fixture in the upstream layout.
+fn dataset(dir: &Path) -> PathBuf {
+    let src = root().join("tests/fixtures/expressions");
+    let d = dir.join("expression-dataset");
+    std::fs::create_dir_all(d.join("expression_data")).unwrap();
+    std::fs::copy(src.join("features.pkl"), d.join("object_features_data.obj")).unwrap();
+    for id in [3, 5, 19] {
+        std::fs::copy(
+            src.join(format!("object{id}.lines")),
+            d.join(format!("expression_data/object{id}.txt")),
+        )
+        .unwrap();
+    }
+    d
+}
+
+#[test]
+fn eval_expressions_writes_tables_json_and_plot() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = dataset(tmp.path());
+    let (md, json, svg) = (
+        tmp.path().join("r.md"),
+        tmp.path().join("r.json"),
+        tmp.path().join("r.svg"),
+    );
+    let o = bin()
+        .current_dir(root())
+        .args([
+            "eval",
+            "expressions",
+            "--model",
+            "models/cooccur.json",
+            "--data",
+        ])
+        .arg(&data)
+        .arg("--out")
+        .arg(&md)
+        .arg("--json")
+        .arg(&json)
+        .arg("--plot")
+        .arg(&svg)
+        .output()
+        .unwrap();
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{out}\n{err}");
+    assert!(err.contains("5 expressions kept"), "{err}");
+    for needle in [
+        "Inf_Clar",
+        "corpus majority",
+        "| cooccur | yes | random |",
+        "| cooccur | 3 | cup |",
+    ] {
+        assert!(out.contains(needle), "missing {needle:?} in\n{out}");
+    }
+    assert_eq!(std::fs::read_to_string(&md).unwrap(), out);
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    // Majority (base only) + five conditions of the one model.
+    assert_eq!(v.as_array().unwrap().len(), 6);
+    assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg"));
+}
+
+#[test]
+fn eval_expressions_without_data_says_where_it_looked() {
+    let o = bin()
+        .current_dir(root())
+        .args(["eval", "expressions", "--data", "/no/such/dataset"])
+        .output()
+        .unwrap();
+    let (_, err) = text(&o);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("/no/such/dataset") && err.contains("does not exist"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+fn fnv(s: &str) -> u32 {
+    s.bytes().fold(0x811c_9dc5u32, |h, b| {
+        (h ^ u32::from(b)).wrapping_mul(0x0100_0193)
+    })
+}
+
+#[test]
+fn eval_parser_scores_labels_and_rejects_stale_ones() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = dataset(tmp.path());
+    let labels = tmp.path().join("labels.tsv");
+    std::fs::write(
+        &labels,
+        format!(
+            "# object\tline\thash\tlabels\n3\t1\t{:08x}\tclass=cup; colour=white\n3\t2\t{:08x}\tclass=cup; colour=blue; colour=white\n5\t1\t{:08x}\tclass=book; material=paper\n",
+            fnv("a white mug"),
+            fnv("the blue and white cup"),
+            fnv("the paper book")
+        ),
+    )
+    .unwrap();
+    let o = bin()
+        .args(["eval", "parser", "--data"])
+        .arg(&data)
+        .arg("--labels")
+        .arg(&labels)
+        .output()
+        .unwrap();
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{out}\n{err}");
+    assert!(out.contains("3 parsed exactly"), "{out}");
+    assert!(out.contains("| all | 7 | 7 | 7 | 1.000 | 1.000 |"), "{out}");
+    // A label whose text changed is refused, not scored against the wrong expression.
+    std::fs::write(&labels, "3\t1\tdeadbeef\tclass=cup\n").unwrap();
+    let o = bin()
+        .args(["eval", "parser", "--data"])
+        .arg(&data)
+        .arg("--labels")
+        .arg(&labels)
+        .output()
+        .unwrap();
+    let (_, err) = text(&o);
+    assert!(!o.status.success());
+    assert!(err.contains("changed"), "{err}");
+}
+
+#[test]
+fn lexicon_without_wordnet_is_a_clear_error() {
+    let tmp = tempfile::tempdir().unwrap();
+    let o = bin()
+        .args([
+            "lexicon",
+            "wordnet",
+            "--wordnet-dir",
+            "/no/wordnet",
+            "--out",
+        ])
+        .arg(tmp.path().join("w.tsv"))
+        .output()
+        .unwrap();
+    let (_, err) = text(&o);
+    assert!(!o.status.success());
+    assert!(err.contains("wordnet-base"), "{err}");
+}
+
+/// The hand-made corpus with a validation copy, so early stopping has something to watch.
+fn split_corpus(dir: &Path) -> PathBuf {
+    let src = std::fs::read_to_string(root().join("fixtures/tiny-corpus.jsonl")).unwrap();
+    let mut out = String::new();
+    for (split, lines) in [("train", &src), ("validation", &src)] {
+        for l in lines.lines() {
+            let mut v: serde_json::Value = serde_json::from_str(l).unwrap();
+            v["split"] = serde_json::json!(split);
+            out.push_str(&v.to_string());
+            out.push('\n');
+        }
+    }
+    let p = dir.join("corpus.jsonl");
+    std::fs::write(&p, out).unwrap();
+    p
+}
+
+#[test]
+fn train_transformer_then_ask_with_it_and_resume() {
+    let tmp = tempfile::tempdir().unwrap();
+    let corpus = split_corpus(tmp.path());
+    let model = tmp.path().join("m/transformer.json");
+    let train = |epochs: &str| {
+        bin()
+            .args(["train", "--model", "transformer", "--corpus"])
+            .arg(&corpus)
+            .arg("--out")
+            .arg(&model)
+            .args([
+                "--epochs",
+                epochs,
+                "--learning-rate",
+                "0.01",
+                "--batch-size",
+                "16",
+                "--config",
+                r#"{"d_model": 16, "heads": 2, "layers": 1, "feed_forward": 32}"#,
+            ])
+            .output()
+            .unwrap()
+    };
+    let o = train("2");
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{out}\n{err}");
+    assert!(out.contains("| 1") && out.contains("theta"), "{out}");
+    assert!(err.contains("epoch   2"), "{err}");
+    // Resuming from the checkpoint trains only the new epoch.
+    let o = train("3");
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{out}\n{err}");
+    assert!(
+        err.contains("epoch   3") && !err.contains("epoch   1 "),
+        "{err}"
+    );
+    let o = bin()
+        .args([
+            "ask",
+            "the dirty fork",
+            "--answers",
+            "material=metal",
+            "--model",
+        ])
+        .arg(&model)
+        .output()
+        .unwrap();
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{out}\n{err}");
+    assert!(out.contains("Model: transformer"), "{out}");
+    // A corrupt weights file is a clear error naming the file.
+    std::fs::write(model.with_extension("safetensors"), b"not safetensors").unwrap();
+    let o = bin()
+        .args(["ask", "fork", "--model"])
+        .arg(&model)
+        .output()
+        .unwrap();
+    let (_, err) = text(&o);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("transformer.safetensors") && err.contains("corrupt"),
+        "{err}"
+    );
+    // An unknown hyper-parameter is refused before any training.
+    let o = bin()
+        .args(["train", "--model", "nalp", "--corpus"])
+        .arg(&corpus)
+        .arg("--out")
+        .arg(tmp.path().join("n.json"))
+        .args(["--config", r#"{"d_modle": 3}"#])
+        .output()
+        .unwrap();
+    let (_, err) = text(&o);
+    assert!(!o.status.success());
+    assert!(err.contains("unknown setting 'd_modle'"), "{err}");
+}

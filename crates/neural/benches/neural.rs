@@ -1,0 +1,166 @@
+//! (a) One information-gain decision of the Transformer over every queryable candidate,
+//!     batched (one forward pass) against one evidence set per call.
+//! (b) Training throughput (examples per second) of each network on 128-example batches.
+//!
+//! Untrained networks with the shipped default hyper-parameters and a fixed seed: the
+//! work per call does not depend on the weights. `cargo bench -p clarifind-neural`.
+
+use clarifind_core::clarify::{candidate_types, information_gains};
+use clarifind_core::corpus::{read_instances, Instance, Split};
+use clarifind_core::{
+    AnswerPrior, Distribution, Evidence, KnowledgeError, KnowledgeModel, Schema, TypeId,
+};
+use clarifind_neural::adam::Adam;
+use clarifind_neural::file::AnyNetwork;
+use clarifind_neural::init::{default_rule, initialise};
+use clarifind_neural::nalp::NalpConfig;
+use clarifind_neural::transformer::TransformerConfig;
+use clarifind_neural::tucker::TuckerConfig;
+use clarifind_neural::{ModelKind, Network};
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use rand::SeedableRng;
+use std::path::Path;
+
+/// The same model, asked one evidence set at a time.
+struct OneByOne<'a>(&'a dyn KnowledgeModel);
+
+impl KnowledgeModel for OneByOne<'_> {
+    fn name(&self) -> String {
+        self.0.name()
+    }
+    fn schema(&self) -> &Schema {
+        self.0.schema()
+    }
+    fn distributions(
+        &self,
+        e: &[Evidence],
+        q: TypeId,
+    ) -> Result<Vec<Distribution>, KnowledgeError> {
+        e.iter()
+            .map(|x| Ok(self.0.distributions(std::slice::from_ref(x), q)?.remove(0)))
+            .collect()
+    }
+}
+
+fn network(kind: ModelKind) -> AnyNetwork {
+    let s = Schema::default_schema();
+    let cfg = match kind {
+        ModelKind::Transformer => serde_json::to_value(TransformerConfig::default()),
+        ModelKind::Nalp => serde_json::to_value(NalpConfig::default()),
+        ModelKind::Tucker => serde_json::to_value(TuckerConfig::default()),
+    }
+    .expect("configs serialise");
+    let net = AnyNetwork::build(kind, &s, &cfg, 0.5).expect("default config builds");
+    initialise(&net.parameters(), 0, &default_rule).expect("init");
+    net
+}
+
+/// Multiply-adds ×2 of one Transformer row with `l` tokens (attention, feed-forward,
+/// head and the scoring against every value).
+fn transformer_flops(c: &TransformerConfig, l: usize, values: usize) -> f64 {
+    let (d, f, l) = (c.d_model as f64, c.feed_forward as f64, l as f64);
+    let layer =
+        2.0 * l * d * 3.0 * d + 2.0 * 2.0 * l * l * d + 2.0 * l * d * d + 2.0 * 2.0 * l * d * f;
+    c.layers as f64 * layer + 2.0 * d * d + 2.0 * d * values as f64
+}
+
+fn information_gain_decision(cr: &mut Criterion) {
+    let s = Schema::default_schema();
+    let net = network(ModelKind::Transformer);
+    let model = net.as_model();
+    // "the silver fork": class and colour known; room unknown.
+    let evidence = Evidence::from_features([
+        s.feature("class", "fork").expect("schema has fork"),
+        s.feature("colour", "silver").expect("schema has silver"),
+    ]);
+    let query = s.room();
+    let current = model.distribution(&evidence, query).expect("prediction");
+    let candidates = candidate_types(&s, &evidence, &[]);
+    let rows: usize = candidates.iter().map(|&t| s.num_values(t)).sum();
+    let flops = rows as f64 * transformer_flops(&TransformerConfig::default(), 4, s.total_values());
+    eprintln!(
+        "information-gain decision: {} candidate types, {rows} hypothetical evidence sets, {:.1} MFLOP per decision",
+        candidates.len(),
+        flops / 1e6
+    );
+    let mut g = cr.benchmark_group("information_gain_decision");
+    g.sample_size(20);
+    g.bench_function("transformer_batched", |b| {
+        b.iter(|| {
+            information_gains(
+                model,
+                &evidence,
+                query,
+                &current,
+                &candidates,
+                AnswerPrior::Uniform,
+            )
+            .expect("gains")
+        })
+    });
+    let single = OneByOne(model);
+    g.bench_function("transformer_one_by_one", |b| {
+        b.iter(|| {
+            information_gains(
+                &single,
+                &evidence,
+                query,
+                &current,
+                &candidates,
+                AnswerPrior::Uniform,
+            )
+            .expect("gains")
+        })
+    });
+    g.finish();
+}
+
+fn corpus() -> Vec<Instance> {
+    let s = Schema::default_schema();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let real = root.join("corpus/instances.jsonl");
+    let path = if real.exists() {
+        real
+    } else {
+        root.join("fixtures/tiny-corpus.jsonl")
+    };
+    read_instances(&path, &s).expect("corpus reads")
+}
+
+fn training_throughput(cr: &mut Criterion) {
+    let instances = corpus();
+    let train: Vec<&Instance> = instances
+        .iter()
+        .filter(|i| i.split.is_none_or(|x| x == Split::Train))
+        .collect();
+    let mut g = cr.benchmark_group("training_step_128");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(128));
+    for kind in [ModelKind::Transformer, ModelKind::Tucker, ModelKind::Nalp] {
+        let net = network(kind);
+        let mut adam = Adam::new(net.parameters(), 1e-4, 1.0).expect("adam");
+        let mut rng = rand::rngs::StdRng::seed_from_u64(0);
+        macro_rules! step {
+            ($n:expr) => {{
+                let ex = $n.examples(&train);
+                let batch: Vec<_> = ex.iter().cycle().take(128).cloned().collect();
+                g.bench_function(kind.name(), |b| {
+                    b.iter(|| {
+                        let loss = $n.loss(&batch, &mut rng).expect("loss");
+                        adam.step(&loss.backward().expect("backward"))
+                            .expect("step")
+                    })
+                });
+            }};
+        }
+        match &net {
+            AnyNetwork::Transformer(n) => step!(n),
+            AnyNetwork::Tucker(n) => step!(n),
+            AnyNetwork::Nalp(n) => step!(n),
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, information_gain_decision, training_throughput);
+criterion_main!(benches);

@@ -1,0 +1,320 @@
+//! The masked role-value Transformer of LINK (Liu et al., RSS 2021), as used by the paper.
+//!
+//! One token per known (type, value) pair, embedded as `type_emb(t) + value_emb(v)`, and one
+//! query token `(query type, MASK)`; no positional embedding, since a set of features has no
+//! order. A post-norm encoder (2 layers, 4 heads, d = 200, feed-forward 512, ReLU, dropout
+//! 0.1) reads them; the output at the mask goes through a linear layer and is scored
+//! against every value embedding by dot product, and a sigmoid gives each value's score:
+//!
+//! ```text
+//! h = Encoder([e(q, MASK); e(t_1, v_1); ...])_0
+//! s_v = σ( (W h + b) · value_emb(v) + c_v )
+//! P(v | evidence) = s_v / Σ_{u ∈ V_q} s_u
+//! ```
+//!
+//! Training masks each type of each instance in turn (several values = several positive
+//! targets) with binary cross-entropy on smoothed labels.
+
+use crate::batch::{encode, known, normalise, Encoded, Vocab};
+use crate::init::dropout;
+use crate::norm::{layer_norm, LayerNorm};
+use crate::{knowledge_error, Network, Result};
+use candle_core::{DType, Device, Module, Tensor, Var, D};
+use candle_nn::{embedding, linear, Embedding, Linear, VarBuilder, VarMap};
+use clarifind_core::corpus::Instance;
+use clarifind_core::{
+    Distribution, Evidence, Feature, KnowledgeError, KnowledgeModel, Schema, TypeId,
+};
+use rand::rngs::StdRng;
+use serde::{Deserialize, Serialize};
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TransformerConfig {
+    pub d_model: usize,
+    pub heads: usize,
+    pub layers: usize,
+    pub feed_forward: usize,
+    pub dropout: f64,
+    pub label_smoothing: f64,
+}
+
+impl Default for TransformerConfig {
+    /// LINK's published settings.
+    fn default() -> Self {
+        Self {
+            d_model: 200,
+            heads: 4,
+            layers: 2,
+            feed_forward: 512,
+            dropout: 0.1,
+            label_smoothing: 0.1,
+        }
+    }
+}
+
+struct EncoderLayer {
+    qkv: Linear,
+    out: Linear,
+    norm1: LayerNorm,
+    ff1: Linear,
+    ff2: Linear,
+    norm2: LayerNorm,
+    heads: usize,
+}
+
+impl EncoderLayer {
+    fn new(c: &TransformerConfig, vb: VarBuilder) -> candle_core::Result<Self> {
+        let d = c.d_model;
+        Ok(Self {
+            qkv: linear(d, 3 * d, vb.pp("qkv"))?,
+            out: linear(d, d, vb.pp("out"))?,
+            norm1: layer_norm(d, 1e-5, vb.pp("norm1"))?,
+            ff1: linear(d, c.feed_forward, vb.pp("ff1"))?,
+            ff2: linear(c.feed_forward, d, vb.pp("ff2"))?,
+            norm2: layer_norm(d, 1e-5, vb.pp("norm2"))?,
+            heads: c.heads,
+        })
+    }
+
+    /// x = LN(x + Drop(MHA(x))); x = LN(x + Drop(W2 Drop(ReLU(W1 x)))).
+    fn forward(
+        &self,
+        x: &Tensor,
+        key_bias: &Tensor,
+        p: f64,
+        rng: &mut Option<&mut StdRng>,
+    ) -> Result<Tensor> {
+        let (b, l, d) = x.dims3()?;
+        let h = self.heads;
+        let dh = d / h;
+        let qkv = self
+            .qkv
+            .forward(x)?
+            .reshape((b, l, 3, h, dh))?
+            .permute((2, 0, 3, 1, 4))?;
+        let q = qkv.get(0)?.contiguous()?;
+        let k = qkv.get(1)?.contiguous()?;
+        let v = qkv.get(2)?.contiguous()?;
+        let scores = (q.matmul(&k.t()?)? / (dh as f64).sqrt())?
+            .broadcast_add(&key_bias.reshape((b, 1, 1, l))?)?;
+        // The composed softmax: its backward pass is autograd's own.
+        let attn = candle_nn::ops::softmax(&scores, D::Minus1)?;
+        let a = attn.matmul(&v)?.transpose(1, 2)?.reshape((b, l, d))?;
+        let a = self.out.forward(&a)?;
+        let a = drop(a, p, rng)?;
+        let x = self.norm1.forward(&(x + a)?)?;
+        let f = drop(self.ff1.forward(&x)?.relu()?, p, rng)?;
+        let f = drop(self.ff2.forward(&f)?, p, rng)?;
+        Ok(self.norm2.forward(&(x + f)?)?)
+    }
+}
+
+fn drop(x: Tensor, p: f64, rng: &mut Option<&mut StdRng>) -> Result<Tensor> {
+    match rng {
+        Some(r) => dropout(&x, p, r),
+        None => Ok(x),
+    }
+}
+
+pub struct Transformer {
+    schema: Schema,
+    vocab: Vocab,
+    pub config: TransformerConfig,
+    threshold: f64,
+    varmap: VarMap,
+    device: Device,
+    type_emb: Embedding,
+    value_emb: Embedding,
+    layers: Vec<EncoderLayer>,
+    head: Linear,
+    value_bias: Tensor,
+}
+
+/// One masked instance: the other known pairs, the masked type and its true values.
+#[derive(Debug, Clone)]
+pub struct MaskedExample {
+    pub known: Vec<Feature>,
+    pub query: TypeId,
+    pub targets: Vec<usize>,
+    pub weight: f32,
+}
+
+impl Transformer {
+    pub fn new(schema: &Schema, config: TransformerConfig, threshold: f64) -> Result<Self> {
+        if config.heads == 0 || !config.d_model.is_multiple_of(config.heads) {
+            return Err(crate::NeuralError::Training(format!(
+                "d_model {} is not a multiple of heads {}",
+                config.d_model, config.heads
+            )));
+        }
+        let device = Device::Cpu;
+        let vocab = Vocab::new(schema);
+        let varmap = VarMap::new();
+        let vb = VarBuilder::from_varmap(&varmap, DType::F32, &device);
+        let d = config.d_model;
+        let type_emb = embedding(vocab.num_types + 1, d, vb.pp("type_emb"))?;
+        let value_emb = embedding(vocab.num_values + 2, d, vb.pp("value_emb"))?;
+        let layers = (0..config.layers)
+            .map(|i| EncoderLayer::new(&config, vb.pp(format!("layers.{i}"))))
+            .collect::<candle_core::Result<Vec<_>>>()?;
+        let head = linear(d, d, vb.pp("head"))?;
+        let value_bias =
+            vb.get_with_hints(vocab.num_values, "value_bias", candle_nn::Init::Const(0.0))?;
+        Ok(Self {
+            schema: schema.clone(),
+            vocab,
+            config,
+            threshold,
+            varmap,
+            device,
+            type_emb,
+            value_emb,
+            layers,
+            head,
+            value_bias,
+        })
+    }
+
+    /// Scores (logits) of every value for each row: `[batch, values]`.
+    fn logits(&self, enc: &Encoded, mut rng: Option<&mut StdRng>) -> Result<Tensor> {
+        let p = self.config.dropout;
+        let x = (self.type_emb.forward(&enc.types)? + self.value_emb.forward(&enc.values)?)?;
+        let mut x = drop(x, p, &mut rng)?;
+        for layer in &self.layers {
+            x = layer.forward(&x, &enc.key_bias, p, &mut rng)?;
+        }
+        let h = x.narrow(1, 0, 1)?.squeeze(1)?;
+        let h = self.head.forward(&h)?;
+        let values = self
+            .value_emb
+            .embeddings()
+            .narrow(0, 0, self.vocab.num_values)?;
+        Ok(h.matmul(&values.t()?)?.broadcast_add(&self.value_bias)?)
+    }
+
+    fn scores(&self, rows: &[(Vec<Feature>, TypeId)], query: TypeId) -> Result<Vec<Vec<f32>>> {
+        let enc = encode(&self.vocab, rows, &self.device)?;
+        let logits = self.logits(&enc, None)?;
+        let off = self.vocab.offsets[query.0];
+        let n = self.vocab.sizes[query.0];
+        let s = candle_nn::ops::sigmoid(&logits.narrow(1, off, n)?)?;
+        Ok(s.to_vec2::<f32>()?)
+    }
+}
+
+/// Binary cross-entropy with logits, element-wise: softplus(x) − y·x, computed stably.
+pub(crate) fn bce_with_logits(x: &Tensor, y: &Tensor) -> Result<Tensor> {
+    let softplus = (x.relu()? + (x.abs()?.neg()?.exp()? + 1.0)?.log()?)?;
+    Ok((softplus - (x * y)?)?)
+}
+
+/// Mean over rows of per-row losses, weighted.
+pub(crate) fn weighted_mean(per_row: &Tensor, weights: &[f32], device: &Device) -> Result<Tensor> {
+    let w = Tensor::from_vec(weights.to_vec(), weights.len(), device)?;
+    let total: f32 = weights.iter().sum::<f32>().max(1e-12);
+    Ok(((per_row * &w)?.sum_all()? / f64::from(total))?)
+}
+
+impl Network for Transformer {
+    type Example = MaskedExample;
+
+    fn parameters(&self) -> Vec<(String, Var)> {
+        let data = self.varmap.data().lock().map(|m| {
+            let mut v: Vec<(String, Var)> = m.iter().map(|(k, v)| (k.clone(), v.clone())).collect();
+            v.sort_by(|a, b| a.0.cmp(&b.0));
+            v
+        });
+        data.unwrap_or_default()
+    }
+
+    fn examples(&self, instances: &[&Instance]) -> Vec<MaskedExample> {
+        let s = &self.schema;
+        let mut out = Vec::new();
+        for inst in instances {
+            let mut types: Vec<TypeId> = inst.features.iter().map(|f| f.type_id).collect();
+            types.dedup();
+            types.sort();
+            types.dedup();
+            for &t in &types {
+                // The room is predicted before the location is known: hide both.
+                let hidden: Vec<TypeId> = if t == s.room() {
+                    vec![t, s.location()]
+                } else {
+                    vec![t]
+                };
+                let known: Vec<Feature> = inst
+                    .features
+                    .iter()
+                    .copied()
+                    .filter(|f| !hidden.contains(&f.type_id))
+                    .collect();
+                let targets = inst
+                    .features
+                    .iter()
+                    .filter(|f| f.type_id == t)
+                    .map(|&f| self.vocab.flat(f))
+                    .collect();
+                out.push(MaskedExample {
+                    known,
+                    query: t,
+                    targets,
+                    weight: inst.weight as f32,
+                });
+            }
+        }
+        out
+    }
+
+    fn loss(&self, batch: &[MaskedExample], rng: &mut StdRng) -> Result<Tensor> {
+        let rows: Vec<(Vec<Feature>, TypeId)> =
+            batch.iter().map(|e| (e.known.clone(), e.query)).collect();
+        let enc = encode(&self.vocab, &rows, &self.device)?;
+        let logits = self.logits(&enc, Some(rng))?;
+        let v = self.vocab.num_values;
+        let eps = self.config.label_smoothing;
+        let mut y = vec![(eps / v as f64) as f32; batch.len() * v];
+        for (i, e) in batch.iter().enumerate() {
+            for &t in &e.targets {
+                y[i * v + t] = (1.0 - eps + eps / v as f64) as f32;
+            }
+        }
+        let y = Tensor::from_vec(y, (batch.len(), v), &self.device)?;
+        let per_row = bce_with_logits(&logits, &y)?.mean(D::Minus1)?;
+        let weights: Vec<f32> = batch.iter().map(|e| e.weight).collect();
+        weighted_mean(&per_row, &weights, &self.device)
+    }
+
+    fn set_threshold(&mut self, threshold: f64) {
+        self.threshold = threshold;
+    }
+}
+
+impl KnowledgeModel for Transformer {
+    fn name(&self) -> String {
+        "transformer".into()
+    }
+
+    fn schema(&self) -> &Schema {
+        &self.schema
+    }
+
+    fn default_threshold(&self) -> f64 {
+        self.threshold
+    }
+
+    fn distributions(
+        &self,
+        evidence: &[Evidence],
+        query: TypeId,
+    ) -> std::result::Result<Vec<Distribution>, KnowledgeError> {
+        if evidence.is_empty() {
+            return Ok(Vec::new());
+        }
+        let rows: Vec<(Vec<Feature>, TypeId)> =
+            evidence.iter().map(|e| (known(e, query), query)).collect();
+        let scores = self
+            .scores(&rows, query)
+            .map_err(|e| knowledge_error("transformer", e))?;
+        scores.iter().map(|s| normalise("transformer", s)).collect()
+    }
+}

@@ -1,0 +1,329 @@
+//! Every neural model on a tiny corpus where the answer is forced: toothbrushes are always
+//! in the bathroom on the sink, forks in the kitchen on the counter, books in the bedroom
+//! on the bedside table. Small dimensions and a high learning rate keep each training to
+//! a second or two.
+
+use clarifind_core::corpus::{Instance, Split};
+use clarifind_core::{Evidence, KnowledgeModel, Schema};
+use clarifind_neural::file::{load, load_network, save, AnyNetwork, NeuralFile, FORMAT, VERSION};
+use clarifind_neural::init::{default_rule, initialise};
+use clarifind_neural::train::{train, TrainConfig};
+use clarifind_neural::{ModelKind, Network};
+use rand::SeedableRng;
+use serde_json::json;
+
+fn schema() -> Schema {
+    Schema::default_schema()
+}
+
+fn forced_corpus(s: &Schema) -> Vec<Instance> {
+    let rows: &[&[(&str, &str)]] = &[
+        &[
+            ("class", "toothbrush"),
+            ("room", "bathroom"),
+            ("location", "sink"),
+            ("material", "plastic"),
+        ],
+        &[
+            ("class", "toothbrush"),
+            ("room", "bathroom"),
+            ("location", "sink"),
+            ("colour", "blue"),
+        ],
+        &[
+            ("class", "fork"),
+            ("room", "kitchen"),
+            ("location", "counter"),
+            ("material", "metal"),
+        ],
+        &[
+            ("class", "fork"),
+            ("room", "kitchen"),
+            ("location", "counter"),
+            ("colour", "silver"),
+        ],
+        &[
+            ("class", "book"),
+            ("room", "bedroom"),
+            ("location", "bedside table"),
+            ("material", "paper"),
+        ],
+        &[
+            ("class", "book"),
+            ("room", "bedroom"),
+            ("location", "bedside table"),
+            ("colour", "white"),
+        ],
+    ];
+    let mut out = Vec::new();
+    for copy in 0..4 {
+        for (i, r) in rows.iter().enumerate() {
+            out.push(Instance {
+                features: r.iter().map(|(t, v)| s.feature(t, v).unwrap()).collect(),
+                weight: 1.0,
+                source: "test".into(),
+                source_id: format!("{copy}-{i}"),
+                split: Some(if copy == 3 {
+                    Split::Validation
+                } else {
+                    Split::Train
+                }),
+            });
+        }
+    }
+    out
+}
+
+fn small_config(kind: ModelKind) -> serde_json::Value {
+    match kind {
+        ModelKind::Transformer => {
+            json!({"d_model": 32, "heads": 4, "layers": 1, "feed_forward": 64, "dropout": 0.0, "label_smoothing": 0.1})
+        }
+        ModelKind::Nalp => json!({"dim": 16, "filters": 4, "g_hidden": 32, "negatives": 4}),
+        ModelKind::Tucker => {
+            json!({"entity_dim": 32, "relation_dim": 8, "input_dropout": 0.0, "hidden_dropout1": 0.0, "hidden_dropout2": 0.0, "label_smoothing": 0.1})
+        }
+    }
+}
+
+fn train_cfg(epochs: usize) -> TrainConfig {
+    TrainConfig {
+        learning_rate: 1e-2,
+        batch_size: 8,
+        max_epochs: epochs,
+        patience: epochs,
+        clip: 1.0,
+        seed: 7,
+    }
+}
+
+fn trained(kind: ModelKind, epochs: usize) -> AnyNetwork {
+    let s = schema();
+    let mut net = AnyNetwork::build(kind, &s, &small_config(kind), 0.5).unwrap();
+    initialise(&net.parameters(), 7, &default_rule).unwrap();
+    let corpus = forced_corpus(&s);
+    let cfg = train_cfg(epochs);
+    let c = small_config(kind);
+    match &mut net {
+        AnyNetwork::Transformer(n) => train(n, "transformer", c, &corpus, &cfg, None, &mut ()),
+        AnyNetwork::Nalp(n) => train(n, "nalp", c, &corpus, &cfg, None, &mut ()),
+        AnyNetwork::Tucker(n) => train(n, "tucker", c, &corpus, &cfg, None, &mut ()),
+    }
+    .unwrap();
+    net
+}
+
+fn evidence(s: &Schema, pairs: &[(&str, &str)]) -> Evidence {
+    Evidence::from_features(pairs.iter().map(|(t, v)| s.feature(t, v).unwrap()))
+}
+
+fn top(m: &dyn KnowledgeModel, e: &Evidence, q: &str) -> String {
+    let s = m.schema();
+    let t = s.type_id(q).unwrap();
+    let d = m.distribution(e, t).unwrap();
+    s.value_name(clarifind_core::Feature::new(t, d.argmax()))
+        .to_string()
+}
+
+fn forced_answer_is_ranked_first(kind: ModelKind) {
+    let s = schema();
+    let net = trained(kind, 25);
+    let m = net.as_model();
+    for (class, room, loc) in [
+        ("toothbrush", "bathroom", "sink"),
+        ("fork", "kitchen", "counter"),
+        ("book", "bedroom", "bedside table"),
+    ] {
+        let e = evidence(&s, &[("class", class)]);
+        assert_eq!(top(m, &e, "room"), room, "{kind:?}: room of a {class}");
+        let e = evidence(&s, &[("class", class), ("room", room)]);
+        assert_eq!(
+            top(m, &e, "location"),
+            loc,
+            "{kind:?}: location of a {class}"
+        );
+    }
+}
+
+#[test]
+fn transformer_learns_the_forced_answer() {
+    forced_answer_is_ranked_first(ModelKind::Transformer);
+}
+
+#[test]
+fn nalp_learns_the_forced_answer() {
+    forced_answer_is_ranked_first(ModelKind::Nalp);
+}
+
+#[test]
+fn tucker_learns_the_forced_answer() {
+    forced_answer_is_ranked_first(ModelKind::Tucker);
+}
+
+#[test]
+fn loss_decreases_over_the_first_steps() {
+    let s = schema();
+    let corpus = forced_corpus(&s);
+    let train_set: Vec<&Instance> = corpus
+        .iter()
+        .filter(|i| i.split == Some(Split::Train))
+        .collect();
+    for kind in [ModelKind::Transformer, ModelKind::Nalp, ModelKind::Tucker] {
+        let net = AnyNetwork::build(kind, &s, &small_config(kind), 0.5).unwrap();
+        initialise(&net.parameters(), 1, &default_rule).unwrap();
+        let mut adam = clarifind_neural::adam::Adam::new(net.parameters(), 1e-2, 1.0).unwrap();
+        let mut rng = rand::rngs::StdRng::seed_from_u64(0);
+        let mut losses = Vec::new();
+        for _ in 0..10 {
+            let loss = match &net {
+                AnyNetwork::Transformer(n) => n.loss(&n.examples(&train_set), &mut rng),
+                AnyNetwork::Nalp(n) => n.loss(&n.examples(&train_set), &mut rng),
+                AnyNetwork::Tucker(n) => n.loss(&n.examples(&train_set), &mut rng),
+            }
+            .unwrap();
+            losses.push(loss.to_scalar::<f32>().unwrap());
+            adam.step(&loss.backward().unwrap()).unwrap();
+        }
+        assert!(losses[9] < losses[0], "{kind:?}: {losses:?}");
+    }
+}
+
+#[test]
+fn batched_inference_equals_one_by_one() {
+    let s = schema();
+    for kind in [ModelKind::Transformer, ModelKind::Nalp, ModelKind::Tucker] {
+        let net = trained(kind, 3);
+        let m = net.as_model();
+        let batch = vec![
+            evidence(&s, &[("class", "fork")]),
+            evidence(&s, &[("class", "book"), ("colour", "white")]),
+            Evidence::new(),
+            evidence(
+                &s,
+                &[
+                    ("material", "plastic"),
+                    ("colour", "blue"),
+                    ("class", "toothbrush"),
+                ],
+            ),
+        ];
+        for q in [s.room(), s.location()] {
+            let together = m.distributions(&batch, q).unwrap();
+            for (e, d) in batch.iter().zip(&together) {
+                let alone = m.distribution(e, q).unwrap();
+                for (a, b) in alone.probs().iter().zip(d.probs()) {
+                    assert!((a - b).abs() < 1e-5, "{kind:?}: {a} vs {b}");
+                }
+            }
+        }
+    }
+}
+
+fn meta(kind: ModelKind) -> NeuralFile {
+    let s = schema();
+    NeuralFile {
+        format: FORMAT.into(),
+        version: VERSION,
+        kind,
+        schema: s.to_toml(),
+        schema_signature: s.signature(),
+        config: small_config(kind),
+        train: train_cfg(1),
+        threshold: 0.5,
+        weights: String::new(),
+        corpus: "test".into(),
+        report: Default::default(),
+    }
+}
+
+#[test]
+fn saved_then_loaded_gives_identical_outputs_and_bad_files_are_clear_errors() {
+    let s = schema();
+    let dir = tempfile::tempdir().unwrap();
+    for kind in [ModelKind::Transformer, ModelKind::Nalp, ModelKind::Tucker] {
+        let net = trained(kind, 2);
+        let path = dir.path().join(format!("{}.json", kind.name()));
+        save(&path, &meta(kind), &net.parameters()).unwrap();
+        let loaded = load(&path).unwrap();
+        let e = evidence(&s, &[("class", "fork"), ("colour", "silver")]);
+        let a = net.as_model().distribution(&e, s.room()).unwrap();
+        let b = loaded.distribution(&e, s.room()).unwrap();
+        assert_eq!(a.probs(), b.probs(), "{kind:?}");
+
+        // Truncated weights.
+        let w = path.with_extension("safetensors");
+        let bytes = std::fs::read(&w).unwrap();
+        std::fs::write(&w, &bytes[..bytes.len() / 3]).unwrap();
+        let err = load(&path).err().unwrap().to_string();
+        assert!(err.contains("truncated or corrupt"), "{err}");
+        std::fs::write(&w, &bytes).unwrap();
+
+        // Hyper-parameters that do not match the weights.
+        let mut m = meta(kind);
+        let key = match kind {
+            ModelKind::Transformer => "d_model",
+            ModelKind::Nalp => "dim",
+            ModelKind::Tucker => "entity_dim",
+        };
+        m.config[key] = json!(12);
+        let text = serde_json::to_string(&m).unwrap().replace(
+            "\"weights\":\"\"",
+            &format!("\"weights\":\"{}.safetensors\"", kind.name()),
+        );
+        std::fs::write(&path, &text).unwrap();
+        let err = match load(&path) {
+            Ok(_) => panic!("{kind:?}: a mismatched file loaded: {text}"),
+            Err(e) => e.to_string(),
+        };
+        assert!(err.contains("has shape"), "{kind:?}: {err}");
+
+        // Not a model file at all.
+        std::fs::write(&path, "{\"format\": \"something-else\"}").unwrap();
+        let err = load(&path).err().unwrap().to_string();
+        assert!(err.contains("not a clarifind neural model file"), "{err}");
+    }
+}
+
+#[test]
+fn same_seed_gives_the_same_weights() {
+    let a = trained(ModelKind::Transformer, 2);
+    let b = trained(ModelKind::Transformer, 2);
+    for ((na, va), (nb, vb)) in a.parameters().iter().zip(b.parameters().iter()) {
+        assert_eq!(na, nb);
+        let x: Vec<f32> = va.as_tensor().flatten_all().unwrap().to_vec1().unwrap();
+        let y: Vec<f32> = vb.as_tensor().flatten_all().unwrap().to_vec1().unwrap();
+        assert_eq!(x, y, "{na}");
+    }
+}
+
+#[test]
+fn resumed_training_equals_uninterrupted_training() {
+    let s = schema();
+    let corpus = forced_corpus(&s);
+    let dir = tempfile::tempdir().unwrap();
+    let ck = dir.path().join("t.json");
+    let kind = ModelKind::Tucker;
+    let run = |epochs: usize, ck: Option<&std::path::Path>| {
+        let mut net = AnyNetwork::build(kind, &s, &small_config(kind), 0.5).unwrap();
+        initialise(&net.parameters(), 7, &default_rule).unwrap();
+        let mut cfg = train_cfg(epochs);
+        cfg.patience = 100;
+        if let AnyNetwork::Tucker(n) = &mut net {
+            train(n, "tucker", small_config(kind), &corpus, &cfg, ck, &mut ()).unwrap();
+        }
+        net
+    };
+    let straight = run(4, None);
+    let _ = run(2, Some(&ck));
+    let resumed = run(4, Some(&ck));
+    let _ = load_network; // the loader is exercised above
+    for ((n, a), (_, b)) in straight
+        .parameters()
+        .iter()
+        .zip(resumed.parameters().iter())
+    {
+        let x: Vec<f32> = a.as_tensor().flatten_all().unwrap().to_vec1().unwrap();
+        let y: Vec<f32> = b.as_tensor().flatten_all().unwrap().to_vec1().unwrap();
+        assert_eq!(x, y, "{n}");
+    }
+}

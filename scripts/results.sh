@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Writes every table of docs/results.md (and docs/img/expressions.svg) from the shipped
+# models, the shipped corpus and the Expression Dataset's development half. Needs no
+# training; takes a few minutes on 2 cores.
+#
+#   scripts/results.sh [expression-dataset-dir]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cargo build --release -q -p clarifind
+bin=target/release/clarifind
+data=${1:-../shared/data/expression-dataset-dev}
+mkdir -p target docs/img
+
+models=()
+for m in cooccur-mean cooccur transformer nalp tucker; do
+  [ -f "models/$m.json" ] && models+=(--model "models/$m.json")
+done
+
+$bin eval corpus --corpus corpus --split validation "${models[@]}" --out target/validation.md >/dev/null
+$bin eval corpus --corpus corpus --split test "${models[@]}" --out target/test.md >/dev/null
+$bin eval expressions --data "$data" "${models[@]}" --out target/expressions.md \
+  --json target/expressions.json --plot docs/img/expressions.svg >/dev/null
+$bin eval expressions --data "$data" "${models[@]}" --use-stated-places \
+  --condition base --condition informative --out target/expressions-stated.md >/dev/null
+$bin eval parser --data "$data" --lexicon all --out target/parser.md >/dev/null
+$bin eval parser --data "$data" --lexicon names-wordnet --out target/parser-general.md >/dev/null
+
+python3 - <<'PY'
+import re
+doc = open("docs/results.md").read()
+def put(doc, name, path):
+    body = open(path).read()
+    new, n = re.subn(rf"(<!-- {name}:begin -->\n).*?(<!-- {name}:end -->)",
+                     lambda m: m.group(1) + body + m.group(2), doc, flags=re.S)
+    if n != 1:
+        raise SystemExit(f"docs/results.md has no {name} markers")
+    return new
+for name in ["validation", "test", "expressions", "expressions-stated", "parser", "parser-general"]:
+    doc = put(doc, name, f"target/{name}.md")
+open("docs/results.md", "w").write(doc)
+PY
+echo "docs/results.md and docs/img/expressions.svg regenerated"
