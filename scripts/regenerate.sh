@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# Rebuilds every derived artifact the repository ships, from ../shared/data/raw:
-# the corpus build, the coverage report, the Co-Occur models and the corpus results.
-# Every number in docs/corpus.md and docs/results.md comes from this script.
+# Rebuilds the derived artifacts the repository ships, from ../shared/data/raw: the corpus
+# build, the coverage report, the Co-Occur models, then every table of docs/results.md
+# (scripts/results.sh). The neural models come from scripts/train-neural.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release -q -p clarifind
@@ -27,19 +27,7 @@ for combine in mean product; do
   echo "$combine: theta $theta"
 done
 
-$bin eval corpus --corpus corpus --split validation \
-  --model models/cooccur-mean.json --model models/cooccur.json --out target/validation.md
-$bin eval corpus --corpus corpus --split test \
-  --model models/cooccur-mean.json --model models/cooccur.json --out target/test.md
-python3 - <<'PY'
-import re
-val = open("target/validation.md").read()
-test = open("target/test.md").read()
-doc = open("docs/results.md").read()
-def put(doc, name, body):
-    return re.sub(rf"(<!-- {name}:begin -->\n).*?(<!-- {name}:end -->)", lambda m: m.group(1) + body + m.group(2), doc, flags=re.S)
-doc = put(doc, "validation", val)
-doc = put(doc, "test", test)
-open("docs/results.md", "w").write(doc)
-PY
-echo "regenerated corpus/, models/, docs/corpus.md, docs/results.md"
+# Neural models are retrained by scripts/train-neural.sh (about an hour); the tables of
+# docs/results.md come from whatever models/ holds.
+scripts/results.sh
+echo "regenerated corpus/, models/cooccur*.json, docs/corpus.md, docs/results.md"

@@ -14,6 +14,8 @@ pub enum PolicyArg {
     Informative,
     Random,
     None,
+    /// The model chooses its own questions (LLMs only; the paper's "Clar").
+    ModelChosen,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -126,6 +128,7 @@ pub fn run(args: AskArgs) -> Result<()> {
             },
             PolicyArg::Random => Policy::Random,
             PolicyArg::None => Policy::None,
+            PolicyArg::ModelChosen => Policy::ModelChosen,
         },
         iterative: !args.non_iterative,
         unknown_counts: false,

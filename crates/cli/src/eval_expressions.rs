@@ -24,6 +24,8 @@ pub enum ConditionArg {
     Random,
     Informative,
     InformativeNonIterative,
+    /// The model chooses its questions (LLMs: the paper's "Clar").
+    ModelChosen,
 }
 
 impl From<ConditionArg> for Condition {
@@ -34,6 +36,7 @@ impl From<ConditionArg> for Condition {
             ConditionArg::Random => Condition::Random,
             ConditionArg::Informative => Condition::Informative,
             ConditionArg::InformativeNonIterative => Condition::InformativeNonIterative,
+            ConditionArg::ModelChosen => Condition::ModelChosen,
         }
     }
 }
@@ -174,12 +177,23 @@ pub fn run(a: ExpressionArgs) -> Result<()> {
     );
     let mut results: Vec<(String, ConditionResult)> = Vec::new();
     for (label, model) in &models {
-        let conds: &[Condition] = if label == "corpus majority" {
-            &[Condition::Base]
+        let conds: Vec<Condition> = if label == "corpus majority" {
+            vec![Condition::Base]
+        } else if model.name().starts_with("llm") {
+            let mut c = conditions.clone();
+            if a.condition.is_empty() {
+                c.push(Condition::ModelChosen);
+            }
+            c
         } else {
-            &conditions
+            // Only LLMs choose their own questions.
+            conditions
+                .iter()
+                .copied()
+                .filter(|&c| c != Condition::ModelChosen)
+                .collect()
         };
-        for &c in conds {
+        for &c in &conds {
             bar.set_message(format!("{label} / {}", c.name()));
             let r =
                 evaluate_expressions(model, &dataset, &parsed, c, &options, &schema, &mut || {
@@ -254,6 +268,7 @@ fn markdown(
                 &format!("{label} Inf_Clar (θ={:.2})", r.threshold),
                 r,
             ),
+            Condition::ModelChosen => row(&mut md, &format!("{label} Clar"), r),
             _ => {}
         }
     }

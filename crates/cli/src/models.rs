@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 /// The model `clarifind ask` uses when none is named.
-pub const DEFAULT_MODEL: &str = "models/cooccur.json";
+pub const DEFAULT_MODEL: &str = "models/transformer.json";
 
 /// Where the default model is looked for: the working directory, then the checkout this
 /// binary was built from (so `cargo run` works from any folder of the clone).
@@ -45,6 +45,9 @@ pub fn load(spec: Option<&str>) -> Result<Arc<dyn KnowledgeModel>> {
             }
         }
     };
+    if let Some(rest) = spec.strip_prefix("llm:") {
+        return load_llm(rest);
+    }
     let (kind, path) = match spec.split_once(':') {
         Some((k, p)) if ["cooccur", "transformer", "nalp", "tucker"].contains(&k) => {
             (Some(k), p.to_string())
@@ -75,5 +78,45 @@ pub fn load(spec: Option<&str>) -> Result<Arc<dyn KnowledgeModel>> {
             Ok(Arc::new(m))
         }
         Some(other) => bail!("unknown model kind '{other}'"),
+    }
+}
+
+/// `llm:http`: an OpenAI-compatible server named by the environment (see docs/llm.md).
+fn load_llm(engine: &str) -> Result<Arc<dyn KnowledgeModel>> {
+    use clarifind_llm::{http::HttpConfig, http::HttpEngine, LlmConfig, LlmModel};
+    let permutations = match std::env::var("CLARIFIND_LLM_PERMUTATIONS") {
+        Ok(v) => v
+            .parse()
+            .with_context(|| format!("CLARIFIND_LLM_PERMUTATIONS must be a number, not '{v}'"))?,
+        Err(_) => 1,
+    };
+    let config = LlmConfig {
+        permutations,
+        ..LlmConfig::default()
+    };
+    let schema = clarifind_core::Schema::default_schema();
+    match engine {
+        "http" => {
+            let http = HttpConfig::from_env()?;
+            let name = format!("llm:{}", http.model);
+            let engine = HttpEngine::new(http)?;
+            Ok(Arc::new(LlmModel::new(schema, Box::new(engine), config, name)))
+        }
+        "smollm2" => load_llm("gguf:models/llm/SmolLM2-135M-Instruct.Q4_1.gguf"),
+        other => match other.strip_prefix("gguf:") {
+            Some(path) => {
+                let path = std::path::Path::new(path);
+                let engine = clarifind_llm::embedded::GgufEngine::load(path)?;
+                let stem = path
+                    .file_stem()
+                    .map(|s| s.to_string_lossy().to_string())
+                    .unwrap_or_default();
+                let name = format!("llm:{stem}");
+                Ok(Arc::new(LlmModel::new(schema, Box::new(engine), config, name)))
+            }
+            None => bail!(
+                "unknown LLM engine '{other}': use llm:http (an OpenAI-compatible server), llm:gguf:PATH or llm:smollm2 (see docs/llm.md)"
+            ),
+        },
     }
 }

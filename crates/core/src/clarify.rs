@@ -35,6 +35,8 @@ pub enum Policy {
     Random,
     /// Never ask (the base models of the paper's tables).
     None,
+    /// The model decides whether and what to ask (the paper's "Clar" with LLMs).
+    ModelChosen,
 }
 
 impl Default for Policy {
@@ -157,6 +159,24 @@ pub fn choose_question<R: Rng>(
                 gain: None,
                 gains: Vec::new(),
             }))
+        }
+        Policy::ModelChosen => {
+            let chosen = model.choose_question(evidence, query, candidates)?;
+            match chosen {
+                Some(t) if !candidates.contains(&t) => Err(KnowledgeError::Backend {
+                    model: model.name(),
+                    message: format!(
+                        "chose type {} which may not be asked now",
+                        model.schema().type_name(t)
+                    ),
+                }),
+                Some(t) => Ok(Some(Choice {
+                    type_id: t,
+                    gain: None,
+                    gains: Vec::new(),
+                })),
+                None => Ok(None),
+            }
         }
         Policy::Informative { prior } => {
             let gains = information_gains(model, evidence, query, current, candidates, prior)?;

@@ -22,6 +22,10 @@ pub enum KnowledgeError {
     },
     #[error("model '{model}' failed: {message}")]
     Backend { model: String, message: String },
+    #[error(
+        "model '{model}' cannot choose its own questions (policy 'model-chosen' needs an LLM)"
+    )]
+    UnsupportedPolicy { model: String },
 }
 
 /// A source of semantic knowledge: for each evidence set of a batch, a probability
@@ -48,6 +52,19 @@ pub trait KnowledgeModel: Send + Sync {
         evidence: &[Evidence],
         query: TypeId,
     ) -> Result<Vec<Distribution>, KnowledgeError>;
+
+    /// For models that choose their own clarifying questions (the paper's "Clar" variants
+    /// of LLMs): given the evidence, the query being predicted and the types that may still
+    /// be asked, the type to ask now or `None` to predict. Models without that ability
+    /// return `UnsupportedPolicy`.
+    fn choose_question(
+        &self,
+        _evidence: &Evidence,
+        _query: TypeId,
+        _candidates: &[TypeId],
+    ) -> Result<Option<TypeId>, KnowledgeError> {
+        Err(KnowledgeError::UnsupportedPolicy { model: self.name() })
+    }
 
     /// Convenience for a single evidence set.
     fn distribution(

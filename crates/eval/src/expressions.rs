@@ -321,6 +321,8 @@ pub enum Condition {
     Informative,
     /// Informative questions without iterative prediction (not in the paper).
     InformativeNonIterative,
+    /// The model chooses its own questions, iterative: the paper's `Clar` rows (LLMs only).
+    ModelChosen,
 }
 
 impl Condition {
@@ -339,6 +341,7 @@ impl Condition {
             Condition::Random => "random",
             Condition::Informative => "informative",
             Condition::InformativeNonIterative => "informative-non-iterative",
+            Condition::ModelChosen => "model-chosen",
         }
     }
 
@@ -351,6 +354,7 @@ impl Condition {
             Condition::Base | Condition::Iterative => "none",
             Condition::Random => "random",
             Condition::Informative | Condition::InformativeNonIterative => "informative",
+            Condition::ModelChosen => "model-chosen",
         }
     }
 
@@ -361,6 +365,7 @@ impl Condition {
             Condition::Informative | Condition::InformativeNonIterative => Policy::Informative {
                 prior: options.answer_prior,
             },
+            Condition::ModelChosen => Policy::ModelChosen,
         };
         DialogueConfig {
             threshold,
