@@ -68,6 +68,17 @@ pub trait Network: clarifind_core::KnowledgeModel {
     fn set_threshold(&mut self, threshold: f64);
 }
 
+/// The variables of a map, sorted by name.
+pub(crate) fn sorted_parameters(varmap: &candle_nn::VarMap) -> Vec<(String, candle_core::Var)> {
+    let data = varmap.data().lock().map(|m| {
+        let mut v: Vec<(String, candle_core::Var)> =
+            m.iter().map(|(k, v)| (k.clone(), v.clone())).collect();
+        v.sort_by(|a, b| a.0.cmp(&b.0));
+        v
+    });
+    data.unwrap_or_default()
+}
+
 /// Maps a candle error into the trait's error type.
 pub(crate) fn knowledge_error(
     model: &str,

@@ -163,12 +163,7 @@ impl Network for Nalp {
     type Example = Fact;
 
     fn parameters(&self) -> Vec<(String, Var)> {
-        let data = self.varmap.data().lock().map(|m| {
-            let mut v: Vec<(String, Var)> = m.iter().map(|(k, v)| (k.clone(), v.clone())).collect();
-            v.sort_by(|a, b| a.0.cmp(&b.0));
-            v
-        });
-        data.unwrap_or_default()
+        crate::sorted_parameters(&self.varmap)
     }
 
     fn examples(&self, instances: &[&Instance]) -> Vec<Fact> {

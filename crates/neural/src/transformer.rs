@@ -208,6 +208,27 @@ pub(crate) fn bce_with_logits(x: &Tensor, y: &Tensor) -> Result<Tensor> {
     Ok((softplus - (x * y)?)?)
 }
 
+/// Binary cross-entropy of `[rows, values]` logits against multi-hot targets smoothed by
+/// `eps` (positives 1 − ε + ε/V, negatives ε/V), averaged per row, then weighted over rows.
+pub(crate) fn smoothed_bce(
+    logits: &Tensor,
+    targets: &[&[usize]],
+    weights: &[f32],
+    eps: f64,
+    device: &Device,
+) -> Result<Tensor> {
+    let (rows, v) = logits.dims2()?;
+    let mut y = vec![(eps / v as f64) as f32; rows * v];
+    for (i, t) in targets.iter().enumerate() {
+        for &j in *t {
+            y[i * v + j] = (1.0 - eps + eps / v as f64) as f32;
+        }
+    }
+    let y = Tensor::from_vec(y, (rows, v), device)?;
+    let per_row = bce_with_logits(logits, &y)?.mean(D::Minus1)?;
+    weighted_mean(&per_row, weights, device)
+}
+
 /// Mean over rows of per-row losses, weighted.
 pub(crate) fn weighted_mean(per_row: &Tensor, weights: &[f32], device: &Device) -> Result<Tensor> {
     let w = Tensor::from_vec(weights.to_vec(), weights.len(), device)?;
@@ -219,12 +240,7 @@ impl Network for Transformer {
     type Example = MaskedExample;
 
     fn parameters(&self) -> Vec<(String, Var)> {
-        let data = self.varmap.data().lock().map(|m| {
-            let mut v: Vec<(String, Var)> = m.iter().map(|(k, v)| (k.clone(), v.clone())).collect();
-            v.sort_by(|a, b| a.0.cmp(&b.0));
-            v
-        });
-        data.unwrap_or_default()
+        crate::sorted_parameters(&self.varmap)
     }
 
     fn examples(&self, instances: &[&Instance]) -> Vec<MaskedExample> {
@@ -270,18 +286,15 @@ impl Network for Transformer {
             batch.iter().map(|e| (e.known.clone(), e.query)).collect();
         let enc = encode(&self.vocab, &rows, &self.device)?;
         let logits = self.logits(&enc, Some(rng))?;
-        let v = self.vocab.num_values;
-        let eps = self.config.label_smoothing;
-        let mut y = vec![(eps / v as f64) as f32; batch.len() * v];
-        for (i, e) in batch.iter().enumerate() {
-            for &t in &e.targets {
-                y[i * v + t] = (1.0 - eps + eps / v as f64) as f32;
-            }
-        }
-        let y = Tensor::from_vec(y, (batch.len(), v), &self.device)?;
-        let per_row = bce_with_logits(&logits, &y)?.mean(D::Minus1)?;
+        let targets: Vec<&[usize]> = batch.iter().map(|e| e.targets.as_slice()).collect();
         let weights: Vec<f32> = batch.iter().map(|e| e.weight).collect();
-        weighted_mean(&per_row, &weights, &self.device)
+        smoothed_bce(
+            &logits,
+            &targets,
+            &weights,
+            self.config.label_smoothing,
+            &self.device,
+        )
     }
 
     fn set_threshold(&mut self, threshold: f64) {

@@ -18,9 +18,9 @@
 use crate::batch::{known, normalise, Vocab};
 use crate::init::dropout;
 use crate::norm::{layer_norm, LayerNorm};
-use crate::transformer::{bce_with_logits, weighted_mean};
+use crate::transformer::smoothed_bce;
 use crate::{knowledge_error, Network, Result};
-use candle_core::{DType, Device, Module, Tensor, Var, D};
+use candle_core::{DType, Device, Module, Tensor, Var};
 use candle_nn::{embedding, Embedding, VarBuilder, VarMap};
 use clarifind_core::corpus::Instance;
 use clarifind_core::{Distribution, Evidence, KnowledgeError, KnowledgeModel, Schema, TypeId};
@@ -143,12 +143,7 @@ impl Network for Tucker {
     type Example = BinaryExample;
 
     fn parameters(&self) -> Vec<(String, Var)> {
-        let data = self.varmap.data().lock().map(|m| {
-            let mut v: Vec<(String, Var)> = m.iter().map(|(k, v)| (k.clone(), v.clone())).collect();
-            v.sort_by(|a, b| a.0.cmp(&b.0));
-            v
-        });
-        data.unwrap_or_default()
+        crate::sorted_parameters(&self.varmap)
     }
 
     fn examples(&self, instances: &[&Instance]) -> Vec<BinaryExample> {
@@ -185,18 +180,15 @@ impl Network for Tucker {
         let subjects: Vec<u32> = batch.iter().map(|e| e.subject).collect();
         let relations: Vec<u32> = batch.iter().map(|e| e.relation).collect();
         let logits = self.logits(&subjects, &relations, Some(rng))?;
-        let v = self.vocab.num_values;
-        let eps = self.config.label_smoothing;
-        let mut y = vec![(eps / v as f64) as f32; batch.len() * v];
-        for (i, e) in batch.iter().enumerate() {
-            for &o in &e.objects {
-                y[i * v + o] = (1.0 - eps + eps / v as f64) as f32;
-            }
-        }
-        let y = Tensor::from_vec(y, (batch.len(), v), &self.device)?;
-        let per_row = bce_with_logits(&logits, &y)?.mean(D::Minus1)?;
+        let targets: Vec<&[usize]> = batch.iter().map(|e| e.objects.as_slice()).collect();
         let weights: Vec<f32> = batch.iter().map(|e| e.weight).collect();
-        weighted_mean(&per_row, &weights, &self.device)
+        smoothed_bce(
+            &logits,
+            &targets,
+            &weights,
+            self.config.label_smoothing,
+            &self.device,
+        )
     }
 
     fn set_threshold(&mut self, threshold: f64) {

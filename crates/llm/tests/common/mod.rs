@@ -1,0 +1,52 @@
+//! Shared by the embedded-engine tests: SmolLM2 when fetched, and one information-gain
+//! decision's prompts scored with and without KV-cache reuse.
+
+use clarifind_core::{Evidence, Origin, Schema};
+use clarifind_llm::embedded::GgufEngine;
+use clarifind_llm::prompt::{build, letter};
+use clarifind_llm::{LetterEngine, LetterScores};
+use std::path::PathBuf;
+
+pub fn gguf() -> Option<PathBuf> {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../models/llm/SmolLM2-135M-Instruct.Q4_1.gguf");
+    if p.exists() {
+        Some(p)
+    } else {
+        eprintln!("skipped: {} absent (scripts/fetch-smollm2.sh)", p.display());
+        None
+    }
+}
+
+/// Three hypothetical answers of one decision (a shared prefix, different last turns),
+/// scored with prefix reuse and with full recomputation.
+pub fn reused_and_full(engine: &mut GgufEngine) -> (Vec<LetterScores>, Vec<LetterScores>) {
+    let s = Schema::default_schema();
+    let mut base = Evidence::new().with_description("the silver fork");
+    base.push(s.feature("class", "fork").unwrap(), Origin::Description);
+    let n = s.num_values(s.room());
+    let order: Vec<usize> = (0..n).collect();
+    let prompts: Vec<_> = ["clean", "dirty"]
+        .iter()
+        .map(|v| base.with(s.feature("cleanliness", v).unwrap(), Origin::Hypothetical))
+        .chain([base.with(
+            s.feature("material", "metal").unwrap(),
+            Origin::Hypothetical,
+        )])
+        .map(|e| build(&s, &e, s.room(), &order))
+        .collect();
+    let letters: Vec<String> = (0..n).map(letter).collect();
+    engine.reuse_prefix = true;
+    let reused = engine.letter_scores(&prompts, &letters).unwrap();
+    engine.reuse_prefix = false;
+    let full = engine.letter_scores(&prompts, &letters).unwrap();
+    (reused, full)
+}
+
+pub fn max_difference(a: &[LetterScores], b: &[LetterScores]) -> f64 {
+    a.iter()
+        .zip(b)
+        .flat_map(|(x, y)| x.probs.iter().zip(&y.probs))
+        .map(|(p, q)| (p.unwrap_or(0.0) - q.unwrap_or(0.0)).abs())
+        .fold(0.0, f64::max)
+}
