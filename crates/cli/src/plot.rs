@@ -24,7 +24,7 @@ pub fn condition_bars(path: &Path, results: &[(String, ConditionResult)]) -> Res
         })
         .collect();
     let width = (120 + 90 * groups.len()).max(640) as u32;
-    let root = SVGBackend::new(path, (width, 520)).into_drawing_area();
+    let root = SVGBackend::new(path, (width, 570)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| anyhow!("{e}"))?;
     let n = groups.len() as f64;
     let mut chart = ChartBuilder::on(&root)
@@ -33,27 +33,29 @@ pub fn condition_bars(path: &Path, results: &[(String, ConditionResult)]) -> Res
             ("sans-serif", 20),
         )
         .margin(12)
-        .x_label_area_size(150)
+        .x_label_area_size(200)
         .y_label_area_size(50)
-        .build_cartesian_2d(0f64..n, 0f64..1f64)
+        // Head-room above 1 for the legend.
+        .build_cartesian_2d(0f64..n, 0f64..1.2f64)
         .map_err(|e| anyhow!("{e}"))?;
-    let names: Vec<String> = groups.iter().map(|g| g.0.clone()).collect();
     chart
         .configure_mesh()
         .disable_x_mesh()
-        .x_labels(groups.len().max(1))
-        .x_label_formatter(&|x| {
-            let i = x.floor() as usize;
-            names.get(i).cloned().unwrap_or_default()
-        })
-        .x_label_style(
-            ("sans-serif", 11)
-                .into_font()
-                .transform(FontTransform::Rotate90),
-        )
+        .x_labels(0)
         .y_desc("HIT")
         .draw()
         .map_err(|e| anyhow!("{e}"))?;
+    // One label under the middle of each group (plotters places numeric ticks at round
+    // values, not at categories).
+    let style = ("sans-serif", 11)
+        .into_font()
+        .transform(FontTransform::Rotate90)
+        .color(&BLACK);
+    for (i, g) in groups.iter().enumerate() {
+        let (x, y) = chart.backend_coord(&(i as f64 + 0.5, 0.0));
+        root.draw(&Text::new(g.0.clone(), (x - 6, y + 6), style.clone()))
+            .map_err(|e| anyhow!("{e}"))?;
+    }
     for (m, (metric, colour)) in METRICS.iter().enumerate() {
         let bars = groups.iter().enumerate().map(|(i, g)| {
             let x0 = i as f64 + 0.1 + 0.2 * m as f64;
@@ -67,6 +69,7 @@ pub fn condition_bars(path: &Path, results: &[(String, ConditionResult)]) -> Res
     }
     chart
         .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
         .background_style(WHITE.mix(0.8))
         .border_style(BLACK)
         .draw()
