@@ -141,6 +141,13 @@ pub struct ParserScores {
     pub disagreements: Vec<Disagreement>,
 }
 
+fn score_of<'a>(per: &'a mut BTreeMap<String, TypeScore>, t: &str) -> &'a mut TypeScore {
+    per.entry(t.to_string()).or_insert_with(|| TypeScore {
+        type_name: t.to_string(),
+        ..Default::default()
+    })
+}
+
 /// Parses every labelled expression and counts matches per feature type.
 pub fn score_parser(
     parser: &Parser,
@@ -195,8 +202,10 @@ pub fn score_parser(
             .collect();
         let mut missed = Vec::new();
         let mut extra = Vec::new();
+        // Types outside the parser's schema (labels read against another schema) are
+        // scored under their own name rather than dropped.
         for g in &got {
-            let s = per.get_mut(&g.0).expect("parser types are schema types");
+            let s = score_of(&mut per, &g.0);
             if l.labels.contains(g) {
                 s.true_positives += 1;
             } else {
@@ -206,9 +215,7 @@ pub fn score_parser(
         }
         for w in &l.labels {
             if !got.contains(w) {
-                per.get_mut(&w.0)
-                    .expect("labels are checked against the schema")
-                    .false_negatives += 1;
+                score_of(&mut per, &w.0).false_negatives += 1;
                 missed.push(format!("{}={}", w.0, w.1));
             }
         }
@@ -233,12 +240,13 @@ pub fn score_parser(
         overall.false_positives += s.false_positives;
         overall.false_negatives += s.false_negatives;
     }
-    let per_type = schema
+    let mut per_type: Vec<TypeScore> = schema
         .types()
         .iter()
         .filter_map(|t| per.remove(&t.name))
         .map(TypeScore::finish)
         .collect();
+    per_type.extend(per.into_values().map(TypeScore::finish));
     Ok(ParserScores {
         expressions: labels.len(),
         per_type,
