@@ -12,12 +12,12 @@ mkdir -p target/checkpoints
 kinds=("$@"); [ ${#kinds[@]} -eq 0 ] && kinds=(transformer tucker nalp)
 for kind in "${kinds[@]}"; do
   case $kind in
-    # LINK's settings except the learning rate (1e-3, not 1e-4), chosen on the validation
-    # split; `scripts/train-neural.sh transformer-link` trains LINK's exact settings.
-    transformer-link) $bin train --model transformer --corpus corpus --out target/transformer-link.json \
-        --seed 0 --fresh --checkpoint target/checkpoints/transformer-link --patience 5 2>&1 | tee target/train-transformer-link.log
+    # LINK's published settings (Adam lr 1e-4, batch 128, clipping 1.0, up to 100 epochs).
+    transformer) extra=(--patience 5) ;;
+    # The same at lr 1e-3: as good on validation in a third of the epochs (docs/models.md).
+    transformer-lr1e-3) $bin train --model transformer --corpus corpus --out target/transformer-lr1e-3.json \
+        --seed 0 --fresh --checkpoint target/checkpoints/transformer-lr1e-3 --learning-rate 1e-3 --patience 5 2>&1 | tee target/train-transformer-lr1e-3.log
       continue ;;
-    transformer) extra=(--learning-rate 1e-3 --patience 5) ;;
     tucker) extra=(--patience 5) ;;
     nalp) extra=(--patience 5) ;;
     *) echo "unknown model kind $kind" >&2; exit 2 ;;
