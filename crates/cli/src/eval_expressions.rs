@@ -187,6 +187,9 @@ pub fn run(a: ExpressionArgs) -> Result<()> {
             c
         } else {
             // Only LLMs choose their own questions.
+            if conditions.contains(&Condition::ModelChosen) {
+                eprintln!("{label}: skipping condition model-chosen (only LLMs choose their own questions)");
+            }
             conditions
                 .iter()
                 .copied()
