@@ -162,11 +162,16 @@ pub fn run(a: ExpressionArgs) -> Result<()> {
     }
     let runs: usize = models
         .iter()
-        .map(|(l, _)| {
+        .map(|(l, m)| {
             if l == "corpus majority" {
                 1
+            } else if m.name().starts_with("llm") {
+                conditions.len() + usize::from(a.condition.is_empty())
             } else {
-                conditions.len()
+                conditions
+                    .iter()
+                    .filter(|&&c| c != Condition::ModelChosen)
+                    .count()
             }
         })
         .sum();
