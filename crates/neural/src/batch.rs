@@ -47,7 +47,6 @@ pub struct Encoded {
     pub values: Tensor,
     /// 0 for real tokens, a large negative number for padding: added to attention scores.
     pub key_bias: Tensor,
-    pub len: usize,
 }
 
 pub fn encode(vocab: &Vocab, rows: &[(Vec<Feature>, TypeId)], device: &Device) -> Result<Encoded> {
@@ -70,7 +69,6 @@ pub fn encode(vocab: &Vocab, rows: &[(Vec<Feature>, TypeId)], device: &Device) -
         types: Tensor::from_vec(types, (b, len), device)?,
         values: Tensor::from_vec(values, (b, len), device)?,
         key_bias: Tensor::from_vec(bias, (b, len), device)?,
-        len,
     })
 }
 

@@ -63,9 +63,6 @@ pub trait Network: clarifind_core::KnowledgeModel {
         batch: &[Self::Example],
         rng: &mut rand::rngs::StdRng,
     ) -> Result<candle_core::Tensor>;
-
-    /// Sets the confidence threshold stored with the model.
-    fn set_threshold(&mut self, threshold: f64);
 }
 
 /// The variables of a map, sorted by name.

@@ -213,10 +213,6 @@ impl Network for Nalp {
         let per = softplus(&(scores * y)?.neg()?)?;
         crate::transformer::weighted_mean(&per, &weights, &self.device)
     }
-
-    fn set_threshold(&mut self, threshold: f64) {
-        self.threshold = threshold;
-    }
 }
 
 impl KnowledgeModel for Nalp {

@@ -296,10 +296,6 @@ impl Network for Transformer {
             &self.device,
         )
     }
-
-    fn set_threshold(&mut self, threshold: f64) {
-        self.threshold = threshold;
-    }
 }
 
 impl KnowledgeModel for Transformer {

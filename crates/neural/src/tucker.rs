@@ -190,10 +190,6 @@ impl Network for Tucker {
             &self.device,
         )
     }
-
-    fn set_threshold(&mut self, threshold: f64) {
-        self.threshold = threshold;
-    }
 }
 
 impl KnowledgeModel for Tucker {

@@ -5,7 +5,7 @@
 
 use clarifind_core::corpus::{Instance, Split};
 use clarifind_core::{Evidence, KnowledgeModel, Schema};
-use clarifind_neural::file::{load, load_network, save, AnyNetwork, NeuralFile, FORMAT, VERSION};
+use clarifind_neural::file::{load, save, AnyNetwork, NeuralFile, FORMAT, VERSION};
 use clarifind_neural::init::{default_rule, initialise};
 use clarifind_neural::train::{train, TrainConfig};
 use clarifind_neural::{ModelKind, Network};
@@ -316,7 +316,6 @@ fn resumed_training_equals_uninterrupted_training() {
     let straight = run(4, None);
     let _ = run(2, Some(&ck));
     let resumed = run(4, Some(&ck));
-    let _ = load_network; // the loader is exercised above
     for ((n, a), (_, b)) in straight
         .parameters()
         .iter()

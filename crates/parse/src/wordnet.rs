@@ -242,6 +242,15 @@ const WORD_SENSES: usize = 2;
 /// How many hypernym steps a word may be below a schema value.
 const MAX_STEPS: usize = 3;
 
+/// The closest schema values of one type found for a word so far.
+struct Nearest {
+    steps: usize,
+    values: Vec<Feature>,
+    /// The word's sense and the root synset that first reached them, for the path.
+    sense: u64,
+    root: u64,
+}
+
 /// One derived lexicon entry.
 #[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord)]
 pub struct DerivedEntry {
@@ -325,7 +334,7 @@ pub fn derive_lexicon(
             continue;
         }
         // Best (fewest steps) value per type over the word's main senses.
-        let mut best: BTreeMap<TypeId, (usize, Vec<Feature>, String)> = BTreeMap::new();
+        let mut best: BTreeMap<TypeId, Nearest> = BTreeMap::new();
         let main_senses = senses
             .iter()
             .copied()
@@ -336,28 +345,36 @@ pub fn derive_lexicon(
             for (a, d) in &anc {
                 let Some(fs) = roots.get(a) else { continue };
                 for &f in fs {
-                    let path = path_between(wn, s, *a, &anc);
-                    let e = best
-                        .entry(f.type_id)
-                        .or_insert_with(|| (usize::MAX, Vec::new(), String::new()));
-                    if *d < e.0 {
-                        *e = (*d, vec![f], path);
-                    } else if *d == e.0 && !e.1.contains(&f) {
-                        e.1.push(f);
+                    let e = best.entry(f.type_id).or_insert(Nearest {
+                        steps: usize::MAX,
+                        values: Vec::new(),
+                        sense: s,
+                        root: *a,
+                    });
+                    if *d < e.steps {
+                        *e = Nearest {
+                            steps: *d,
+                            values: vec![f],
+                            sense: s,
+                            root: *a,
+                        };
+                    } else if *d == e.steps && !e.values.contains(&f) {
+                        e.values.push(f);
                     }
                 }
             }
         }
-        for (t, (_, fs, path)) in best {
+        for (t, n) in best {
             // Equally close to two values of one type: ambiguous, so not used.
-            if fs.len() != 1 {
+            if n.values.len() != 1 {
                 continue;
             }
             out.push(DerivedEntry {
                 phrase: phrase.clone(),
                 type_name: schema.type_name(t).to_string(),
-                value: schema.value_name(fs[0]).to_string(),
-                path,
+                value: schema.value_name(n.values[0]).to_string(),
+                // Only for the entries kept: the search is the slow part.
+                path: path_between(wn, n.sense, n.root),
             });
         }
     }
@@ -365,7 +382,7 @@ pub fn derive_lexicon(
     Ok(out)
 }
 
-fn path_between(wn: &WordNet, from: u64, to: u64, _anc: &[(u64, usize)]) -> String {
+fn path_between(wn: &WordNet, from: u64, to: u64) -> String {
     // Shortest hypernym chain from `from` up to `to`, by breadth-first search.
     let mut prev: HashMap<u64, u64> = HashMap::new();
     let mut queue = std::collections::VecDeque::from([from]);
