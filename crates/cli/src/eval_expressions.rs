@@ -154,10 +154,15 @@ pub fn run(a: ExpressionArgs) -> Result<()> {
     }
     for s in &specs {
         let m = crate::models::load(Some(s))?;
-        let label = Path::new(s)
-            .file_stem()
-            .map(|x| x.to_string_lossy().to_string())
-            .unwrap_or_else(|| s.clone());
+        // An LLM is named by its model ("llm:SmolLM2-..."), not by the engine spec.
+        let label = if s.starts_with("llm:") {
+            m.name()
+        } else {
+            Path::new(s)
+                .file_stem()
+                .map(|x| x.to_string_lossy().to_string())
+                .unwrap_or_else(|| s.clone())
+        };
         models.push((label, m));
     }
     let runs: usize = models

@@ -1,6 +1,9 @@
 //! `clarifind eval expressions`, `eval parser`, `lexicon` and neural `train`, driven as a
 //! user would, on fixtures (no third-party data needed).
 
+mod common;
+
+use common::{dataset, root};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -8,31 +11,11 @@ fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_clarifind"))
 }
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
 fn text(o: &Output) -> (String, String) {
     (
         String::from_utf8_lossy(&o.stdout).into_owned(),
         String::from_utf8_lossy(&o.stderr).into_owned(),
     )
-}
-
-/// The expression fixture in the upstream layout.
-fn dataset(dir: &Path) -> PathBuf {
-    let src = root().join("tests/fixtures/expressions");
-    let d = dir.join("expression-dataset");
-    std::fs::create_dir_all(d.join("expression_data")).unwrap();
-    std::fs::copy(src.join("features.pkl"), d.join("object_features_data.obj")).unwrap();
-    for id in [3, 5, 19] {
-        std::fs::copy(
-            src.join(format!("object{id}.lines")),
-            d.join(format!("expression_data/object{id}.txt")),
-        )
-        .unwrap();
-    }
-    d
 }
 
 #[test]

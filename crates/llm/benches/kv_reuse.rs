@@ -1,6 +1,7 @@
 //! One information-gain decision of the embedded SmolLM2 engine, with and without reuse of
-//! the common prompt prefix's KV cache: "the silver metal fork next to the knife", room
-//! stage, the two types still unknown (fullness, cleanliness: five hypothetical prompts).
+//! the common prompt prefix's KV cache: "the silver fork", room stage, class and colour
+//! known, so material, reference object, fullness and cleanliness are scored: 32
+//! hypothetical prompts.
 //! Needs `scripts/fetch-smollm2.sh`; without the model it measures nothing.
 //! `CANDLE_DEQUANTIZE_ALL=1 cargo bench -p clarifind-llm` runs the weights in f32.
 

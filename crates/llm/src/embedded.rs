@@ -1,10 +1,10 @@
 //! A GGUF model run in-process with candle-transformers' quantized llama (SmolLM2, Llama,
 //! ...): no server needed.
 //!
-//! The prompts of one information-gain decision differ only in their last turn (the
-//! hypothetical answer) and the options. Their longest common token prefix runs through the
+//! The prompts of one information-gain decision differ only in their last turns (the
+//! hypothetical question and answer). Their longest common token prefix runs through the
 //! model once; its KV cache is then reused for every prompt, which only runs its own
-//! suffix. That is the difference between seconds and minutes per decision on a CPU.
+//! suffix of about 20 tokens. That is the difference between seconds and minutes per decision on a CPU.
 //!
 //! The tokenizer is rebuilt from the GGUF metadata (`tokenizer.ggml.tokens` and `.merges`)
 //! as byte-level BPE *without* a prefix space: llama.cpp tokenises this way, and a prefix
@@ -105,12 +105,18 @@ impl GgufEngine {
         })
     }
 
-    /// The chat template of SmolLM2 (ChatML).
+    /// The chat template of SmolLM2 (ChatML), ending where the assistant's turn begins.
     pub fn render(prompt: &Prompt) -> String {
-        format!(
-            "<|im_start|>system\n{}<|im_end|>\n<|im_start|>user\n{}<|im_end|>\n<|im_start|>assistant\n",
-            prompt.system, prompt.user
-        )
+        let mut out = String::new();
+        for m in &prompt.messages {
+            out.push_str(&format!(
+                "<|im_start|>{}\n{}<|im_end|>\n",
+                m.role.as_str(),
+                m.content
+            ));
+        }
+        out.push_str("<|im_start|>assistant\n");
+        out
     }
 
     pub fn encode(&self, text: &str) -> Result<Vec<u32>, LlmError> {

@@ -161,10 +161,11 @@ pub fn request_body(config: &HttpConfig, prompt: &Prompt) -> Value {
     match config.api {
         Api::Chat => json!({
             "model": config.model,
-            "messages": [
-                {"role": "system", "content": prompt.system},
-                {"role": "user", "content": prompt.user},
-            ],
+            "messages": prompt
+                .messages
+                .iter()
+                .map(|m| json!({"role": m.role.as_str(), "content": m.content}))
+                .collect::<Vec<_>>(),
             "max_tokens": 1,
             "temperature": 0,
             "logprobs": true,

@@ -155,30 +155,45 @@ impl KnowledgeModel for LlmModel {
         query: TypeId,
     ) -> Result<Vec<Distribution>, KnowledgeError> {
         let n = self.schema.num_values(query);
+        if n > prompt::MAX_OPTIONS {
+            // Two-letter options would take two tokens: the next-token probability could
+            // not score them.
+            return Err(self.backend(LlmError::Config(format!(
+                "an LLM scores at most {} options by their letters; {} has {n} values",
+                prompt::MAX_OPTIONS,
+                self.schema.type_name(query)
+            ))));
+        }
         let letters: Vec<String> = (0..n).map(letter).collect();
         let orders = self.orders(n);
-        let prompts: Vec<Prompt> = evidence
-            .iter()
-            .flat_map(|e| orders.iter().map(move |o| (e, o)))
-            .map(|(e, o)| build(&self.schema, e, query, o))
-            .collect();
-        let scores = self
-            .engine
-            .letter_scores(&prompts, &letters)
-            .map_err(|e| self.backend(e))?;
-        if scores.len() != prompts.len() {
-            return Err(KnowledgeError::BatchMismatch {
-                model: self.name.clone(),
-                asked: prompts.len(),
-                got: scores.len(),
-            });
+        // One batch per option order: the prompts of a batch then differ only in their last
+        // turns, which is what the embedded engine's prefix reuse and llama-server's prompt
+        // cache need.
+        let mut scores = Vec::with_capacity(orders.len() * evidence.len());
+        for o in &orders {
+            let prompts: Vec<Prompt> = evidence
+                .iter()
+                .map(|e| build(&self.schema, e, query, o))
+                .collect();
+            let s = self
+                .engine
+                .letter_scores(&prompts, &letters)
+                .map_err(|e| self.backend(e))?;
+            if s.len() != prompts.len() {
+                return Err(KnowledgeError::BatchMismatch {
+                    model: self.name.clone(),
+                    asked: prompts.len(),
+                    got: s.len(),
+                });
+            }
+            scores.extend(s);
         }
-        scores
-            .chunks(orders.len())
-            .map(|per_order| {
+        (0..evidence.len())
+            .map(|i| {
                 let mut p = vec![0.0; n];
-                for (s, order) in per_order.iter().zip(&orders) {
-                    let letter_p: Vec<f64> = (0..n).map(|i| self.letter_prob(s, i)).collect();
+                for (k, order) in orders.iter().enumerate() {
+                    let s = &scores[k * evidence.len() + i];
+                    let letter_p: Vec<f64> = (0..n).map(|j| self.letter_prob(s, j)).collect();
                     let total: f64 = letter_p.iter().sum::<f64>().max(1e-300);
                     for (pos, &v) in order.iter().enumerate() {
                         p[v] += letter_p[pos] / total / orders.len() as f64;
@@ -200,6 +215,12 @@ impl KnowledgeModel for LlmModel {
     ) -> Result<Option<TypeId>, KnowledgeError> {
         if candidates.is_empty() {
             return Ok(None);
+        }
+        if candidates.len() >= prompt::MAX_OPTIONS {
+            return Err(self.backend(LlmError::Config(format!(
+                "an LLM chooses among at most {} questions",
+                prompt::MAX_OPTIONS - 1
+            ))));
         }
         let prompt = build_choice(&self.schema, evidence, query, candidates);
         let letters: Vec<String> = (0..=candidates.len()).map(letter).collect();

@@ -1,9 +1,14 @@
-//! Prompt construction, both response shapes and the option arithmetic, on responses in
-//! the shapes the servers document (hand-written JSON, no server needed).
+//! Prompt construction, both response shapes and the option arithmetic, no server needed.
+//!
+//! `tests/recorded/llama-server-*.json` were recorded from a real llama.cpp `llama-server`
+//! (the tree of llama-cpp-python 0.3.36, `scripts/build-llama-server.sh`) serving
+//! SmolLM2-135M-Instruct, asked with the engine's own request bodies for "the silver fork"
+//! (room stage). `chat.json`, `completions.json` and `no_logprobs.json` are hand-written
+//! in the shapes OpenAI and vLLM document (no such server is reachable from here).
 
 use clarifind_core::{Evidence, KnowledgeModel, Origin, Schema};
 use clarifind_llm::http::{letter_scores, parse_top_logprobs, request_body, Api, HttpConfig};
-use clarifind_llm::prompt::{build, build_choice, Prompt};
+use clarifind_llm::prompt::{build, build_choice, Message, Prompt, Role};
 use clarifind_llm::{LetterEngine, LetterScores, LlmConfig, LlmError, LlmModel};
 use std::sync::Mutex;
 use std::time::Duration;
@@ -40,6 +45,41 @@ fn legacy_completion_shape_is_read() {
     assert!((s.bound - (-6.0f64).exp()).abs() < 1e-12);
 }
 
+/// The option letters' probabilities in a recorded llama-server answer (20 alternatives).
+fn recorded_letters(name: &str) -> LetterScores {
+    let top = parse_top_logprobs(&recorded(name)).unwrap();
+    assert_eq!(top.len(), 20, "{name}");
+    letter_scores(&top, &letters(7))
+}
+
+#[test]
+fn llama_server_chat_answer_is_read() {
+    let s = recorded_letters("llama-server-chat.json");
+    // All seven letters are listed; D (kitchen) leads with e^-2.4581360816955566.
+    assert!(s.probs.iter().all(Option::is_some), "{s:?}");
+    assert!((s.probs[3].unwrap() - 0.085_594).abs() < 1e-6, "{s:?}");
+    // SmolLM2 would rather imitate the example's clarifying question ("Question" is the
+    // first alternative) than answer: the letters hold a quarter of the mass, which the
+    // model renormalises.
+    let mass: f64 = s.probs.iter().flatten().sum();
+    assert!((mass - 0.2525).abs() < 1e-3, "{mass}");
+}
+
+#[test]
+fn llama_server_completions_answer_is_in_the_chat_shape() {
+    // llama-server answers /v1/completions with `logprobs.content[0].top_logprobs`.
+    let v = recorded("llama-server-completions.json");
+    assert!(v
+        .pointer("/choices/0/logprobs/content/0/top_logprobs")
+        .is_some());
+    let s = recorded_letters("llama-server-completions.json");
+    // " D" (with its space) is option D: e^-3.0641133785247803.
+    assert!((s.probs[3].unwrap() - 0.046_695).abs() < 1e-6, "{s:?}");
+    // G is not among the 20: at most the smallest listed, e^-5.771... = 0.003115.
+    assert_eq!(s.probs[6], None);
+    assert!((s.bound - 0.003_115).abs() < 1e-6, "{}", s.bound);
+}
+
 #[test]
 fn a_server_without_logprobs_is_a_clear_error() {
     let e = parse_top_logprobs(&recorded("no_logprobs.json")).unwrap_err();
@@ -57,23 +97,74 @@ fn prompt_lists_options_and_answers_as_turns() {
     e.push(s.feature("colour", "black").unwrap(), Origin::Hypothetical);
     let n = s.num_values(s.room());
     let p = build(&s, &e, s.room(), &(0..n).collect::<Vec<_>>());
-    let u = &p.user;
-    assert!(u.contains("Description: the silver fork\n"), "{u}");
-    // The parsed class is not repeated: the model reads the description.
-    assert!(!u.contains("Question: class"), "{u}");
-    assert!(u.contains("Question: cleanliness\nAnswer: dirty\n"), "{u}");
-    assert!(u.contains("Question: colour\nAnswer: black\n"), "{u}");
-    assert!(u.contains("A. bedroom\n"), "{u}");
-    assert!(u.ends_with("Answer:"), "{u}");
-    // One in-context example, before the object.
-    assert_eq!(u.matches("Description:").count(), 2);
-    let c = build_choice(&s, &e, s.room(), &[s.type_id("material").unwrap()]);
+    let roles: Vec<Role> = p.messages.iter().map(|m| m.role).collect();
+    use Role::{Assistant as A, System as S, User as U};
+    // System; the example (options, one clarification, the letter); the object's options;
+    // one question/answer pair per clarification, the hypothetical one last.
+    assert_eq!(roles, [S, U, A, U, A, U, A, U, A, U]);
+    let example = &p.messages[1].content;
     assert!(
-        c.user.contains("A. Ask \"What is it made of?\""),
-        "{}",
-        c.user
+        example.starts_with("Description: a white towel"),
+        "{example}"
     );
-    assert!(c.user.contains("B. Predict now"), "{}", c.user);
+    assert_eq!(p.messages[4].content, "B");
+    let object = &p.messages[5].content;
+    assert!(
+        object.starts_with("Description: the silver fork\n"),
+        "{object}"
+    );
+    assert!(object.contains("\nA. bedroom\nB. bathroom\n"), "{object}");
+    assert!(object.contains("\nG. dining room\n"), "{object}");
+    let rest: Vec<&str> = p.messages[6..].iter().map(|m| m.content.as_str()).collect();
+    // The parsed class is not repeated: the model reads the description.
+    assert_eq!(
+        rest,
+        [
+            "Question: cleanliness",
+            "Answer: dirty",
+            "Question: colour",
+            "Answer: black"
+        ]
+    );
+    // Two hypothetical answers share everything but the last turn.
+    let other = build(
+        &s,
+        &e.items[..2]
+            .iter()
+            .fold(
+                Evidence::new().with_description("the silver fork"),
+                |mut x, i| {
+                    x.push(i.feature, i.origin);
+                    x
+                },
+            )
+            .with(s.feature("colour", "white").unwrap(), Origin::Hypothetical),
+        s.room(),
+        &(0..n).collect::<Vec<_>>(),
+    );
+    assert_eq!(other.messages[..9], p.messages[..9]);
+    assert_ne!(other.messages[9], p.messages[9]);
+    let c = build_choice(&s, &e, s.room(), &[s.type_id("material").unwrap()]);
+    let u = c.user_text();
+    assert!(u.contains("A. Ask \"What is it made of?\""), "{u}");
+    assert!(u.contains("B. Predict now"), "{u}");
+    assert!(u.contains("Question: cleanliness\nAnswer: dirty\n"), "{u}");
+}
+
+#[test]
+fn the_transcript_for_completion_endpoints_ends_at_the_assistant_turn() {
+    let p = Prompt {
+        messages: vec![
+            Message::new(Role::System, "sys"),
+            Message::new(Role::User, "options"),
+            Message::new(Role::Assistant, "Question: fullness"),
+            Message::new(Role::User, "Answer: full"),
+        ],
+    };
+    assert_eq!(
+        p.text(),
+        "sys\n\nUser: options\n\nAssistant: Question: fullness\n\nUser: Answer: full\n\nAssistant:"
+    );
 }
 
 #[test]
@@ -89,14 +180,18 @@ fn request_bodies_ask_for_one_token_and_alternatives() {
         backoff: Duration::from_millis(1),
     };
     let p = Prompt {
-        system: "sys".into(),
-        user: "u".into(),
+        messages: vec![
+            Message::new(Role::System, "sys"),
+            Message::new(Role::User, "u"),
+            Message::new(Role::Assistant, "Question: fullness"),
+        ],
     };
     let b = request_body(&cfg, &p);
     assert_eq!(b["logprobs"], true);
     assert_eq!(b["top_logprobs"], 20);
     assert_eq!(b["max_tokens"], 1);
     assert_eq!(b["messages"][1]["content"], "u");
+    assert_eq!(b["messages"][2]["role"], "assistant");
     let b = request_body(
         &HttpConfig {
             api: Api::Completions,
@@ -105,7 +200,10 @@ fn request_bodies_ask_for_one_token_and_alternatives() {
         &p,
     );
     assert_eq!(b["logprobs"], 20);
-    assert_eq!(b["prompt"], "sys\n\nu");
+    assert_eq!(
+        b["prompt"],
+        "sys\n\nUser: u\n\nAssistant: Question: fullness\n\nAssistant:"
+    );
 }
 
 #[test]
@@ -122,8 +220,7 @@ fn an_unreachable_server_is_an_error_not_a_hang() {
     };
     let engine = clarifind_llm::http::HttpEngine::new(cfg).unwrap();
     let p = Prompt {
-        system: "s".into(),
-        user: "u".into(),
+        messages: vec![Message::new(Role::User, "u")],
     };
     let e = engine
         .letter_scores(&p, &letters(2))
@@ -150,7 +247,7 @@ impl LetterEngine for Fixed {
         self.prompts
             .lock()
             .unwrap()
-            .extend(prompts.iter().map(|p| p.user.clone()));
+            .extend(prompts.iter().map(Prompt::user_text));
         Ok(prompts
             .iter()
             .map(|_| LetterScores {
@@ -241,4 +338,91 @@ fn the_model_chooses_a_question_or_to_predict() {
         "llm:test".into(),
     );
     assert_eq!(predict.choose_question(&e, s.room(), &cands).unwrap(), None);
+}
+
+/// An engine that knows the answer: it reads the options and puts 0.9 on the room the
+/// description names ("... in the bathroom"), 0.1 spread over the rest.
+struct Reader;
+
+impl LetterEngine for Reader {
+    fn describe(&self) -> String {
+        "reader".into()
+    }
+    fn letter_scores(
+        &self,
+        prompts: &[Prompt],
+        letters: &[String],
+    ) -> Result<Vec<LetterScores>, LlmError> {
+        Ok(prompts
+            .iter()
+            .map(|p| {
+                // The object's turn is the last user turn with options.
+                let turn = p
+                    .messages
+                    .iter()
+                    .rev()
+                    .find(|m| m.role == Role::User && m.content.contains("\nA. "))
+                    .unwrap();
+                let (desc, options) = turn.content.split_once('\n').unwrap();
+                let probs = letters
+                    .iter()
+                    .map(|l| {
+                        let name = options
+                            .lines()
+                            .find_map(|line| line.strip_prefix(&format!("{l}. ")))
+                            .unwrap();
+                        let p = if desc.ends_with(&format!("in the {name}")) {
+                            0.9
+                        } else {
+                            0.1 / (letters.len() - 1) as f64
+                        };
+                        Some(p)
+                    })
+                    .collect();
+                LetterScores {
+                    probs,
+                    bound: 0.0,
+                    listed: letters.len(),
+                }
+            })
+            .collect())
+    }
+}
+
+#[test]
+fn a_batch_with_several_option_orders_keeps_each_evidence_set_apart() {
+    let s = Schema::default_schema();
+    let cfg = LlmConfig {
+        permutations: 3,
+        ..LlmConfig::default()
+    };
+    let m = LlmModel::new(s.clone(), Box::new(Reader), cfg, "llm:test".into());
+    let batch = [
+        Evidence::new().with_description("a towel in the bathroom"),
+        Evidence::new().with_description("a pan in the kitchen"),
+        Evidence::new().with_description("a car key in the garage"),
+    ];
+    let ds = m.distributions(&batch, s.room()).unwrap();
+    for (d, room) in ds.iter().zip(["bathroom", "kitchen", "garage"]) {
+        let v = s.feature("room", room).unwrap().value;
+        assert_eq!(d.argmax(), v, "{room}: {:?}", d.probs());
+        assert!((d.probs()[v.0] - 0.9).abs() < 1e-12, "{:?}", d.probs());
+    }
+}
+
+#[test]
+fn more_options_than_letters_is_a_clear_error() {
+    let s = Schema::default_schema();
+    let m = LlmModel::new(
+        s.clone(),
+        Box::new(Reader),
+        LlmConfig::default(),
+        "llm:test".into(),
+    );
+    let class = s.type_id("class").unwrap();
+    let e = m
+        .distribution(&Evidence::new().with_description("a cup"), class)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("at most 26 options") && e.contains("49"), "{e}");
 }

@@ -1,5 +1,6 @@
-//! Shared by the embedded-engine tests: SmolLM2 when fetched, and one information-gain
-//! decision's prompts scored with and without KV-cache reuse.
+//! Shared by the LLM tests: SmolLM2 when fetched, a llama-server ([`server`]), and one
+//! information-gain decision's prompts scored with and without KV-cache reuse.
+#![allow(dead_code)] // each test binary uses its own part of these helpers
 
 use clarifind_core::{Evidence, Origin, Schema};
 use clarifind_llm::embedded::GgufEngine;
@@ -7,15 +8,10 @@ use clarifind_llm::prompt::{build, letter};
 use clarifind_llm::{LetterEngine, LetterScores};
 use std::path::PathBuf;
 
+pub mod server;
+
 pub fn gguf() -> Option<PathBuf> {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../models/llm/SmolLM2-135M-Instruct.Q4_1.gguf");
-    if p.exists() {
-        Some(p)
-    } else {
-        eprintln!("skipped: {} absent (scripts/fetch-smollm2.sh)", p.display());
-        None
-    }
+    server::smollm2(&PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../.."))
 }
 
 /// Three hypothetical answers of one decision (a shared prefix, different last turns),
