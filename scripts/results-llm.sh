@@ -5,7 +5,7 @@
 # SmolLM2-135M-Instruct (Q4_1, from PyPI) served by llama.cpp's llama-server on loopback,
 # both built or fetched by the scripts beside this one; clarifind talks to it through the
 # HTTP engine (`--model llm:http`), as it would to a vLLM or llama.cpp server running
-# Llama 3.1. About 45 minutes on 2 CPU cores (an information-gain decision scores every
+# Llama 3.1. About 55 minutes on 2 CPU cores (an information-gain decision scores every
 # answer of every unknown question type: ~40 prompts).
 #
 #   scripts/results-llm.sh [expression-dataset-dir]
@@ -38,11 +38,12 @@ CLARIFIND_LLM_BASE_URL=http://127.0.0.1:$port/v1 CLARIFIND_LLM_MODEL=SmolLM2-135
 python3 - <<'PY'
 import re
 doc = open("docs/results.md").read()
-body = open("target/expressions-llm.md").read()
-new, n = re.subn(r"(<!-- expressions-llm:begin -->\n).*?(<!-- expressions-llm:end -->)",
-                 lambda m: m.group(1) + body + m.group(2), doc, flags=re.S)
-if n != 1:
-    raise SystemExit("docs/results.md has no expressions-llm markers")
-open("docs/results.md", "w").write(new)
+for name in ["expressions-llm"]:
+    body = open(f"target/{name}.md").read()
+    doc, n = re.subn(rf"(<!-- {name}:begin -->\n).*?(<!-- {name}:end -->)",
+                     lambda m: m.group(1) + body + m.group(2), doc, flags=re.S)
+    if n != 1:
+        raise SystemExit(f"docs/results.md has no {name} markers")
+open("docs/results.md", "w").write(doc)
 PY
 echo "docs/results.md (expressions-llm) and docs/img/expressions-llm.svg regenerated"

@@ -78,8 +78,12 @@ fn ask_with_the_embedded_engine() {
     if server::smollm2(&root()).is_none() {
         return;
     }
-    // One question keeps this test short: the embedded engine runs in a debug-ish build.
-    let v = ask(&["--model", "llm:smollm2", "--max-questions", "1"], &[]);
+    // One question, and the weights in f32 (4.5 times faster than candle's Q4_1 kernels
+    // for this model, docs/llm.md), keep this test short.
+    let v = ask(
+        &["--model", "llm:smollm2", "--max-questions", "1"],
+        &[("CANDLE_DEQUANTIZE_ALL", "1")],
+    );
     check(&v);
 }
 
@@ -148,7 +152,7 @@ fn eval_with_the_embedded_engine() {
             "--condition",
             "model-chosen",
         ],
-        &[],
+        &[("CANDLE_DEQUANTIZE_ALL", "1")],
         &[
             "| llm:SmolLM2-135M-Instruct.Q4_1 | ",
             "| llm:SmolLM2-135M-Instruct.Q4_1 Clar | ",
