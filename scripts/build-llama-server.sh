@@ -44,7 +44,7 @@ PATH="$PWD/$root/venv/bin:$PATH" cmake -S "$root/src" -B "$root/build" -G Ninja 
   -DGGML_AMX_TILE=OFF -DGGML_AMX_INT8=OFF -DGGML_AMX_BF16=OFF \
   -DLLAMA_CURL=OFF -DLLAMA_BUILD_TESTS=OFF -DLLAMA_BUILD_EXAMPLES=OFF \
   -DLLAMA_BUILD_SERVER=ON >"$root/configure.log"
-echo "== building llama-server ($(nproc) jobs; about 5 minutes on 2 cores)"
+echo "== building llama-server ($(nproc) jobs; 5 to 7 minutes on 2 cores)"
 PATH="$PWD/$root/venv/bin:$PATH" cmake --build "$root/build" --target llama-server -j "$(nproc)" >"$root/build.log"
 mkdir -p "$root/bin"
 cp "$root/build/bin/llama-server" "$bin"
