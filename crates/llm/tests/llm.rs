@@ -10,7 +10,6 @@ use clarifind_core::{Evidence, KnowledgeModel, Origin, Schema};
 use clarifind_llm::http::{letter_scores, parse_top_logprobs, request_body, Api, HttpConfig};
 use clarifind_llm::prompt::{build, build_choice, Message, Prompt, Role};
 use clarifind_llm::{LetterEngine, LetterScores, LlmConfig, LlmError, LlmModel};
-use std::sync::Mutex;
 use std::time::Duration;
 
 fn recorded(name: &str) -> serde_json::Value {
@@ -232,7 +231,6 @@ fn an_unreachable_server_is_an_error_not_a_hang() {
 /// An engine that prefers a fixed letter, to check the option arithmetic.
 struct Fixed {
     letter: usize,
-    prompts: Mutex<Vec<String>>,
 }
 
 impl LetterEngine for Fixed {
@@ -244,10 +242,6 @@ impl LetterEngine for Fixed {
         prompts: &[Prompt],
         letters: &[String],
     ) -> Result<Vec<LetterScores>, LlmError> {
-        self.prompts
-            .lock()
-            .unwrap()
-            .extend(prompts.iter().map(Prompt::user_text));
         Ok(prompts
             .iter()
             .map(|_| LetterScores {
@@ -269,21 +263,22 @@ impl LetterEngine for Fixed {
     }
 }
 
+fn fixed(s: &Schema, letter: usize, config: LlmConfig) -> LlmModel {
+    LlmModel::new(
+        s.clone(),
+        Box::new(Fixed { letter }),
+        config,
+        "llm:test".into(),
+    )
+}
+
 #[test]
 fn probabilities_renormalise_and_permutations_cancel_letter_bias() {
     let s = Schema::default_schema();
     let e = Evidence::new().with_description("a cup");
     let n = s.num_values(s.room());
     // Letter B always gets 0.6, A 0.2, every other letter half its bound (0.01).
-    let m = LlmModel::new(
-        s.clone(),
-        Box::new(Fixed {
-            letter: 1,
-            prompts: Mutex::new(Vec::new()),
-        }),
-        LlmConfig::default(),
-        "llm:test".into(),
-    );
+    let m = fixed(&s, 1, LlmConfig::default());
     let d = m.distribution(&e, s.room()).unwrap();
     let total = 0.6 + 0.2 + 0.01 * (n - 2) as f64;
     assert!((d.probs()[1] - 0.6 / total).abs() < 1e-12);
@@ -295,15 +290,7 @@ fn probabilities_renormalise_and_permutations_cancel_letter_bias() {
         permutations: n,
         ..LlmConfig::default()
     };
-    let m = LlmModel::new(
-        s.clone(),
-        Box::new(Fixed {
-            letter: 1,
-            prompts: Mutex::new(Vec::new()),
-        }),
-        cfg,
-        "llm:test".into(),
-    );
+    let m = fixed(&s, 1, cfg);
     let d = m.distribution(&e, s.room()).unwrap();
     for p in d.probs() {
         assert!((p - 1.0 / n as f64).abs() < 1e-12, "{:?}", d.probs());
@@ -315,28 +302,12 @@ fn the_model_chooses_a_question_or_to_predict() {
     let s = Schema::default_schema();
     let e = Evidence::new().with_description("a cup");
     let cands = [s.type_id("material").unwrap(), s.type_id("colour").unwrap()];
-    let ask = LlmModel::new(
-        s.clone(),
-        Box::new(Fixed {
-            letter: 1,
-            prompts: Mutex::new(Vec::new()),
-        }),
-        LlmConfig::default(),
-        "llm:test".into(),
-    );
+    let ask = fixed(&s, 1, LlmConfig::default());
     assert_eq!(
         ask.choose_question(&e, s.room(), &cands).unwrap(),
         Some(cands[1])
     );
-    let predict = LlmModel::new(
-        s.clone(),
-        Box::new(Fixed {
-            letter: 2,
-            prompts: Mutex::new(Vec::new()),
-        }),
-        LlmConfig::default(),
-        "llm:test".into(),
-    );
+    let predict = fixed(&s, 2, LlmConfig::default());
     assert_eq!(predict.choose_question(&e, s.room(), &cands).unwrap(), None);
 }
 
