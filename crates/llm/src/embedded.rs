@@ -4,7 +4,8 @@
 //! The prompts of one information-gain decision differ only in their last turns (the
 //! hypothetical question and answer). Their longest common token prefix runs through the
 //! model once; its KV cache is then reused for every prompt, which only runs its own
-//! suffix of about 20 tokens. That is the difference between seconds and minutes per decision on a CPU.
+//! suffix of about 20 tokens. That is the difference between seconds and minutes per
+//! decision on a CPU.
 //!
 //! The tokenizer is rebuilt from the GGUF metadata (`tokenizer.ggml.tokens` and `.merges`)
 //! as byte-level BPE *without* a prefix space: llama.cpp tokenises this way, and a prefix

@@ -169,7 +169,7 @@ impl KnowledgeModel for LlmModel {
         // One batch per option order: the prompts of a batch then differ only in their last
         // turns, which is what the embedded engine's prefix reuse and llama-server's prompt
         // cache need.
-        let mut scores = Vec::with_capacity(orders.len() * evidence.len());
+        let mut per_order: Vec<Vec<LetterScores>> = Vec::with_capacity(orders.len());
         for o in &orders {
             let prompts: Vec<Prompt> = evidence
                 .iter()
@@ -186,13 +186,13 @@ impl KnowledgeModel for LlmModel {
                     got: s.len(),
                 });
             }
-            scores.extend(s);
+            per_order.push(s);
         }
         (0..evidence.len())
             .map(|i| {
                 let mut p = vec![0.0; n];
-                for (k, order) in orders.iter().enumerate() {
-                    let s = &scores[k * evidence.len() + i];
+                for (scores, order) in per_order.iter().zip(&orders) {
+                    let s = &scores[i];
                     let letter_p: Vec<f64> = (0..n).map(|j| self.letter_prob(s, j)).collect();
                     let total: f64 = letter_p.iter().sum::<f64>().max(1e-300);
                     for (pos, &v) in order.iter().enumerate() {
