@@ -1,12 +1,22 @@
 #!/usr/bin/env bash
-# Rebuilds the derived artifacts the repository ships, from ../shared/data/raw: the corpus
-# build, the coverage report, the Co-Occur models, then every table of docs/results.md
-# (scripts/results.sh). The neural models come from scripts/train-neural.sh.
+# Rebuilds the derived artifacts the repository ships, from ../shared/data/raw and WordNet
+# (Debian's wordnet-base): the open class vocabulary (data/schema.toml), the WordNet
+# lexicons, the corpus build, the coverage report, the Co-Occur models, then every table
+# of docs/results.md (scripts/results.sh). The neural models come from
+# scripts/train-neural.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release -q -p clarifind
 bin=target/release/clarifind
 raw=${1:-../shared/data/raw}
+
+# The vocabulary reads the sources through the paper's schema; the lexicons are derived
+# for both schemas; the binary embeds data/schema.toml, so it is rebuilt after.
+$bin corpus vocabulary --raw "$raw" --base data/schema-paper.toml --out data/schema.toml \
+  --report docs/vocabulary.md --quiet
+$bin lexicon wordnet --schema data/schema.toml --out data/lexicon/wordnet.tsv >/dev/null
+$bin lexicon wordnet --schema data/schema-paper.toml --out data/lexicon/wordnet-paper.tsv >/dev/null
+cargo build --release -q -p clarifind
 
 $bin corpus build --raw "$raw" --out corpus --seed 0
 $bin corpus stats --corpus corpus --out docs/corpus.md

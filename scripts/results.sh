@@ -15,9 +15,16 @@ models=()
 for m in cooccur-mean cooccur transformer nalp tucker; do
   [ -f "models/$m.json" ] && models+=(--model "models/$m.json")
 done
+# The corpus tables score the models trained on the open-vocabulary corpus (their schema
+# is data/schema.toml); a model still on the paper's closed schema cannot read it, and its
+# previous corpus figures stay in docs/results.md beside these.
+open=()
+for m in cooccur-mean cooccur transformer nalp tucker; do
+  [ -f "models/$m.json" ] && grep -q 'open-household' "models/$m.json" && open+=(--model "models/$m.json")
+done
 
-$bin eval corpus --corpus corpus --split validation "${models[@]}" --out target/validation.md >/dev/null
-$bin eval corpus --corpus corpus --split test "${models[@]}" --out target/test.md >/dev/null
+$bin eval corpus --corpus corpus --split validation "${open[@]}" --out target/validation.md >/dev/null
+$bin eval corpus --corpus corpus --split test "${open[@]}" --out target/test.md >/dev/null
 $bin eval expressions --data "$data" "${models[@]}" --out target/expressions.md \
   --json target/expressions.json --plot docs/img/expressions.svg >/dev/null
 $bin eval expressions --data "$data" "${models[@]}" --use-stated-places \

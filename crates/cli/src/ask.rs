@@ -217,8 +217,19 @@ fn question_line(q: &Question, n: usize) -> String {
             .map(|g| format!(", expected gain {g:.3} nats"))
             .unwrap_or_default(),
         q.text,
-        q.values.join(", ")
+        choices(&q.values)
     )
+}
+
+/// The choices printed with a question: all of a short list; for the open vocabularies
+/// (hundreds of objects) a reminder that any name will do, since free text is read.
+fn choices(values: &[String]) -> String {
+    const LISTED: usize = 16;
+    if values.len() <= LISTED {
+        values.join(", ")
+    } else {
+        format!("any of {} names, in your words", values.len())
+    }
 }
 
 fn scripted_answer(

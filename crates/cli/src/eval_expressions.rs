@@ -206,12 +206,22 @@ pub fn run(a: ExpressionArgs) -> Result<()> {
                 .filter(|&c| c != Condition::ModelChosen)
                 .collect()
         };
+        // A model trained on another schema (the paper's closed vocabulary) reads the
+        // dataset and the descriptions with its own schema: ids are per schema.
+        let own;
+        let (ds, ps, sc) = if model.schema().signature() == schema.signature() {
+            (&dataset, &parsed, &schema)
+        } else {
+            let sc = model.schema().clone();
+            let ds = ExpressionDataset::load(&a.data, &sc, &FeatureMapping::shipped())
+                .with_context(|| format!("cannot read the Expression Dataset for {label}"))?;
+            let ps = parse_expressions(&ds, &Parser::new(&sc), a.use_stated_places);
+            own = (ds, ps, sc);
+            (&own.0, &own.1, &own.2)
+        };
         for &c in &conds {
             bar.set_message(format!("{label} / {}", c.name()));
-            let r =
-                evaluate_expressions(model, &dataset, &parsed, c, &options, &schema, &mut || {
-                    bar.inc(1)
-                })
+            let r = evaluate_expressions(model, ds, ps, c, &options, sc, &mut || bar.inc(1))
                 .with_context(|| format!("evaluating {label} ({})", c.name()))?;
             results.push((label.clone(), r));
         }
@@ -361,6 +371,10 @@ pub struct ParserArgs {
     /// (no WordNet), names-wordnet (value names and WordNet, no hand-written synonym).
     #[arg(long, value_enum, default_value_t = LexiconArg::All)]
     pub lexicon: LexiconArg,
+    /// Schema to parse with: the paper's (the labels' own vocabulary, default) or the open
+    /// household schema, whose extra words (pot, pillow, lid) the labels do not list.
+    #[arg(long, value_enum, default_value_t = SchemaArg::Paper)]
+    pub schema: SchemaArg,
     /// Also list every expression where parser and labels disagree.
     #[arg(long)]
     pub show_disagreements: bool,
@@ -370,6 +384,12 @@ pub struct ParserArgs {
     /// Also write the Markdown table here.
     #[arg(long)]
     pub out: Option<PathBuf>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SchemaArg {
+    Paper,
+    Open,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -403,7 +423,10 @@ pub const DEFAULT_LABELS: &str = "tests/fixtures/expression-labels.tsv";
 /// `clarifind eval parser`: per-type precision and recall of the description parser.
 pub fn run_parser(a: ParserArgs) -> Result<()> {
     use clarifind_eval::parser_eval::{read_labels, score_parser};
-    let schema = Schema::default_schema();
+    let schema = match a.schema {
+        SchemaArg::Paper => Schema::paper(),
+        SchemaArg::Open => Schema::default_schema(),
+    };
     let labels_path = match &a.labels {
         Some(p) => p.clone(),
         None => [
@@ -426,9 +449,14 @@ pub fn run_parser(a: ParserArgs) -> Result<()> {
     let mut md = String::new();
     let _ = writeln!(
         md,
-        "Parser (lexicon `{}`) against {} hand-labelled expressions (`clarifind eval parser --lexicon {}`): {} parsed exactly.\n",
+        "Parser (schema `{}`, lexicon `{}`) against {} hand-labelled expressions (`clarifind eval parser --schema {} --lexicon {}`): {} parsed exactly.\n",
+        schema.name(),
         a.lexicon.name(),
         scores.expressions,
+        match a.schema {
+            SchemaArg::Paper => "paper",
+            SchemaArg::Open => "open",
+        },
         a.lexicon.name(),
         scores.exact
     );

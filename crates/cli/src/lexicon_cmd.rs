@@ -20,11 +20,18 @@ pub struct WordNetArgs {
     pub wordnet_dir: PathBuf,
     #[arg(long, default_value = "data/lexicon/wordnet.tsv")]
     pub out: PathBuf,
+    /// Schema to derive for (default: the shipped open schema; the paper's closed one,
+    /// data/schema-paper.toml, has its own lexicon, data/lexicon/wordnet-paper.tsv).
+    #[arg(long)]
+    pub schema: Option<PathBuf>,
 }
 
 pub fn run(cmd: LexiconCommand) -> Result<()> {
     let LexiconCommand::Wordnet(a) = cmd;
-    let schema = Schema::default_schema();
+    let schema = match &a.schema {
+        Some(p) => Schema::load(p)?,
+        None => Schema::default_schema(),
+    };
     let wn = WordNet::load(&a.wordnet_dir)?;
     eprintln!(
         "WordNet: {} noun synsets, {} lemmas",

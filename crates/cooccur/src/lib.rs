@@ -23,7 +23,8 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 pub const FORMAT: &str = "clarifind-cooccur";
-pub const VERSION: u32 = 1;
+/// Version 2 stores the pair counts sparsely (version 1's dense table is still read).
+pub const VERSION: u32 = 2;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
@@ -80,8 +81,13 @@ struct ModelFile {
     provenance: serde_json::Value,
     /// N(v): weighted count of instances holding each value (flat index).
     marginal: Vec<f64>,
-    /// N(a, b) as a dense row-major matrix over flat value indices.
+    /// Version 1: N(a, b) as a dense row-major matrix over flat value indices.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pairs: Vec<f64>,
+    /// Version 2: the non-zero N(a, b) with a < b (the table is symmetric). With an open
+    /// class vocabulary the dense table has millions of cells, nearly all zero.
+    #[serde(default)]
+    pair_counts: Vec<(u32, u32, f64)>,
 }
 
 #[derive(Debug, Clone)]
@@ -161,7 +167,8 @@ impl CooccurModel {
             schema_signature: self.schema.signature(),
             provenance: self.provenance.clone(),
             marginal: self.marginal.clone(),
-            pairs: self.pairs.clone(),
+            pairs: Vec::new(),
+            pair_counts: self.sparse_pairs(),
         };
         let io = |source| CooccurError::Io {
             path: path.display().to_string(),
@@ -195,7 +202,7 @@ impl CooccurModel {
                 file.format
             )));
         }
-        if file.version != VERSION {
+        if !(1..=VERSION).contains(&file.version) {
             return Err(corrupt(format!(
                 "version {} is not supported (expected {VERSION})",
                 file.version
@@ -208,17 +215,33 @@ impl CooccurModel {
             ));
         }
         let n = schema.total_values();
-        if file.marginal.len() != n || file.pairs.len() != n * n {
+        let pairs = if file.version == 1 {
+            file.pairs
+        } else {
+            let mut dense = vec![0.0; n * n];
+            for &(a, b, c) in &file.pair_counts {
+                let (a, b) = (a as usize, b as usize);
+                if a >= n || b >= n || a == b {
+                    return Err(corrupt(format!(
+                        "pair ({a}, {b}) is outside the schema's {n} values"
+                    )));
+                }
+                dense[a * n + b] = c;
+                dense[b * n + a] = c;
+            }
+            dense
+        };
+        if file.marginal.len() != n || pairs.len() != n * n {
             return Err(corrupt(format!(
                 "table sizes {} and {} do not match the schema's {n} values",
                 file.marginal.len(),
-                file.pairs.len()
+                pairs.len()
             )));
         }
         if file
             .marginal
             .iter()
-            .chain(&file.pairs)
+            .chain(&pairs)
             .any(|x| !x.is_finite() || *x < 0.0)
         {
             return Err(corrupt("counts must be finite and non-negative".into()));
@@ -232,9 +255,22 @@ impl CooccurModel {
             config: file.config,
             n,
             marginal: file.marginal,
-            pairs: file.pairs,
+            pairs,
             provenance: file.provenance,
         })
+    }
+
+    fn sparse_pairs(&self) -> Vec<(u32, u32, f64)> {
+        let mut out = Vec::new();
+        for a in 0..self.n {
+            for b in a + 1..self.n {
+                let c = self.pair(a, b);
+                if c != 0.0 {
+                    out.push((a as u32, b as u32, c));
+                }
+            }
+        }
+        out
     }
 
     /// N(a, b) for flat indices.

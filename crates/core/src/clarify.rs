@@ -64,6 +64,38 @@ pub fn candidate_types(schema: &Schema, evidence: &Evidence, asked: &[TypeId]) -
         .collect()
 }
 
+/// A type with more values than this (the open class and reference-object vocabularies,
+/// hundreds of values) is asked about through its most probable values under the model
+/// only: the other answers are unlikely, and hundreds of hypothetical evidence sets per
+/// type would make one decision cost hundreds of model calls. The paper's types have at
+/// most 20 values (reference objects), so its protocol is unchanged.
+pub const MAX_HYPOTHETICAL_ANSWERS: usize = 20;
+
+/// The hypothetical answers of type `t`: every value, or the [`MAX_HYPOTHETICAL_ANSWERS`]
+/// most probable under the model, with the model's probabilities when it was asked. A
+/// model that cannot rank that many values (an LLM's 26 letters) gets the first ones in
+/// schema order, which for the open vocabulary are the paper's own values.
+fn hypothetical_answers(
+    model: &dyn KnowledgeModel,
+    evidence: &Evidence,
+    t: TypeId,
+) -> Result<(Vec<ValueId>, Option<Vec<f64>>), KnowledgeError> {
+    let n = model.schema().num_values(t);
+    if n <= MAX_HYPOTHETICAL_ANSWERS {
+        return Ok(((0..n).map(ValueId).collect(), None));
+    }
+    if model.max_query_values().is_some_and(|m| m < n) {
+        return Ok(((0..MAX_HYPOTHETICAL_ANSWERS).map(ValueId).collect(), None));
+    }
+    let p = model.distribution(evidence, t)?;
+    let mut order: Vec<usize> = (0..n).collect();
+    // Most probable first; ties in schema order, so the choice is deterministic.
+    order.sort_by(|&a, &b| p.probs()[b].total_cmp(&p.probs()[a]).then(a.cmp(&b)));
+    order.truncate(MAX_HYPOTHETICAL_ANSWERS);
+    let probs = order.iter().map(|&v| p.probs()[v]).collect();
+    Ok((order.into_iter().map(ValueId).collect(), Some(probs)))
+}
+
 /// The expected information gain of each candidate, given the current distribution
 /// `current` of `query` under `evidence`. All hypothetical evidence sets of all
 /// candidates go to the model in one batch.
@@ -75,12 +107,14 @@ pub fn information_gains(
     candidates: &[TypeId],
     prior: AnswerPrior,
 ) -> Result<Vec<Gain>, KnowledgeError> {
-    let schema = model.schema();
+    let mut answers = Vec::with_capacity(candidates.len());
     let mut batch = Vec::new();
     for &t in candidates {
-        for v in 0..schema.num_values(t) {
-            batch.push(evidence.with(Feature::new(t, ValueId(v)), Origin::Hypothetical));
+        let (values, probs) = hypothetical_answers(model, evidence, t)?;
+        for &v in &values {
+            batch.push(evidence.with(Feature::new(t, v), Origin::Hypothetical));
         }
+        answers.push((values.len(), probs));
     }
     if batch.is_empty() {
         return Ok(Vec::new());
@@ -96,11 +130,21 @@ pub fn information_gains(
     let h = current.entropy();
     let mut gains = Vec::with_capacity(candidates.len());
     let mut offset = 0;
-    for &t in candidates {
-        let n = schema.num_values(t);
-        let weights: Vec<f64> = match prior {
-            AnswerPrior::Uniform => vec![1.0 / n as f64; n],
-            AnswerPrior::Model => model.distribution(evidence, t)?.probs().to_vec(),
+    for (&t, (n, top_probs)) in candidates.iter().zip(answers) {
+        let weights: Vec<f64> = match (prior, top_probs) {
+            (AnswerPrior::Uniform, _) => vec![1.0 / n as f64; n],
+            // The most probable values only: their probabilities, renormalised.
+            (AnswerPrior::Model, Some(p)) => {
+                let z: f64 = p.iter().sum();
+                p.iter()
+                    .map(|x| if z > 0.0 { x / z } else { 1.0 / n as f64 })
+                    .collect()
+            }
+            (AnswerPrior::Model, None) if n == model.schema().num_values(t) => {
+                model.distribution(evidence, t)?.probs().to_vec()
+            }
+            // The first values of a type the model cannot rank: nothing better than uniform.
+            (AnswerPrior::Model, None) => vec![1.0 / n as f64; n],
         };
         let expected: f64 = posteriors[offset..offset + n]
             .iter()

@@ -66,6 +66,13 @@ pub trait KnowledgeModel: Send + Sync {
         Err(KnowledgeError::UnsupportedPolicy { model: self.name() })
     }
 
+    /// The most values this model can put in one distribution (an LLM scores at most 26
+    /// option letters); `None` for no limit. Types with more values are never asked of it
+    /// as a query (see `clarify::MAX_HYPOTHETICAL_ANSWERS`).
+    fn max_query_values(&self) -> Option<usize> {
+        None
+    }
+
     /// Convenience for a single evidence set.
     fn distribution(
         &self,

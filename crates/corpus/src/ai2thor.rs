@@ -77,6 +77,7 @@ fn distance_to_box(p: Vec3, b: &Aabb) -> f64 {
 pub fn read(
     path: &Path,
     mapping: &Mapping,
+    parser: &clarifind_parse::Parser,
     report: &mut BuildReport,
     progress: &Progress,
 ) -> Result<Vec<RawRecord>, String> {
@@ -112,8 +113,8 @@ pub fn read(
                 .collect();
             for obj in scene {
                 bar.inc(1);
-                let Some(class) = mapping.get("classes", &obj.object_type) else {
-                    report.unmapped(SOURCE, "object type", &obj.object_type);
+                let Some(class) = crate::class_of(&obj.object_type, mapping, parser) else {
+                    report.unmapped_object(SOURCE, &crate::names::words(&obj.object_type), true);
                     continue;
                 };
                 let mut f = vec![("class", class.to_string()), ("room", room.to_string())];

@@ -77,28 +77,38 @@ pub fn read(
             continue;
         }
         let (obj, room, recep) = (field(c_obj), field(c_room), field(c_recep));
-        let Some(class) = crate::class_of(obj, mapping, parser) else {
-            report.unmapped(SOURCE, "object", obj);
-            continue;
-        };
-        let mut f = vec![("class".to_string(), class.to_string())];
+        let mut f = Vec::new();
         match mapping.get("rooms", room) {
-            Some(r) => f.push(("room".into(), r.into())),
+            Some(r) => f.push(("room".to_string(), r.to_string())),
             None => report.unmapped(SOURCE, "room", room),
         }
         let location = mapping
             .get("locations", &format!("{room}|{recep}"))
             .or_else(|| mapping.get("locations", recep));
-        let reference = mapping.get("references", recep);
+        let reference = mapping
+            .get("references", recep)
+            .map(str::to_string)
+            .or_else(|| {
+                parser
+                    .values_named(&crate::names::words(recep), "reference object")
+                    .into_iter()
+                    .next()
+            });
         if let Some(l) = location {
             f.push(("location".into(), l.into()));
-        }
-        if let Some(r) = reference {
-            f.push(("reference object".into(), r.into()));
         }
         if location.is_none() && reference.is_none() {
             report.unmapped(SOURCE, "receptacle", recep);
         }
+        let placed = !f.is_empty();
+        if let Some(r) = reference {
+            f.push(("reference object".into(), r));
+        }
+        let Some(class) = crate::class_of(obj, mapping, parser) else {
+            report.unmapped_object(SOURCE, &crate::names::words(obj), placed);
+            continue;
+        };
+        f.insert(0, ("class".to_string(), class));
         if f.len() < 2 {
             only_class += 1;
             continue;

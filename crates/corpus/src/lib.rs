@@ -6,13 +6,18 @@
 //! and skipped; the rest of the build carries on.
 
 pub mod ai2thor;
+pub mod behavior;
+pub mod coco;
+pub mod conceptnet;
 pub mod housekeep;
 pub mod mapping;
+pub mod names;
 pub mod report;
 pub mod stats;
 pub mod tidybot;
 pub mod vicomte;
 pub mod visual_genome;
+pub mod vocabulary;
 
 use clarifind_core::corpus::{InstanceRecord, Split};
 use clarifind_core::Schema;
@@ -34,7 +39,10 @@ pub fn class_of(name: &str, mapping: &Mapping, parser: &Parser) -> Option<String
     if let Some(v) = mapping.get("classes", name) {
         return Some(v.to_string());
     }
-    parser.values_named(name, "class").into_iter().next()
+    parser
+        .values_named(&names::words(name), "class")
+        .into_iter()
+        .next()
 }
 
 /// A source reader: the file or folder to read, the report to add to.
@@ -100,7 +108,7 @@ impl Progress {
 pub enum BuildError {
     #[error("raw data folder {0} does not exist (see ../shared/data/SOURCES.md for where the sources come from)")]
     MissingRaw(String),
-    #[error("no source was found under {0}; expected ai2thor/, housekeep/, vicomte/, tidybot/ or visual_genome/")]
+    #[error("no source was found under {0}; expected ai2thor/, housekeep/, vicomte/, tidybot/, behavior/, conceptnet/, coco/ or visual_genome/")]
     NoSources(String),
     #[error(transparent)]
     Mapping(#[from] Box<MappingError>),
@@ -159,6 +167,8 @@ pub fn build(
     let map = |s: &str| Mapping::load(opts.mappings.as_deref(), s, schema).map_err(Box::new);
     let mut raw_records: Vec<RawRecord> = Vec::new();
     let mut found = 0;
+    // Each source's records are scaled by its `source_weight` (the mapping file's
+    // [weights]), chosen on validation (docs/corpus.md says how).
     let mut run = |name: &str, path: PathBuf, report: &mut BuildReport, f: &mut Reader| {
         if !path.exists() {
             report
@@ -172,55 +182,130 @@ pub fn build(
             Err(e) => report.skip(format!("{name} skipped: {e}")),
         }
     };
+    let scale = |m: &Mapping| m.number("source_weight", 1.0);
     let m = map(ai2thor::SOURCE)?;
     run(
         ai2thor::SOURCE,
         raw.join("ai2thor/ai2thor-object-metadata.json"),
         &mut report,
-        &mut |p, r| ai2thor::read(p, &m, r, progress),
+        &mut |p, r| scaled(ai2thor::read(p, &m, &parser, r, progress), scale(&m)),
     );
     let m = map(housekeep::SOURCE)?;
     run(
         housekeep::SOURCE,
         raw.join("housekeep/housekeep-votes.csv"),
         &mut report,
-        &mut |p, r| housekeep::read(p, &m, &parser, r, progress),
+        &mut |p, r| scaled(housekeep::read(p, &m, &parser, r, progress), scale(&m)),
     );
     let m = map(vicomte::SOURCE)?;
     run(
         "vicomte colour",
         raw.join("vicomte/color-dist.jsonl"),
         &mut report,
-        &mut |p, r| vicomte::read(p, "colour", &m, &parser, r, progress),
+        &mut |p, r| {
+            scaled(
+                vicomte::read(p, "colour", &m, &parser, r, progress),
+                scale(&m),
+            )
+        },
     );
     run(
         "vicomte material",
         raw.join("vicomte/material-dist.jsonl"),
         &mut report,
-        &mut |p, r| vicomte::read(p, "material", &m, &parser, r, progress),
+        &mut |p, r| {
+            scaled(
+                vicomte::read(p, "material", &m, &parser, r, progress),
+                scale(&m),
+            )
+        },
     );
     let m = map(tidybot::SOURCE)?;
     run(
         tidybot::SOURCE,
         raw.join("tidybot/scenarios.yml"),
         &mut report,
-        &mut |p, r| tidybot::read(p, &parser, &m, r, progress),
+        &mut |p, r| scaled(tidybot::read(p, &parser, &m, r, progress), scale(&m)),
+    );
+    let m = map(behavior::SOURCE)?;
+    run(
+        behavior::SOURCE,
+        raw.join("behavior/bddl-3.6.0/bddl"),
+        &mut report,
+        &mut |p, r| scaled(behavior::read(p, &m, &parser, r, progress), scale(&m)),
+    );
+    let m = map(conceptnet::SOURCE)?;
+    run(
+        conceptnet::SOURCE,
+        raw.join("conceptnet"),
+        &mut report,
+        &mut |p, r| scaled(conceptnet::read(p, &m, &parser, r, progress), scale(&m)),
+    );
+    let m = map(coco::SOURCE)?;
+    run(
+        coco::SOURCE,
+        raw.join("coco/coco-cooccurrence.json"),
+        &mut report,
+        &mut |p, r| scaled(coco::read(p, &m, &parser, r, progress), scale(&m)),
     );
     let m = map(visual_genome::SOURCE)?;
     run(
         visual_genome::SOURCE,
         raw.join("visual_genome"),
         &mut report,
-        &mut |p, r| visual_genome::read(p, &parser, &m, r, progress),
+        &mut |p, r| scaled(visual_genome::read(p, &parser, &m, r, progress), scale(&m)),
     );
     if found == 0 {
         return Err(BuildError::NoSources(raw.display().to_string()));
     }
-    let records = split(raw_records, opts);
+    let mut records = split(raw_records, opts);
+    let near = map(NEAR_SOURCE)?;
+    records.extend(near_rooms(&records, near.number("near_weight", 0.5)));
     for r in &records {
         *report.instances.entry(r.source.clone()).or_default() += 1;
     }
     Ok(Build { records, report })
+}
+
+/// The derived source of [`near_rooms`].
+pub const NEAR_SOURCE: &str = "near";
+
+/// Things next to an X are where X is: every instance placing class X in room R also
+/// gives (reference object X, room R), weighted by `near_weight` (`data/mappings/near.toml`,
+/// chosen on validation). Without it, "next to the car" says nothing about the garage,
+/// because the sources place cars, not things beside cars. Each derived instance keeps
+/// its original's split, so no test knowledge reaches training.
+pub fn near_rooms(records: &[InstanceRecord], near_weight: f64) -> Vec<InstanceRecord> {
+    if near_weight <= 0.0 {
+        return Vec::new();
+    }
+    records
+        .iter()
+        .filter_map(|r| {
+            let get = |t: &str| r.features.iter().find(|(k, _)| k == t).map(|(_, v)| v);
+            let (class, room) = (get("class")?, get("room")?);
+            Some(InstanceRecord {
+                features: vec![
+                    ("reference object".into(), class.clone()),
+                    ("room".into(), room.clone()),
+                ],
+                weight: r.weight * near_weight,
+                source: NEAR_SOURCE.into(),
+                source_id: format!("{}/{}", r.source, r.source_id),
+                split: r.split,
+            })
+        })
+        .collect()
+}
+
+/// Multiplies every record's weight by the source's weight.
+fn scaled(records: Result<Vec<RawRecord>, String>, by: f64) -> Result<Vec<RawRecord>, String> {
+    records.map(|mut v| {
+        for r in &mut v {
+            r.weight *= by;
+        }
+        v
+    })
 }
 
 /// Assigns splits by group, per source: the sorted groups are shuffled with the seed and

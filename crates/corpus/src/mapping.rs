@@ -50,6 +50,10 @@ pub fn shipped(source: &str) -> Option<&'static str> {
         "vicomte" => include_str!("../../../data/mappings/vicomte.toml"),
         "tidybot" => include_str!("../../../data/mappings/tidybot.toml"),
         "visual_genome" => include_str!("../../../data/mappings/visual_genome.toml"),
+        "behavior" => include_str!("../../../data/mappings/behavior.toml"),
+        "conceptnet" => include_str!("../../../data/mappings/conceptnet.toml"),
+        "coco" => include_str!("../../../data/mappings/coco.toml"),
+        "near" => include_str!("../../../data/mappings/near.toml"),
         _ => return None,
     })
 }
@@ -150,6 +154,14 @@ impl Mapping {
         self.tables.get(table)?.get(name).map(String::as_str)
     }
 
+    /// The names listed in `table`, in name order (empty when the table is absent).
+    pub fn keys<'a>(&'a self, table: &str) -> impl Iterator<Item = &'a str> + 'a {
+        self.tables
+            .get(table)
+            .into_iter()
+            .flat_map(|t| t.keys().map(String::as_str))
+    }
+
     pub fn number(&self, key: &str, default: f64) -> f64 {
         self.numbers.get(key).copied().unwrap_or(default)
     }
@@ -168,6 +180,10 @@ mod tests {
             "vicomte",
             "tidybot",
             "visual_genome",
+            "behavior",
+            "conceptnet",
+            "coco",
+            "near",
         ] {
             Mapping::load(None, src, &s).unwrap();
         }

@@ -10,6 +10,11 @@ pub struct BuildReport {
     pub instances: BTreeMap<String, usize>,
     /// source -> kind ("object type", "receptacle", "material", "room") -> name -> count.
     pub unmapped: BTreeMap<String, BTreeMap<String, BTreeMap<String, usize>>>,
+    /// Object names that are no schema class, per source, with how many of their
+    /// records also had a room or location (the candidates for an open vocabulary,
+    /// `clarifind corpus vocabulary`): source -> name -> [records, placed records].
+    #[serde(default)]
+    pub unmapped_objects: BTreeMap<String, BTreeMap<String, [usize; 2]>>,
     /// Problems that skipped a line, a record or a whole source, with file and line.
     pub skipped: Vec<String>,
     /// Sources that were not found and so not used.
@@ -26,6 +31,22 @@ impl BuildReport {
             .or_default()
             .entry(name.into())
             .or_default() += 1;
+    }
+
+    /// An object name that is no schema class; `placed` when its record had a room or
+    /// location besides.
+    pub fn unmapped_object(&mut self, source: &str, name: &str, placed: bool) {
+        self.unmapped(source, "object", name);
+        let c = self
+            .unmapped_objects
+            .entry(source.into())
+            .or_default()
+            .entry(name.into())
+            .or_default();
+        c[0] += 1;
+        if placed {
+            c[1] += 1;
+        }
     }
 
     pub fn skip(&mut self, message: String) {

@@ -79,7 +79,7 @@ pub fn read(
                 })
                 .collect();
             if !f.iter().any(|(t, _)| t == "class") {
-                report.unmapped(SOURCE, "object", obj);
+                report.unmapped_object(SOURCE, &crate::names::words(obj), room.is_some());
                 continue;
             }
             if let Some(r) = room {

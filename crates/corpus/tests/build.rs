@@ -31,12 +31,40 @@ fn raw_dir(name: &str) -> PathBuf {
             "visual_genome/relationships.json",
             "visual_genome/relationships.json",
         ),
+        ("conceptnet4.graph.gz", "conceptnet/conceptnet4-en.graph.gz"),
+        (
+            "conceptnet5.tsv",
+            "conceptnet/conceptnet5-household-edges.tsv",
+        ),
+        ("coco.json", "coco/coco-cooccurrence.json"),
     ] {
         let dst = d.join(to);
         std::fs::create_dir_all(dst.parent().unwrap()).unwrap();
         std::fs::copy(f.join(from), dst).unwrap();
     }
+    for task in ["tidy_bathroom", "wash_pan", "broken_task"] {
+        let dst = d.join(format!(
+            "behavior/bddl-3.6.0/bddl/activity_definitions/{task}/problem0.bddl"
+        ));
+        std::fs::create_dir_all(dst.parent().unwrap()).unwrap();
+        std::fs::copy(
+            f.join(format!(
+                "behavior/activity_definitions/{task}/problem0.bddl"
+            )),
+            dst,
+        )
+        .unwrap();
+    }
     d
+}
+
+fn run_open(raw: &Path) -> clarifind_corpus::Build {
+    build(
+        &Schema::default_schema(),
+        &BuildOptions::new(raw),
+        &Progress::hidden(),
+    )
+    .unwrap()
 }
 
 fn feats(r: &InstanceRecord) -> Vec<String> {
@@ -54,7 +82,7 @@ fn find<'a>(records: &'a [InstanceRecord], source: &str, id: &str) -> &'a Instan
 
 fn run(raw: &Path) -> clarifind_corpus::Build {
     build(
-        &Schema::default_schema(),
+        &Schema::paper(),
         &BuildOptions::new(raw),
         &Progress::hidden(),
     )
@@ -123,7 +151,7 @@ fn every_source_maps_its_fixture() {
         ]
     );
     let un = &b.report.unmapped["ai2thor"];
-    assert_eq!(un["object type"]["Spatula"], 1);
+    assert_eq!(un["object"]["spatula"], 1);
     assert_eq!(un["material"]["Fabric"], 2);
     assert_eq!(un["receptacle"]["Dresser"], 1);
     assert_eq!(un["scene group (no room label)"]["robothor"], 1);
@@ -149,7 +177,7 @@ fn every_source_maps_its_fixture() {
         vec!["class=laptop", "reference object=bed", "room=bedroom"]
     );
     assert!((find(r, "housekeep", "laptop/bedroom/bed").weight - 0.7).abs() < 1e-12);
-    assert!(b.report.unmapped["housekeep"]["object"].contains_key("action_figure"));
+    assert!(b.report.unmapped["housekeep"]["object"].contains_key("action figure"));
     assert!(b.report.unmapped["housekeep"]["room"].contains_key("closet"));
     assert!(
         b.report
@@ -202,7 +230,7 @@ fn every_source_maps_its_fixture() {
         feats(find(r, "tidybot", "scenario1/0/red book")),
         vec!["class=book", "colour=red", "location=coffee table"]
     );
-    assert!(b.report.unmapped["tidybot"]["object"].contains_key("Lego brick"));
+    assert!(b.report.unmapped["tidybot"]["object"].contains_key("lego brick"));
     assert!(b.report.unmapped["tidybot"]["receptacle"].contains_key("drawer"));
 
     // Visual Genome: attributes, place and near relationships, room from one cue only.
@@ -230,6 +258,16 @@ fn every_source_maps_its_fixture() {
 fn group_of(r: &InstanceRecord) -> String {
     let parts: Vec<&str> = r.source_id.split('/').collect();
     match r.source.as_str() {
+        // Derived from an instance of another source: that instance's group.
+        "near" => {
+            let original = InstanceRecord {
+                source: parts[0].to_string(),
+                source_id: parts[1..].join("/"),
+                ..r.clone()
+            };
+            format!("{}:{}", parts[0], group_of(&original))
+        }
+        "conceptnet" => parts[1].to_string(),
         "ai2thor" => format!("{}/{}", parts[0], parts[1]),
         "vicomte" => parts[1].to_string(),
         _ => parts[0].to_string(),
@@ -331,19 +369,46 @@ fn real_sources_headline_counts() {
         eprintln!("skipping: {} not present", raw.display());
         return;
     }
-    let b = run(&raw);
+    let b = run_open(&raw);
     let c = &b.report.instances;
-    assert_eq!(c["ai2thor"], 1237);
-    assert_eq!(c["housekeep"], 3562);
-    assert_eq!(c["vicomte"], 574);
-    assert_eq!(c["tidybot"], 277);
+    assert_eq!(c["ai2thor"], 4154);
+    assert_eq!(c["housekeep"], 27419);
+    assert_eq!(c["vicomte"], 3130);
+    assert_eq!(c["tidybot"], 1132);
+    assert_eq!(c["behavior"], 5803);
+    assert_eq!(c["conceptnet"], 3457);
+    assert_eq!(c["coco"], 711);
+    assert_eq!(c["near"], 29437);
     assert_no_leak(&b.records);
     let schema = Schema::default_schema();
     let stats = CorpusStats::from_records(&b.records);
     let gaps = stats.uncovered(&schema);
-    // Every room has instances; of the locations only "wall" is a known gap (SOURCES.md).
+    // Every room and location has instances (BEHAVIOR places things on walls).
     assert!(!gaps.contains_key("room"), "{gaps:?}");
-    assert_eq!(gaps.get("location"), Some(&vec!["wall".to_string()]));
+    assert!(!gaps.contains_key("location"), "{gaps:?}");
+    // Breadth: hundreds of classes carry room evidence from some source.
+    let with_room: std::collections::BTreeSet<&str> = b
+        .records
+        .iter()
+        .filter(|r| r.features.iter().any(|(t, _)| t == "room"))
+        .filter_map(|r| r.features.iter().find(|(t, _)| t == "class"))
+        .map(|(_, v)| v.as_str())
+        .collect();
+    assert!(with_room.len() >= 400, "{}", with_room.len());
+    for everyday in [
+        "towel",
+        "toothbrush",
+        "skillet",
+        "shampoo",
+        "pillow",
+        "stapler",
+        "hammer",
+    ] {
+        assert!(
+            with_room.contains(everyday),
+            "{everyday} has no room evidence"
+        );
+    }
     // The shipped corpus build is this build.
     let shipped = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../corpus/instances.jsonl");
     let on_disk = CorpusStats::read(&shipped).unwrap();
@@ -353,5 +418,112 @@ fn real_sources_headline_counts() {
         "corpus/ is stale (first difference at {first_diff:?}, {} vs {} instances): rerun `clarifind corpus build`",
         on_disk.len(),
         b.records.len()
+    );
+}
+
+#[test]
+fn new_sources_map_their_fixtures_on_the_papers_schema() {
+    let b = run(&raw_dir("new-paper"));
+    let r = &b.records;
+    // BEHAVIOR: the room from the support chain, location and reference object from the
+    // support, dirt cover and fill as states.
+    assert_eq!(
+        feats(find(r, "behavior", "tidy_bathroom/toothbrush.n.01_1")),
+        vec![
+            "class=toothbrush",
+            "cleanliness=dirty",
+            "location=sink",
+            "reference object=sink",
+            "room=bathroom"
+        ]
+    );
+    assert_eq!(
+        feats(find(r, "behavior", "wash_pan/water_bottle.n.01_1")),
+        vec!["class=bottle", "fullness=full", "room=kitchen"]
+    );
+    // No towel, frying pan or table fork among the paper's classes: counted for the
+    // vocabulary, with whether the record placed them.
+    let objects = &b.report.unmapped_objects["behavior"];
+    assert_eq!(objects["towel"], [1, 1]);
+    assert_eq!(objects["frying pan"], [1, 1]);
+    assert_eq!(objects["car"], [1, 0], "a garden is no room of the schema");
+    assert!(b.report.skipped.iter().any(|m| m.contains("broken_task")));
+    // ConceptNet: votes as ln(1 + votes); a zero-vote edge and non-household starts add
+    // nothing; LocatedNear runs both ways.
+    let e = find(r, "conceptnet", "cn4/toothbrush/AtLocation/bathroom");
+    assert_eq!(feats(e), vec!["class=toothbrush", "room=bathroom"]);
+    assert!((e.weight - 4f64.ln()).abs() < 1e-12);
+    assert_eq!(
+        feats(find(r, "conceptnet", "cn4/toothbrush/AtLocation/cup")),
+        vec!["class=toothbrush", "reference object=cup"]
+    );
+    assert!(!r
+        .iter()
+        .any(|x| x.source_id == "cn4/fork/AtLocation/kitchen"));
+    assert!(!r.iter().any(|x| x.source_id.contains("/cat/")));
+    assert_eq!(b.report.unmapped_objects["conceptnet"]["towel"], [1, 1]);
+    assert!(
+        !b.report.unmapped_objects["conceptnet"].contains_key("bath towel"),
+        "only the excerpt's own object may become a class"
+    );
+    // COCO: P(j | i) as weight, locations through the mapping, no giraffe.
+    let e = find(r, "coco", "fork/knife");
+    assert_eq!(feats(e), vec!["class=fork", "reference object=knife"]);
+    assert!((e.weight - 0.6).abs() < 1e-12);
+    assert_eq!(
+        feats(find(r, "coco", "fork/dining table")),
+        vec!["class=fork", "location=kitchen table"]
+    );
+    assert!(b.report.unmapped["coco"]["class"].contains_key("giraffe"));
+    // Derived: things next to a toothbrush are where toothbrushes are.
+    let near = find(r, "near", "behavior/tidy_bathroom/toothbrush.n.01_1");
+    assert_eq!(
+        feats(near),
+        vec!["reference object=toothbrush", "room=bathroom"]
+    );
+    assert_eq!(
+        near.split,
+        find(r, "behavior", "tidy_bathroom/toothbrush.n.01_1").split
+    );
+}
+
+#[test]
+fn the_open_schema_keeps_what_the_papers_drops() {
+    let b = run_open(&raw_dir("new-open"));
+    let r = &b.records;
+    assert_eq!(
+        feats(find(r, "behavior", "tidy_bathroom/towel.n.01_1")),
+        vec![
+            "class=towel",
+            "cleanliness=clean",
+            "location=shelf",
+            "room=bathroom"
+        ]
+    );
+    // WordNet's synonyms and kinds of known classes became synonyms in the schema.
+    assert_eq!(
+        feats(find(r, "behavior", "wash_pan/frying_pan.n.01_1")),
+        vec!["class=skillet", "location=counter", "room=kitchen"]
+    );
+    assert_eq!(
+        feats(find(r, "behavior", "wash_pan/tablefork.n.01_1")),
+        vec!["class=fork", "reference object=skillet", "room=kitchen"]
+    );
+    assert_eq!(
+        feats(find(r, "behavior", "wash_pan/water_bottle.n.01_1")),
+        vec![
+            "class=bottle",
+            "fullness=full",
+            "reference object=cabinet",
+            "room=kitchen"
+        ]
+    );
+    assert_eq!(
+        feats(find(r, "conceptnet", "cn5/towel/AtLocation/bathroom")),
+        vec!["class=towel", "room=bathroom"]
+    );
+    assert_eq!(
+        feats(find(r, "ai2thor", "kitchens/0/Spatula|1"))[0],
+        "class=spatula"
     );
 }

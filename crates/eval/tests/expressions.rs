@@ -216,8 +216,9 @@ fn parser_precision_and_recall_on_the_hand_labels() {
     use clarifind_eval::parser_eval::{read_labels, score_parser};
     use clarifind_parse::LexiconSources;
     let Some(dir) = dev_half() else { return };
-    let schema = Schema::default_schema();
-    let ds = load(&dir);
+    // The labels name the paper's vocabulary; the open schema's extra words are not in them.
+    let schema = Schema::paper();
+    let ds = ExpressionDataset::load(&dir, &schema, &FeatureMapping::shipped()).unwrap();
     let text = std::fs::read_to_string(fixture_dir().join("../expression-labels.tsv")).unwrap();
     let labels = read_labels(&text, &schema).unwrap();
     assert!(labels.len() >= 150);

@@ -149,6 +149,10 @@ impl KnowledgeModel for LlmModel {
         self.config.threshold
     }
 
+    fn max_query_values(&self) -> Option<usize> {
+        Some(prompt::MAX_OPTIONS)
+    }
+
     fn distributions(
         &self,
         evidence: &[Evidence],

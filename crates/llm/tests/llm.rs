@@ -395,5 +395,6 @@ fn more_options_than_letters_is_a_clear_error() {
         .distribution(&Evidence::new().with_description("a cup"), class)
         .unwrap_err()
         .to_string();
-    assert!(e.contains("at most 26 options") && e.contains("49"), "{e}");
+    let n = s.num_values(class).to_string();
+    assert!(e.contains("at most 26 options") && e.contains(&n), "{e}");
 }

@@ -12,8 +12,10 @@ use clarifind_neural::{ModelKind, Network};
 use rand::SeedableRng;
 use serde_json::json;
 
+/// The paper's schema: small enough for networks trained in seconds; the networks
+/// do not depend on the vocabulary's size.
 fn schema() -> Schema {
-    Schema::default_schema()
+    Schema::paper()
 }
 
 fn forced_corpus(s: &Schema) -> Vec<Instance> {

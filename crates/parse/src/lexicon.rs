@@ -11,6 +11,22 @@ use std::collections::HashMap;
 /// The WordNet-derived lexicon shipped with clarifind.
 pub const SHIPPED_WORDNET: &str = include_str!("../../../data/lexicon/wordnet.tsv");
 
+/// The same, derived for the paper's closed schema (`data/schema-paper.toml`): there a
+/// towel has no class of its own, so WordNet carries words to the 49 COCO classes.
+pub const SHIPPED_WORDNET_PAPER: &str = include_str!("../../../data/lexicon/wordnet-paper.tsv");
+
+/// The shipped WordNet lexicon derived for `schema`: the paper's schema has its own.
+pub fn shipped_wordnet(schema: &Schema) -> &'static str {
+    if schema.name() == PAPER_SCHEMA_NAME {
+        SHIPPED_WORDNET_PAPER
+    } else {
+        SHIPPED_WORDNET
+    }
+}
+
+/// The name in `data/schema-paper.toml`.
+pub const PAPER_SCHEMA_NAME: &str = "paper-objectFeatures";
+
 /// Which word lists a lexicon is built from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct LexiconSources {
@@ -38,6 +54,10 @@ impl LexiconSources {
         wordnet: true,
     };
 }
+
+/// Types with more values than this (the open class and reference-object vocabularies)
+/// offer only their value names as typo targets, not their synonyms.
+const TYPO_SYNONYM_TYPES_UP_TO: usize = 100;
 
 #[derive(Debug, Clone)]
 pub struct Lexicon {
@@ -83,7 +103,7 @@ impl Lexicon {
         let mut derived_only: std::collections::HashSet<String> = Default::default();
         if sources.wordnet {
             // Derived words only fill gaps: a word the schema lists keeps its meanings.
-            let derived = crate::wordnet::parse_tsv(SHIPPED_WORDNET, schema);
+            let derived = crate::wordnet::parse_tsv(shipped_wordnet(schema), schema);
             let mut added: HashMap<String, Vec<Feature>> = HashMap::new();
             for (phrase, f) in derived {
                 if phrases.contains_key(&phrase) || crate::text::is_stopword(&phrase) {
@@ -105,10 +125,40 @@ impl Lexicon {
             phrases.extend(added);
         }
         // Typos are corrected towards the schema's own words only: WordNet's long tail
-        // ("lounger") lies one edit away from too many ordinary words ("longer").
+        // ("lounger") lies one edit away from too many ordinary words ("longer"). The open
+        // class vocabulary carries WordNet's lemmas as synonyms ("ticker" for watch, one
+        // edit from "sticker"), so for its large types only value names are targets.
+        let names_only: std::collections::HashSet<String> = schema
+            .type_ids()
+            .filter(|&t| schema.num_values(t) > TYPO_SYNONYM_TYPES_UP_TO)
+            .flat_map(|t| {
+                schema.feature_type(t).values.iter().flat_map(|v| {
+                    v.synonyms.iter().filter(|s| **s != v.name).map(|s| {
+                        tokenize(s)
+                            .iter()
+                            .map(|x| canon(x))
+                            .collect::<Vec<_>>()
+                            .join(" ")
+                    })
+                })
+            })
+            .collect();
+        let names: std::collections::HashSet<String> = schema
+            .type_ids()
+            .flat_map(|t| {
+                schema.feature_type(t).values.iter().map(|v| {
+                    tokenize(&v.name)
+                        .iter()
+                        .map(|x| canon(x))
+                        .collect::<Vec<_>>()
+                        .join(" ")
+                })
+            })
+            .collect();
         let mut words: Vec<String> = phrases
             .keys()
             .filter(|k| !k.contains(' ') && !derived_only.contains(*k))
+            .filter(|k| names.contains(*k) || !names_only.contains(*k))
             .cloned()
             .collect();
         words.sort();

@@ -415,7 +415,13 @@ impl Parser {
                         }
                     }
                     SegmentKind::With => {
-                        if m.last_content {
+                        // "with an orange lid" describes a part: a colour or material
+                        // said of the noun after "with" makes it one ("with the knife"
+                        // names a thing beside the object).
+                        let described = seg.mentions[..mi]
+                            .iter()
+                            .any(|x| x.readings.iter().any(is_attr));
+                        if m.last_content && !described {
                             if let Some(f) = m.readings.iter().copied().find(is_ref) {
                                 push(out, f, m);
                                 continue;

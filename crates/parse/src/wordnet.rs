@@ -153,6 +153,52 @@ impl WordNet {
         Ok(())
     }
 
+    /// The noun senses of a phrase ("frying pan"), most frequent first; a plural last word
+    /// is folded ("frying pans").
+    pub fn noun_senses(&self, phrase: &str) -> &[u64] {
+        let key = phrase.trim().to_lowercase().replace([' ', '-'], "_");
+        let direct = self.senses_of(&key);
+        if !direct.is_empty() {
+            return direct;
+        }
+        let (head, last) = match key.rsplit_once('_') {
+            Some((h, l)) => (format!("{h}_"), l),
+            None => (String::new(), key.as_str()),
+        };
+        self.senses_of(&format!("{head}{}", crate::text::canon(last)))
+    }
+
+    /// Whether sense `s` lies below one of the WordNet region roots of `type_name`
+    /// (artifact, food or plant for objects), so that "mouse" the animal is no object.
+    pub fn in_region(&self, s: u64, type_name: &str) -> bool {
+        let roots: Vec<u64> = anchors(type_name)
+            .iter()
+            .flat_map(|a| self.senses_of(a).iter().copied())
+            .collect();
+        self.ancestors(s, 24).iter().any(|(a, _)| roots.contains(a))
+    }
+
+    /// Whether sense `s` is `key` ("structure#1") or lies below it.
+    pub fn is_below(&self, s: u64, key: &str) -> bool {
+        match self.sense_key(key) {
+            Ok(root) => self.ancestors(s, 24).iter().any(|(a, _)| *a == root),
+            Err(_) => false,
+        }
+    }
+
+    /// Whether `ancestor` is `s` or a hypernym of it at most `steps` above.
+    pub fn is_within(&self, s: u64, ancestor: u64, steps: usize) -> bool {
+        self.ancestors(s, steps).iter().any(|(a, _)| *a == ancestor)
+    }
+
+    /// The lemmas of a synset, as words ("frying pan", "frypan", "skillet").
+    pub fn lemmas(&self, s: u64) -> Vec<String> {
+        self.synsets
+            .get(&s)
+            .map(|x| x.lemmas.iter().map(|l| l.replace('_', " ")).collect())
+            .unwrap_or_default()
+    }
+
     fn senses_of(&self, lemma: &str) -> &[u64] {
         self.senses.get(lemma).map(|v| v.as_slice()).unwrap_or(&[])
     }
@@ -211,7 +257,10 @@ impl WordNet {
 /// "mouse" the animal is not.
 fn anchors(type_name: &str) -> &'static [&'static str] {
     match type_name {
-        "class" | "reference object" => &["artifact", "food", "plant"],
+        // Soap, shampoo and medicine are substances, not artifacts, yet household objects.
+        "class" | "reference object" => {
+            &["artifact", "food", "plant", "cleansing_agent", "medicine"]
+        }
         "location" => &["artifact", "surface"],
         "room" => &["room"],
         "colour" => &["color"],
@@ -517,20 +566,24 @@ mod shipped {
     use super::*;
 
     #[test]
-    fn shipped_lexicon_is_current() {
+    fn shipped_lexicons_are_current() {
         let dir = Path::new("/usr/share/wordnet");
         if !dir.join("data.noun").exists() {
             eprintln!("skipped: WordNet is not installed (apt-get install wordnet-base)");
             return;
         }
         let wn = WordNet::load(dir).unwrap();
-        let schema = Schema::default_schema();
         let senses = SenseOverrides::parse(SenseOverrides::SHIPPED).unwrap();
-        let entries = derive_lexicon(&wn, &schema, &senses).unwrap();
-        let fresh = to_tsv(&entries, "/usr/share/wordnet");
-        assert!(
-            fresh == crate::lexicon::SHIPPED_WORDNET,
-            "data/lexicon/wordnet.tsv is stale: run `clarifind lexicon wordnet`"
-        );
+        for (schema, file) in [
+            (Schema::default_schema(), "data/lexicon/wordnet.tsv"),
+            (Schema::paper(), "data/lexicon/wordnet-paper.tsv"),
+        ] {
+            let entries = derive_lexicon(&wn, &schema, &senses).unwrap();
+            let fresh = to_tsv(&entries, "/usr/share/wordnet");
+            assert!(
+                fresh == crate::lexicon::shipped_wordnet(&schema),
+                "{file} is stale: run `clarifind lexicon wordnet --schema ... --out {file}` (scripts/regenerate.sh)"
+            );
+        }
     }
 }

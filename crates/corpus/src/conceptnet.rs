@@ -1,0 +1,252 @@
+//! ConceptNet assertions about where things are (`raw/conceptnet/`): ConceptNet 4
+//! (`conceptnet4-en.graph.gz`, lemmatised concepts, one `start \t end \t {dict}` edge a
+//! line) and the ConceptNet 5.6 household excerpt (`conceptnet5-household-edges.tsv`).
+//!
+//! `A AtLocation B` becomes one class-level instance (class A, room B), (class A,
+//! location B) or (class A, reference object B), whichever B is (mapping file, then the
+//! schema lexicon); `A LocatedNear B` becomes (class A, reference object B) and the reverse.
+//! An assertion says where a kind of thing typically is, not where one object was seen, so
+//! its weight is ln(1 + votes) × `per_edge` (votes: ConceptNet 4's score, ConceptNet 5's
+//! weight), grouped by class so no class straddles two splits.
+
+use crate::mapping::Mapping;
+use crate::names::words;
+use crate::report::BuildReport;
+use crate::{Progress, RawRecord};
+use clarifind_parse::Parser;
+use std::io::{BufRead, Read};
+use std::path::Path;
+
+pub const SOURCE: &str = "conceptnet";
+
+/// One assertion, in plain words.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Edge {
+    /// For the household excerpt: whether the edge starts at the excerpt's own object
+    /// (the first column), the only starts that may become classes.
+    pub household: bool,
+    pub start: String,
+    pub relation: String,
+    pub end: String,
+    pub votes: f64,
+}
+
+/// `start \t end \t {'freq': 5, 'score': 3, 'rel': u'AtLocation'}` (a Python dict literal).
+pub fn parse_cn4_line(line: &str) -> Option<Edge> {
+    let mut parts = line.split('\t');
+    let (start, end, meta) = (parts.next()?, parts.next()?, parts.next()?);
+    let field = |key: &str| -> Option<&str> {
+        let at = meta.find(&format!("'{key}':"))? + key.len() + 3;
+        let rest = meta[at..].trim_start();
+        let end = rest.find([',', '}']).unwrap_or(rest.len());
+        Some(rest[..end].trim())
+    };
+    let relation = field("rel")?
+        .trim_start_matches('u')
+        .trim_matches(|c| c == '\'' || c == '"');
+    let votes: f64 = field("score")?.parse().ok()?;
+    Some(Edge {
+        household: false,
+        start: words(start),
+        relation: relation.to_string(),
+        end: words(end),
+        votes,
+    })
+}
+
+/// Columns: object, relation, start URI, end URI, start language, end language, weight, text.
+pub fn parse_cn5_line(line: &str) -> Option<Edge> {
+    let f: Vec<&str> = line.split('\t').collect();
+    if f.len() < 7 || f[4] != "en" || f[5] != "en" {
+        return None;
+    }
+    let start = words(f[2]);
+    Some(Edge {
+        household: words(f[0]) == start,
+        start,
+        relation: f[1].to_string(),
+        end: words(f[3]),
+        votes: f[6].parse().ok()?,
+    })
+}
+
+/// What an edge's end names: a room, a location or a reference object.
+fn place_of(parser: &Parser, mapping: &Mapping, name: &str) -> Option<(&'static str, String)> {
+    for (table, ty) in [
+        ("rooms", "room"),
+        ("locations", "location"),
+        ("references", "reference object"),
+    ] {
+        if let Some(v) = mapping.get(table, name) {
+            return Some((ty, v.to_string()));
+        }
+    }
+    for ty in ["room", "location", "reference object"] {
+        if let Some(v) = parser.values_named(name, ty).into_iter().next() {
+            return Some((ty, v));
+        }
+    }
+    None
+}
+
+struct Reader<'a> {
+    parser: &'a Parser,
+    mapping: &'a Mapping,
+    per_edge: f64,
+    out: Vec<RawRecord>,
+    unknown_ends: usize,
+}
+
+impl Reader<'_> {
+    fn add(&mut self, file: &str, edge: &Edge, report: &mut BuildReport) {
+        if edge.votes <= 0.0 || edge.start == edge.end {
+            return;
+        }
+        let pairs: Vec<(&str, &str, bool)> = match edge.relation.as_str() {
+            "AtLocation" => vec![(&edge.start, &edge.end, false)],
+            "LocatedNear" => vec![
+                (&edge.start, &edge.end, true),
+                (&edge.end, &edge.start, true),
+            ],
+            _ => return,
+        };
+        for (a, b, near) in pairs {
+            let place = if near {
+                self.parser
+                    .values_named(b, "reference object")
+                    .into_iter()
+                    .next()
+                    .map(|v| ("reference object", v))
+            } else {
+                place_of(self.parser, self.mapping, b)
+            };
+            let class = crate::class_of(a, self.mapping, self.parser);
+            let Some(class) = class else {
+                // ConceptNet 4 names every concept; only the household excerpt's objects
+                // may become classes of an open vocabulary.
+                if edge.household && a == edge.start.as_str() {
+                    report.unmapped_object(SOURCE, a, place.is_some());
+                }
+                continue;
+            };
+            let Some((ty, value)) = place else {
+                self.unknown_ends += 1;
+                continue;
+            };
+            let rel = if near { "LocatedNear" } else { "AtLocation" };
+            self.out.push(RawRecord {
+                source: SOURCE,
+                source_id: format!("{file}/{a}/{rel}/{b}"),
+                group: class.clone(),
+                features: vec![("class".into(), class), (ty.into(), value)],
+                weight: (1.0 + edge.votes).ln() * self.per_edge,
+            });
+        }
+    }
+}
+
+/// Reads both files of `dir` that exist (at least one must).
+pub fn read(
+    dir: &Path,
+    mapping: &Mapping,
+    parser: &Parser,
+    report: &mut BuildReport,
+    progress: &Progress,
+) -> Result<Vec<RawRecord>, String> {
+    let cn4 = dir.join("conceptnet4-en.graph.gz");
+    let cn5 = dir.join("conceptnet5-household-edges.tsv");
+    if !cn4.exists() && !cn5.exists() {
+        return Err(format!(
+            "{}: neither conceptnet4-en.graph.gz nor conceptnet5-household-edges.tsv",
+            dir.display()
+        ));
+    }
+    let mut r = Reader {
+        parser,
+        mapping,
+        per_edge: mapping.number("per_edge", 1.0),
+        out: Vec::new(),
+        unknown_ends: 0,
+    };
+    if cn5.exists() {
+        let text = std::fs::read_to_string(&cn5).map_err(|e| format!("{}: {e}", cn5.display()))?;
+        let bar = progress.bar(text.lines().count() as u64, "conceptnet 5 edges");
+        for (i, line) in text.lines().enumerate() {
+            bar.inc(1);
+            match parse_cn5_line(line) {
+                Some(e) => r.add("cn5", &e, report),
+                None if line.split('\t').count() < 7 => {
+                    report.skip(format!("{}:{}: not an edge line", cn5.display(), i + 1))
+                }
+                None => {}
+            }
+        }
+        bar.finish();
+    }
+    if cn4.exists() {
+        let file = std::fs::File::open(&cn4).map_err(|e| format!("{}: {e}", cn4.display()))?;
+        let mut gz = flate2::read::GzDecoder::new(std::io::BufReader::new(file));
+        let mut bytes = Vec::new();
+        gz.read_to_end(&mut bytes)
+            .map_err(|e| format!("{}: {e}", cn4.display()))?;
+        let bar = progress.spinner("conceptnet 4 edges");
+        let mut bad = 0usize;
+        for line in bytes.lines() {
+            bar.inc(1);
+            let Ok(line) = line else {
+                bad += 1;
+                continue;
+            };
+            // Only the two relations used here; the rest need no parsing.
+            if !(line.contains("AtLocation") || line.contains("LocatedNear")) {
+                continue;
+            }
+            match parse_cn4_line(&line) {
+                Some(e) => r.add("cn4", &e, report),
+                None => bad += 1,
+            }
+        }
+        bar.finish();
+        if bad > 0 {
+            report.skip(format!("{}: {bad} lines not read as edges", cn4.display()));
+        }
+    }
+    if r.unknown_ends > 0 {
+        report.skip(format!(
+            "conceptnet: {} AtLocation/LocatedNear edges of known classes point to no room, location or reference object",
+            r.unknown_ends
+        ));
+    }
+    Ok(r.out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reads_both_line_formats() {
+        let e = parse_cn4_line("box kleenex\tdesk\t{'freq': 5, 'score': 3, 'rel': u'AtLocation'}")
+            .unwrap();
+        assert_eq!(
+            e,
+            Edge {
+                household: false,
+                start: "box kleenex".into(),
+                relation: "AtLocation".into(),
+                end: "desk".into(),
+                votes: 3.0
+            }
+        );
+        assert!(parse_cn4_line("no tabs here").is_none());
+        let e = parse_cn5_line(
+            "air_conditioner\tAtLocation\t/c/en/air_conditioner\t/c/en/house\ten\ten\t2.0\t[[x]]",
+        )
+        .unwrap();
+        assert_eq!(
+            (e.start.as_str(), e.end.as_str(), e.votes),
+            ("air conditioner", "house", 2.0)
+        );
+        assert!(parse_cn5_line("a\tAtLocation\t/c/fr/x\t/c/en/y\tfr\ten\t1.0\t").is_none());
+    }
+}

@@ -1,0 +1,299 @@
+//! The open class vocabulary: every household object the sources name, added to the
+//! paper's 49 classes (`clarifind corpus vocabulary`, written to `data/schema.toml`).
+//!
+//! The paper's schema closes the class type at 49 COCO names, so a corpus built on it
+//! drops every towel, pan and shampoo the sources describe. This module builds the corpus
+//! once on the closed schema and collects the object names the readers could not map
+//! ([`BuildReport::unmapped_objects`]), then turns them into classes:
+//!
+//! 1. Only names that some record places in a room or at a location count: that is what
+//!    makes a thing a household object for this task, and what a model can learn from.
+//! 2. A name is read as WordNet reads it: the whole phrase when WordNet has it
+//!    ("paper towel"), else its longest final part that WordNet has ("heavy duty gloves"
+//!    -> "glove", "Kraft BBQ sauce" -> "sauce"). Free-text names (TidyBot) with no such
+//!    part (brand names) are dropped; names of the structured sources are kept as written.
+//!    A container "of" something is read as its content ("tube of toothpaste" ->
+//!    toothpaste): that is what people ask for.
+//! 3. A WordNet reading must be an object (under artifact, food or plant, and not a
+//!    structure such as a house or stairs): "mouse" the animal and "dust" are not classes. A reading that the closed schema already knows
+//!    ("electric toothbrush" -> toothbrush) adds the source name as a synonym of that
+//!    class instead of a new class; so does a reading that is a room or a location.
+//! 4. Names with the same first WordNet sense are one class ("dishtowel", "dish towel",
+//!    "tea towel"), named by the spelling with the most placed records; the synset's
+//!    other lemmas whose most frequent sense it is become its synonyms ("skillet":
+//!    frying pan, frypan; but not "top" for the spinning top).
+//!
+//! Reference objects are every class (a thing next to the object is a thing), plus the
+//! closed schema's own reference objects (car).
+
+use crate::report::BuildReport;
+use crate::{build, BuildError, BuildOptions, Progress};
+use clarifind_core::schema::{FeatureType, Value};
+use clarifind_core::Schema;
+use clarifind_parse::wordnet::WordNet;
+use clarifind_parse::{LexiconSources, Parser};
+use std::collections::{BTreeMap, BTreeSet};
+
+/// Sources whose names are free text (brands, adjectives), read only through WordNet.
+const FREE_TEXT: &[&str] = &["tidybot", "visual_genome", "conceptnet"];
+
+/// WordNet regions that are artifacts but not things a robot fetches: buildings, rooms,
+/// stairs (structure#1).
+const NOT_OBJECTS: &[&str] = &["structure#1"];
+
+/// A class the vocabulary adds, with where its name came from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NewClass {
+    pub name: String,
+    pub synonyms: Vec<String>,
+    /// Placed records per source, before the vocabulary existed.
+    pub placed: BTreeMap<String, usize>,
+}
+
+#[derive(Debug, Clone, Default)]
+pub struct Vocabulary {
+    pub classes: Vec<NewClass>,
+    /// Source names read as a class the closed schema already has: class -> names.
+    pub synonyms_of_known: BTreeMap<String, BTreeSet<String>>,
+    /// Names left out, and why: reason -> names.
+    pub dropped: BTreeMap<&'static str, BTreeSet<String>>,
+}
+
+/// Spelling -> source -> placed records.
+type Spellings = BTreeMap<String, BTreeMap<String, usize>>;
+
+/// How WordNet reads one source name.
+enum Reading {
+    /// A phrase WordNet has, with its first object sense.
+    Sense(String, u64),
+    /// A structured source's name that WordNet lacks, kept as written.
+    Verbatim(String),
+    Dropped(&'static str),
+}
+
+fn read_name(wn: &WordNet, name: &str, free_text: bool) -> Reading {
+    // "bottle of shampoo", "tube of toothpaste": people ask for the content.
+    if let Some((_, content)) = name.split_once(" of ") {
+        if !content.contains(" of ") {
+            return read_name(wn, content, free_text);
+        }
+    }
+    let words: Vec<&str> = name.split(' ').filter(|w| !w.is_empty()).collect();
+    for start in 0..words.len() {
+        let phrase = words[start..].join(" ");
+        let senses = wn.noun_senses(&phrase);
+        if senses.is_empty() {
+            continue;
+        }
+        // The first two senses, as the lexicon does; the first object sense wins.
+        let object =
+            |s: u64| wn.in_region(s, "class") && !NOT_OBJECTS.iter().any(|k| wn.is_below(s, k));
+        return match senses.iter().take(2).find(|&&s| object(s)) {
+            Some(&s) => Reading::Sense(phrase, s),
+            None if start == 0 => Reading::Dropped("not an object in WordNet"),
+            // A trailing word that is no object ("... set", "... mix"): keep the whole
+            // name when the source is structured.
+            None if !free_text => Reading::Verbatim(name.to_string()),
+            None => Reading::Dropped("not an object in WordNet"),
+        };
+    }
+    if free_text {
+        Reading::Dropped("free text with no WordNet noun")
+    } else {
+        Reading::Verbatim(name.to_string())
+    }
+}
+
+/// A known class that `phrase` names a kind of, by its own words and by WordNet:
+/// "table knife" and "tablefork" end with a class name that is at most two hypernym
+/// steps above them. ("dish towel" stays a class of its own: towel is no class here.)
+fn kind_of_known(wn: &WordNet, base: &Schema, phrase: &str, sense: Option<u64>) -> Option<String> {
+    let s = sense?;
+    let class = base.type_id("class")?;
+    base.feature_type(class)
+        .values
+        .iter()
+        .filter(|v| phrase.len() > v.name.len() && phrase.ends_with(v.name.as_str()))
+        .find(|v| {
+            wn.noun_senses(&v.name)
+                .iter()
+                .take(2)
+                .any(|&a| wn.is_within(s, a, 2))
+        })
+        .map(|v| v.name.clone())
+}
+
+/// Builds the corpus on `base` and proposes the classes to add.
+pub fn propose(
+    base: &Schema,
+    opts: &BuildOptions,
+    wn: &WordNet,
+    progress: &Progress,
+) -> Result<(Vocabulary, BuildReport), BuildError> {
+    let b = build(base, opts, progress)?;
+    let parser = Parser::with_sources(base, LexiconSources::SCHEMA);
+    let mut vocab = Vocabulary::default();
+    // group key -> its sense, and spelling -> placed count per source.
+    let mut groups: BTreeMap<String, (Option<u64>, Spellings)> = BTreeMap::new();
+    for (source, names) in &b.report.unmapped_objects {
+        let free = FREE_TEXT.contains(&source.as_str());
+        for (name, &[_, placed]) in names {
+            if placed == 0 {
+                vocab
+                    .dropped
+                    .entry("never placed in a room or at a location")
+                    .or_default()
+                    .insert(name.clone());
+                continue;
+            }
+            let (phrase, sense) = match read_name(wn, name, free) {
+                Reading::Sense(p, s) => (p, Some(s)),
+                Reading::Verbatim(p) => (p, None),
+                Reading::Dropped(why) => {
+                    vocab.dropped.entry(why).or_default().insert(name.clone());
+                    continue;
+                }
+            };
+            if let Some(known) = parser.values_named(&phrase, "class").into_iter().next() {
+                vocab
+                    .synonyms_of_known
+                    .entry(known)
+                    .or_default()
+                    .insert(name.clone());
+                continue;
+            }
+            if let Some(known) = kind_of_known(wn, base, &phrase, sense) {
+                vocab
+                    .synonyms_of_known
+                    .entry(known)
+                    .or_default()
+                    .insert(name.clone());
+                continue;
+            }
+            let place = ["room", "location"]
+                .iter()
+                .any(|t| !parser.values_named(&phrase, t).is_empty());
+            if place {
+                vocab
+                    .dropped
+                    .entry("a room or location of the schema")
+                    .or_default()
+                    .insert(name.clone());
+                continue;
+            }
+            let key = match sense {
+                Some(s) => format!("wn:{s}"),
+                None => format!("name:{phrase}"),
+            };
+            let g = groups
+                .entry(key)
+                .or_insert_with(|| (sense, BTreeMap::new()));
+            *g.1.entry(phrase.clone())
+                .or_default()
+                .entry(source.clone())
+                .or_default() += placed;
+            if name != &phrase {
+                g.1.entry(name.clone()).or_default();
+            }
+        }
+    }
+    let mut taken: BTreeSet<String> = BTreeSet::new();
+    let known = |w: &str| {
+        ["class", "room", "location"]
+            .iter()
+            .any(|t| !parser.values_named(w, t).is_empty())
+    };
+    for (_, (sense, spellings)) in groups {
+        let total = |m: &BTreeMap<String, usize>| m.values().sum::<usize>();
+        // The most placed spelling names the class; ties go to the shorter, then a-z.
+        let Some(name) = spellings
+            .iter()
+            .max_by(|a, b| {
+                total(a.1)
+                    .cmp(&total(b.1))
+                    .then(b.0.len().cmp(&a.0.len()))
+                    .then(b.0.cmp(a.0))
+            })
+            .map(|(n, _)| n.clone())
+        else {
+            continue;
+        };
+        if !taken.insert(name.clone()) {
+            continue;
+        }
+        let mut placed: BTreeMap<String, usize> = BTreeMap::new();
+        for counts in spellings.values() {
+            for (s, n) in counts {
+                *placed.entry(s.clone()).or_default() += n;
+            }
+        }
+        let mut synonyms: BTreeSet<String> =
+            spellings.keys().filter(|s| **s != name).cloned().collect();
+        if let Some(s) = sense {
+            // Only lemmas whose most frequent sense is this one: "top" is first the
+            // upper part of a thing, not the spinning top.
+            for l in wn.lemmas(s) {
+                if l != name && !known(&l) && wn.noun_senses(&l).first() == Some(&s) {
+                    synonyms.insert(l);
+                }
+            }
+        }
+        vocab.classes.push(NewClass {
+            name,
+            synonyms: synonyms.into_iter().collect(),
+            placed,
+        });
+    }
+    // A synonym shared by two new classes would make the lexicon ambiguous: keep it
+    // only where it is the class's own name, else on neither.
+    let names: BTreeSet<String> = vocab.classes.iter().map(|c| c.name.clone()).collect();
+    let mut seen: BTreeMap<String, usize> = BTreeMap::new();
+    for c in &vocab.classes {
+        for s in &c.synonyms {
+            *seen.entry(s.clone()).or_default() += 1;
+        }
+    }
+    for c in &mut vocab.classes {
+        c.synonyms
+            .retain(|s| !names.contains(s) && seen.get(s).copied() == Some(1));
+    }
+    Ok((vocab, b.report))
+}
+
+/// The open schema: `base` with the new classes, their synonyms, and the source names
+/// read as known classes; reference objects = every class plus `base`'s own.
+pub fn open_schema(
+    base: &Schema,
+    vocab: &Vocabulary,
+) -> Result<Schema, clarifind_core::SchemaError> {
+    let mut types: Vec<FeatureType> = base.types().to_vec();
+    let class_t = types.iter().position(|t| t.name == "class");
+    let ref_t = types.iter().position(|t| t.name == "reference object");
+    if let Some(ci) = class_t {
+        for v in &mut types[ci].values {
+            if let Some(extra) = vocab.synonyms_of_known.get(&v.name) {
+                for s in extra {
+                    if !v.synonyms.contains(s) && *s != v.name {
+                        v.synonyms.push(s.clone());
+                    }
+                }
+            }
+        }
+        for c in &vocab.classes {
+            types[ci].values.push(Value {
+                name: c.name.clone(),
+                synonyms: c.synonyms.clone(),
+            });
+        }
+    }
+    if let (Some(ci), Some(ri)) = (class_t, ref_t) {
+        let classes = types[ci].values.clone();
+        let refs = &mut types[ri].values;
+        for c in classes {
+            if !refs.iter().any(|r| r.name == c.name) {
+                refs.push(c);
+            }
+        }
+    }
+    Schema::new("open-household".into(), types)
+}
