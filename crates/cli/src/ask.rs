@@ -107,7 +107,15 @@ pub fn parse_scripted(schema: &Schema, text: &str) -> Result<HashMap<String, Str
 pub fn run(args: AskArgs) -> Result<()> {
     let model = crate::models::load(args.model.as_deref())?;
     let schema = model.schema().clone();
-    let parser = Parser::new(&schema);
+    let parser = match clarifind_parse::vectors::default_dir() {
+        // Word vectors are optional (scripts/fetch-glove.sh): without them a word that no
+        // word list names stays "not understood".
+        Some(dir) => Parser::new(&schema).with_vectors(
+            clarifind_parse::vectors::WordVectors::load(&dir)
+                .with_context(|| format!("word vectors in {} are unreadable: fetch them again with scripts/fetch-glove.sh", dir.display()))?,
+        ),
+        None => Parser::new(&schema),
+    };
     let parsed = parser
         .parse(&args.description)
         .with_context(|| format!("cannot use the description \"{}\"", args.description.trim()))?;
@@ -143,8 +151,13 @@ pub fn run(args: AskArgs) -> Result<()> {
                 schema.type_name(f.feature.type_id),
                 schema.value_name(f.feature)
             );
+            let value = schema.value_name(f.feature);
             if f.corrected {
                 format!("{name} (read \"{}\" as a typo)", f.text)
+            } else if let Some(how) = f.backoff {
+                format!("{name} (read \"{}\" as {value} by {how})", f.text)
+            } else if !same_words(&f.text, value) {
+                format!("{name} (read \"{}\" as {value})", f.text)
             } else {
                 name
             }
@@ -219,6 +232,13 @@ fn question_line(q: &Question, n: usize) -> String {
         q.text,
         choices(&q.values)
     )
+}
+
+/// Whether a phrase as written is the value's own name (case and plural aside).
+fn same_words(text: &str, value: &str) -> bool {
+    use clarifind_parse::text::{canon, tokenize};
+    let norm = |s: &str| tokenize(s).iter().map(|w| canon(w)).collect::<Vec<_>>();
+    norm(text) == norm(value)
 }
 
 /// The choices printed with a question: all of a short list; for the open vocabularies

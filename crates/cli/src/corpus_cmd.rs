@@ -2,8 +2,10 @@
 
 use anyhow::{bail, Context, Result};
 use clarifind_core::Schema;
+use clarifind_corpus::mapping::Mapping;
 use clarifind_corpus::report::BuildReport;
 use clarifind_corpus::{build, write, BuildOptions, CorpusStats, Progress};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, clap::Subcommand)]
@@ -14,6 +16,21 @@ pub enum CorpusCommand {
     Stats(StatsArgs),
     /// Grow the paper's 49 classes into the open household vocabulary (data/schema.toml).
     Vocabulary(VocabularyArgs),
+    /// Choose how much each source weighs against the others, on the validation split.
+    Weights(WeightsArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct WeightsArgs {
+    #[arg(long, default_value = "corpus")]
+    pub corpus: PathBuf,
+    /// Folder of the mapping files whose `source_weight` (`near_weight` for the derived
+    /// source) is updated with --write.
+    #[arg(long, default_value = "data/mappings")]
+    pub mappings: PathBuf,
+    /// Write the chosen weights into the mapping files (then rebuild the corpus).
+    #[arg(long)]
+    pub write: bool,
 }
 
 #[derive(Debug, clap::Args)]
@@ -79,6 +96,7 @@ pub fn run(cmd: CorpusCommand) -> Result<()> {
         CorpusCommand::Build(a) => run_build(a),
         CorpusCommand::Stats(a) => run_stats(a),
         CorpusCommand::Vocabulary(a) => run_vocabulary(a),
+        CorpusCommand::Weights(a) => run_weights(a),
     }
 }
 
@@ -270,4 +288,141 @@ fn run_stats(a: StatsArgs) -> Result<()> {
         None => print!("{md}"),
     }
     Ok(())
+}
+
+/// Multipliers tried for each source's weight, relative to the corpus as built.
+const WEIGHT_GRID: [f64; 5] = [0.25, 0.5, 1.0, 2.0, 4.0];
+
+/// Coordinate ascent over per-source weight multipliers: Co-Occur (product) is counted on
+/// the training split with each source's instances scaled, and scored on the validation
+/// split as built (its weights do not move, so the scores stay comparable; derived
+/// instances are left out of it): the mean of
+/// room and location HIT@1 with full evidence and from the class alone, since people
+/// mostly name a class and little else.
+fn run_weights(a: WeightsArgs) -> Result<()> {
+    use clarifind_cooccur::{Combine, CooccurConfig, CooccurModel};
+    use clarifind_core::corpus::{read_instances, Split};
+    use clarifind_eval::{evaluate_class_only, evaluate_corpus};
+    let schema = Schema::default_schema();
+    let file = crate::train::corpus_file(&a.corpus)?;
+    let instances = read_instances(&file, &schema)?;
+    let mut sources: Vec<String> = instances.iter().map(|i| i.source.clone()).collect();
+    sources.sort();
+    sources.dedup();
+    let train: Vec<_> = instances
+        .iter()
+        .filter(|i| i.split.is_none_or(|s| s == Split::Train))
+        .collect();
+    // Scored on observed instances only: the derived `near` ones would reward their own
+    // weight.
+    let observed: Vec<_> = instances
+        .iter()
+        .filter(|i| i.source != clarifind_corpus::NEAR_SOURCE)
+        .cloned()
+        .collect();
+    let validation: Vec<&clarifind_core::corpus::Instance> = observed
+        .iter()
+        .filter(|i| i.split == Some(Split::Validation))
+        .collect();
+    let config = CooccurConfig {
+        combine: Combine::Product,
+        smoothing: 1.0,
+        threshold: 0.65,
+    };
+    let score = |m: &BTreeMap<String, f64>| -> Result<(f64, f64)> {
+        let scaled: Vec<_> = train
+            .iter()
+            .map(|i| {
+                let mut i = (*i).clone();
+                i.weight *= m.get(&i.source).copied().unwrap_or(1.0);
+                i
+            })
+            .collect();
+        let model = CooccurModel::build(schema.clone(), &scaled, config.clone())?;
+        let full = evaluate_corpus(&model, &observed, Split::Validation)?;
+        let sparse = evaluate_class_only(&model, &validation)?;
+        Ok((
+            (full.room.hit1 + full.location.hit1) / 2.0,
+            (sparse.room.hit1 + sparse.location.hit1) / 2.0,
+        ))
+    };
+    let mut m: BTreeMap<String, f64> = sources.iter().map(|s| (s.clone(), 1.0)).collect();
+    let start = score(&m)?;
+    let mut best = (start.0 + start.1) / 2.0;
+    let bar = indicatif::ProgressBar::new((2 * sources.len() * WEIGHT_GRID.len()) as u64);
+    for _pass in 0..2 {
+        for s in &sources {
+            for &x in &WEIGHT_GRID {
+                bar.inc(1);
+                let mut trial = m.clone();
+                trial.insert(s.clone(), x);
+                let (f, c) = score(&trial)?;
+                if (f + c) / 2.0 > best + 1e-9 {
+                    best = (f + c) / 2.0;
+                    m = trial;
+                }
+            }
+        }
+    }
+    bar.finish_and_clear();
+    let end = score(&m)?;
+    println!("| source | weight key | current | multiplier | chosen |\n|---|---|---:|---:|---:|");
+    let mut writes = Vec::new();
+    for s in &sources {
+        let key = if s == clarifind_corpus::NEAR_SOURCE {
+            "near_weight"
+        } else {
+            "source_weight"
+        };
+        let path = a.mappings.join(format!("{s}.toml"));
+        let current = Mapping::load(Some(&a.mappings), s, &schema)
+            .map(|mp| mp.number(key, 1.0))
+            .unwrap_or(1.0);
+        let chosen = current * m[s];
+        println!("| {s} | {key} | {current} | {} | {chosen} |", m[s]);
+        writes.push((path, key, chosen));
+    }
+    println!(
+        "\nvalidation (mean room/location HIT@1): full evidence {:.4} -> {:.4}, class alone {:.4} -> {:.4}",
+        start.0, end.0, start.1, end.1
+    );
+    if a.write {
+        for (path, key, value) in writes {
+            set_weight(&path, key, value)?;
+        }
+        println!(
+            "weights written to {}; rebuild the corpus (scripts/regenerate.sh)",
+            a.mappings.display()
+        );
+    }
+    Ok(())
+}
+
+/// Sets `key = value` in the `[weights]` table of a mapping file, keeping the rest.
+fn set_weight(path: &Path, key: &str, value: f64) -> Result<()> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let line = format!("{key} = {value}");
+    let mut found = false;
+    let mut out: Vec<String> = text
+        .lines()
+        .map(|l| {
+            if l.trim_start().starts_with(&format!("{key} =")) {
+                found = true;
+                line.clone()
+            } else {
+                l.to_string()
+            }
+        })
+        .collect();
+    if !found {
+        if !text.lines().any(|l| l.trim() == "[weights]") {
+            out.push(String::new());
+            out.push("[weights]".into());
+        }
+        // [weights] is the last table of every shipped mapping.
+        out.push(line);
+    }
+    std::fs::write(path, out.join("\n") + "\n")
+        .with_context(|| format!("cannot write {}", path.display()))
 }

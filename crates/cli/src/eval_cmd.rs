@@ -39,6 +39,11 @@ pub struct CorpusArgs {
     /// Also write the results as JSON here.
     #[arg(long)]
     pub json: Option<PathBuf>,
+    /// Generalisation: train Co-Occur (product) without this source (repeatable; `all`
+    /// for every source in turn) and predict room and location from the class alone on
+    /// its test instances, beside the same model trained with it.
+    #[arg(long)]
+    pub leave_out: Vec<String>,
 }
 
 pub fn run(cmd: EvalCommand) -> Result<()> {
@@ -50,6 +55,9 @@ pub fn run(cmd: EvalCommand) -> Result<()> {
 }
 
 fn run_corpus(a: CorpusArgs) -> Result<()> {
+    if !a.leave_out.is_empty() {
+        return run_leave_out(&a);
+    }
     let split = match a.split {
         SplitArg::Train => Split::Train,
         SplitArg::Validation => Split::Validation,
@@ -140,4 +148,106 @@ fn markdown(results: &[CorpusEval], split: Split, a: &CorpusArgs) -> String {
         );
     }
     md
+}
+
+/// `eval corpus --leave-out`: see [`CorpusArgs::leave_out`].
+fn run_leave_out(a: &CorpusArgs) -> Result<()> {
+    use clarifind_cooccur::{Combine, CooccurConfig, CooccurModel};
+    use clarifind_eval::{evaluate_class_only, from_source, LeaveOut};
+    let schema = clarifind_core::Schema::default_schema();
+    let file = crate::train::corpus_file(&a.corpus)?;
+    let instances = read_instances(&file, &schema)?;
+    let mut sources: Vec<String> = instances
+        .iter()
+        .map(|i| i.source.clone())
+        .filter(|s| s != "near")
+        .collect();
+    sources.sort();
+    sources.dedup();
+    let chosen: Vec<String> = if a.leave_out.iter().any(|s| s == "all") {
+        sources.clone()
+    } else {
+        for s in &a.leave_out {
+            if !sources.contains(s) {
+                anyhow::bail!(
+                    "--leave-out {s}: the corpus has no such source (sources: {})",
+                    sources.join(", ")
+                );
+            }
+        }
+        a.leave_out.clone()
+    };
+    let config = CooccurConfig {
+        combine: Combine::Product,
+        smoothing: 1.0,
+        threshold: 0.65,
+    };
+    let train = |keep: &dyn Fn(&clarifind_core::corpus::Instance) -> bool| {
+        let t: Vec<_> = instances
+            .iter()
+            .filter(|i| i.split.is_none_or(|s| s == Split::Train) && keep(i))
+            .cloned()
+            .collect();
+        CooccurModel::build(schema.clone(), &t, config.clone())
+    };
+    let with = train(&|_| true)?;
+    let mut results = Vec::new();
+    for source in &chosen {
+        let held: Vec<&clarifind_core::corpus::Instance> = instances
+            .iter()
+            .filter(|i| i.source == *source && i.split == Some(Split::Test))
+            .collect();
+        let without = train(&|i| !from_source(i, source))?;
+        results.push(LeaveOut {
+            source: source.clone(),
+            without: evaluate_class_only(&without, &held)?,
+            with: evaluate_class_only(&with, &held)?,
+        });
+    }
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "Corpus `{}`: Co-Occur (product) trained without one source (and the instances derived from it), predicting room and location from the class alone on that source's test split, beside the same model trained on every source (`clarifind eval corpus --corpus {} --leave-out all`).\n",
+        a.corpus.display(),
+        a.corpus.display()
+    );
+    let _ = writeln!(md, "| source left out | room n | R_H@1 without | R_H@1 with | R_H@3 without | R_H@3 with | location n | L_H@1 without | L_H@1 with | L_H@3 without | L_H@3 with |");
+    let _ = writeln!(
+        md,
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+    );
+    for r in &results {
+        let (o, w) = (&r.without, &r.with);
+        let cell = |n: usize, x: f64| {
+            if n == 0 {
+                "–".to_string()
+            } else {
+                format!("{x:.2}")
+            }
+        };
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            r.source,
+            o.room.instances,
+            cell(o.room.instances, o.room.hit1),
+            cell(w.room.instances, w.room.hit1),
+            cell(o.room.instances, o.room.hit3),
+            cell(w.room.instances, w.room.hit3),
+            o.location.instances,
+            cell(o.location.instances, o.location.hit1),
+            cell(w.location.instances, w.location.hit1),
+            cell(o.location.instances, o.location.hit3),
+            cell(w.location.instances, w.location.hit3),
+        );
+    }
+    print!("{md}");
+    if let Some(p) = &a.out {
+        std::fs::write(p, &md).with_context(|| format!("cannot write {}", p.display()))?;
+    }
+    if let Some(p) = &a.json {
+        std::fs::write(p, serde_json::to_string_pretty(&results)?)
+            .with_context(|| format!("cannot write {}", p.display()))?;
+    }
+    Ok(())
 }

@@ -58,6 +58,11 @@ pub fn load(spec: Option<&str>) -> Result<Arc<dyn KnowledgeModel>> {
     if !path.exists() {
         bail!("model file {} does not exist", path.display());
     }
+    if kind.is_none() {
+        if let Some(m) = load_ensemble(&path, &spec)? {
+            return Ok(m);
+        }
+    }
     let neural = match kind {
         Some("cooccur") => false,
         Some(_) => true,
@@ -79,6 +84,32 @@ pub fn load(spec: Option<&str>) -> Result<Arc<dyn KnowledgeModel>> {
         }
         Some(other) => bail!("unknown model kind '{other}'"),
     }
+}
+
+/// An ensemble file: its members are loaded (paths relative to the file) and combined.
+/// `None` when the file is no ensemble.
+fn load_ensemble(path: &Path, spec: &str) -> Result<Option<Arc<dyn KnowledgeModel>>> {
+    use clarifind_ensemble::{Ensemble, EnsembleFile, FORMAT};
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read model file {}", path.display()))?;
+    if !text.contains(&format!("\"{FORMAT}\"")) {
+        return Ok(None);
+    }
+    let f = EnsembleFile::parse(&text, &path.display().to_string())?;
+    let dir = path.parent().unwrap_or(Path::new(""));
+    let mut members = Vec::new();
+    for m in &f.members {
+        let p = dir.join(&m.model);
+        let member_spec = if p.exists() {
+            p.display().to_string()
+        } else {
+            m.model.clone()
+        };
+        let model = load(Some(&member_spec))
+            .with_context(|| format!("cannot load member '{}' of ensemble '{spec}'", m.model))?;
+        members.push((model, m.weight));
+    }
+    Ok(Some(Arc::new(Ensemble::new(f.name, members, f.threshold)?)))
 }
 
 /// `llm:http`: an OpenAI-compatible server named by the environment (see docs/llm.md).

@@ -14,6 +14,8 @@ pub enum ModelKind {
     Transformer,
     Nalp,
     Tucker,
+    /// A weighted product of trained models (--member), weights chosen on validation.
+    Ensemble,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -71,6 +73,10 @@ pub struct TrainArgs {
     /// Neural models: ignore and overwrite an existing checkpoint.
     #[arg(long)]
     pub fresh: bool,
+    /// Ensemble: a member model (repeat; anything --model accepts). One member alone
+    /// gets only its temperature fitted.
+    #[arg(long)]
+    pub member: Vec<String>,
 }
 
 /// The instances file of a corpus folder, or the file itself.
@@ -133,6 +139,137 @@ pub fn run(args: TrainArgs) -> Result<()> {
         ModelKind::Transformer | ModelKind::Nalp | ModelKind::Tucker => {
             crate::train_neural::run(&args, schema, &file, all)?
         }
+        ModelKind::Ensemble => train_ensemble(&args, &schema, &file, &all)?,
     }
     Ok(())
+}
+
+/// Fits an ensemble's weights and temperature on the validation split, then θ as for the
+/// other models (midpoint of the mean room confidence of correct and incorrect
+/// predictions), and writes the ensemble file.
+fn train_ensemble(
+    args: &TrainArgs,
+    schema: &Schema,
+    file: &Path,
+    all: &[clarifind_core::corpus::Instance],
+) -> Result<()> {
+    use clarifind_ensemble::{fit, Ensemble, EnsembleFile, MemberSpec, Row};
+    if args.member.is_empty() {
+        bail!("--model ensemble needs at least one --member MODEL");
+    }
+    let members: Vec<_> = args
+        .member
+        .iter()
+        .map(|m| crate::models::load(Some(m)))
+        .collect::<Result<_>>()?;
+    for (spec, m) in args.member.iter().zip(&members) {
+        if m.schema().signature() != schema.signature() {
+            bail!(
+                "member {spec} has schema '{}', the corpus is read with '{}': retrain it on this corpus",
+                m.schema().name(),
+                schema.name()
+            );
+        }
+    }
+    let rows: Vec<Row> = clarifind_eval::split_rows(all, Split::Validation, schema)
+        .into_iter()
+        .map(|(target, (evidence, truths, weight))| Row {
+            target,
+            evidence,
+            truths,
+            weight,
+        })
+        .collect();
+    if rows.is_empty() {
+        bail!(
+            "corpus {} has no validation instances to fit the ensemble on",
+            file.display()
+        );
+    }
+    eprintln!(
+        "fitting {} members on {} validation questions",
+        members.len(),
+        rows.len()
+    );
+    let f = fit(&members, &rows)?;
+    let name = args
+        .out
+        .file_stem()
+        .map(|s| s.to_string_lossy().to_string())
+        .unwrap_or_else(|| "ensemble".into());
+    let pairs: Vec<_> = members
+        .iter()
+        .cloned()
+        .zip(f.weights.iter().copied())
+        .collect();
+    let provisional = Ensemble::new(name.clone(), pairs.clone(), 0.65)?;
+    let threshold = match args.threshold {
+        Some(t) => t,
+        None => {
+            let e = clarifind_eval::evaluate_corpus(&provisional, all, Split::Validation)?;
+            (e.room.midpoint_threshold() * 100.0).round() / 100.0
+        }
+    };
+    // Member paths are written relative to the ensemble file when they are files.
+    let base = args.out.parent().unwrap_or(Path::new(""));
+    let specs: Vec<MemberSpec> = args
+        .member
+        .iter()
+        .zip(&f.weights)
+        .map(|(m, &w)| MemberSpec {
+            model: relative_to(Path::new(m), base).unwrap_or_else(|| m.clone()),
+            weight: w,
+        })
+        .collect();
+    let out = EnsembleFile {
+        format: clarifind_ensemble::FORMAT.into(),
+        version: clarifind_ensemble::VERSION,
+        name,
+        members: specs,
+        threshold,
+        provenance: json!({
+            "corpus": file.display().to_string(),
+            "fitted_on": "validation",
+            "validation_hit1": f.hit1,
+            "validation_nll": f.nll,
+            "member_hit1": f.member_hit1,
+            "members": args.member,
+        }),
+    };
+    std::fs::write(&args.out, serde_json::to_string_pretty(&out)?)
+        .with_context(|| format!("cannot write {}", args.out.display()))?;
+    println!("\n| member | weight | validation HIT@1 alone |\n|---|---:|---:|");
+    for ((m, w), h) in args.member.iter().zip(&f.weights).zip(&f.member_hit1) {
+        println!("| {m} | {w:.3} | {h:.4} |");
+    }
+    println!(
+        "\nensemble validation HIT@1 {:.4}, NLL {:.4}, threshold {threshold:.2}; written to {}",
+        f.hit1,
+        f.nll,
+        args.out.display()
+    );
+    Ok(())
+}
+
+/// `path` relative to `base` when `path` is a file below it or beside it.
+fn relative_to(path: &Path, base: &Path) -> Option<String> {
+    if !path.exists() {
+        return None;
+    }
+    let abs = std::fs::canonicalize(path).ok()?;
+    let base = std::fs::canonicalize(if base.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        base
+    })
+    .ok()?;
+    abs.strip_prefix(&base)
+        .ok()
+        .map(|p| p.display().to_string())
+        .or_else(|| {
+            let up = base.parent()?;
+            abs.strip_prefix(up)
+                .ok()
+                .map(|p| format!("../{}", p.display()))
+        })
 }

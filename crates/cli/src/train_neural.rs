@@ -131,7 +131,7 @@ pub fn run(
             5e-4,
             merged(TuckerConfig::default(), args.config.as_deref())?,
         ),
-        ModelKind::Cooccur => bail!("cooccur is not a neural model"),
+        ModelKind::Cooccur | ModelKind::Ensemble => bail!("{:?} is not a neural model", args.model),
     };
     if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;

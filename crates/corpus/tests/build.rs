@@ -421,6 +421,13 @@ fn real_sources_headline_counts() {
     );
 }
 
+/// The shipped multiplier of a source's instances (chosen on validation).
+fn source_weight(source: &str) -> f64 {
+    clarifind_corpus::mapping::Mapping::load(None, source, &Schema::paper())
+        .unwrap()
+        .number("source_weight", 1.0)
+}
+
 #[test]
 fn new_sources_map_their_fixtures_on_the_papers_schema() {
     let b = run(&raw_dir("new-paper"));
@@ -452,7 +459,7 @@ fn new_sources_map_their_fixtures_on_the_papers_schema() {
     // nothing; LocatedNear runs both ways.
     let e = find(r, "conceptnet", "cn4/toothbrush/AtLocation/bathroom");
     assert_eq!(feats(e), vec!["class=toothbrush", "room=bathroom"]);
-    assert!((e.weight - 4f64.ln()).abs() < 1e-12);
+    assert!((e.weight - 4f64.ln() * source_weight("conceptnet")).abs() < 1e-12);
     assert_eq!(
         feats(find(r, "conceptnet", "cn4/toothbrush/AtLocation/cup")),
         vec!["class=toothbrush", "reference object=cup"]
@@ -469,7 +476,7 @@ fn new_sources_map_their_fixtures_on_the_papers_schema() {
     // COCO: P(j | i) as weight, locations through the mapping, no giraffe.
     let e = find(r, "coco", "fork/knife");
     assert_eq!(feats(e), vec!["class=fork", "reference object=knife"]);
-    assert!((e.weight - 0.6).abs() < 1e-12);
+    assert!((e.weight - 0.6 * source_weight("coco")).abs() < 1e-12);
     assert_eq!(
         feats(find(r, "coco", "fork/dining table")),
         vec!["class=fork", "location=kitchen table"]

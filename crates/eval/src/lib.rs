@@ -70,12 +70,12 @@ pub struct CorpusEval {
 
 const BATCH: usize = 256;
 
-fn evaluate_target(
-    model: &dyn KnowledgeModel,
-    instances: &[&Instance],
-    target: TypeId,
-    drop: &[TypeId],
-) -> Result<TargetEval, KnowledgeError> {
+/// One scored question of the protocol: the evidence, the true values, the weight.
+pub type ProtocolRow = (Evidence, Vec<clarifind_core::ValueId>, f64);
+
+/// The protocol's questions for `target` (see the crate comment): evidence is every
+/// feature but the `drop` types; instances without the target are skipped.
+pub fn protocol_rows(instances: &[&Instance], target: TypeId, drop: &[TypeId]) -> Vec<ProtocolRow> {
     let mut rows = Vec::new();
     for inst in instances {
         let truths: Vec<_> = inst
@@ -95,6 +95,39 @@ fn evaluate_target(
         );
         rows.push((evidence, truths, inst.weight));
     }
+    rows
+}
+
+/// The room rows, then the location rows, of the instances of `split`.
+pub fn split_rows(
+    instances: &[Instance],
+    split: Split,
+    schema: &clarifind_core::Schema,
+) -> Vec<(TypeId, ProtocolRow)> {
+    let chosen: Vec<&Instance> = instances
+        .iter()
+        .filter(|i| i.split == Some(split))
+        .collect();
+    let (room, loc) = (schema.room(), schema.location());
+    let mut out: Vec<(TypeId, ProtocolRow)> = protocol_rows(&chosen, room, &[room, loc])
+        .into_iter()
+        .map(|r| (room, r))
+        .collect();
+    out.extend(
+        protocol_rows(&chosen, loc, &[loc])
+            .into_iter()
+            .map(|r| (loc, r)),
+    );
+    out
+}
+
+fn evaluate_target(
+    model: &dyn KnowledgeModel,
+    instances: &[&Instance],
+    target: TypeId,
+    drop: &[TypeId],
+) -> Result<TargetEval, KnowledgeError> {
+    let rows = protocol_rows(instances, target, drop);
     let mut hits1 = 0.0;
     let mut hits3 = 0.0;
     let mut total = 0.0;
@@ -288,4 +321,49 @@ mod tests {
             "kitchen is the majority room"
         );
     }
+}
+
+/// Class-only prediction on one source's test instances, by a model trained without that
+/// source (`clarifind eval corpus --leave-out`): how well knowledge carries over to a
+/// source, and so a kind of house, that training never saw.
+#[derive(Debug, Clone, Default, Serialize, PartialEq)]
+pub struct LeaveOut {
+    pub source: String,
+    /// Scored from the class alone by the model trained on every other source.
+    pub without: CorpusEval,
+    /// The same instances, by the model trained on every source's training split.
+    pub with: CorpusEval,
+}
+
+/// Whether `inst` is of `source` or derived from one of its instances (the corpus's
+/// derived `near` instances have ids `<source>/<id of the original>`).
+pub fn from_source(inst: &Instance, source: &str) -> bool {
+    inst.source == source
+        || (inst.source == "near" && inst.source_id.split('/').next() == Some(source))
+}
+
+/// Room and location HIT@k from the class alone, on `instances` (all of them).
+pub fn evaluate_class_only(
+    model: &dyn KnowledgeModel,
+    instances: &[&Instance],
+) -> Result<CorpusEval, KnowledgeError> {
+    let s = model.schema();
+    let Some(class) = s.type_id("class") else {
+        return Err(KnowledgeError::UnsupportedQuery {
+            model: model.name(),
+            query: "class".into(),
+        });
+    };
+    let drop: Vec<TypeId> = s.type_ids().filter(|&t| t != class).collect();
+    let with_class: Vec<&Instance> = instances
+        .iter()
+        .copied()
+        .filter(|i| i.features.iter().any(|f| f.type_id == class))
+        .collect();
+    Ok(CorpusEval {
+        model: model.name(),
+        split: "class only".into(),
+        room: evaluate_target(model, &with_class, s.room(), &drop)?,
+        location: evaluate_target(model, &with_class, s.location(), &drop)?,
+    })
 }

@@ -36,10 +36,16 @@ pub struct TransformerConfig {
     pub feed_forward: usize,
     pub dropout: f64,
     pub label_smoothing: f64,
+    /// Sparse views per masked example: besides the full evidence, this many copies that
+    /// keep the class and a random 0 to 3 of the other known features, as people
+    /// describe things ("the toothbrush", "the white book"). 0 is LINK's training (full
+    /// evidence only); files written before this option read as 0.
+    #[serde(default)]
+    pub sparse_views: usize,
 }
 
 impl Default for TransformerConfig {
-    /// LINK's published settings.
+    /// LINK's published settings, plus one sparse view per example.
     fn default() -> Self {
         Self {
             d_model: 200,
@@ -48,8 +54,23 @@ impl Default for TransformerConfig {
             feed_forward: 512,
             dropout: 0.1,
             label_smoothing: 0.1,
+            sparse_views: 1,
         }
     }
+}
+
+/// The known features a person might give: the class (when known and not the query) and
+/// a random 0 to 3 of the rest, drawn with `rng`.
+pub fn sparse_view(known: &[Feature], class: Option<TypeId>, rng: &mut StdRng) -> Vec<Feature> {
+    use rand::seq::SliceRandom;
+    use rand::Rng;
+    let (mut keep, mut rest): (Vec<Feature>, Vec<Feature>) =
+        known.iter().partition(|f| Some(f.type_id) == class);
+    let k = rng.gen_range(0..=rest.len().min(3));
+    rest.shuffle(rng);
+    keep.extend(rest.into_iter().take(k));
+    keep.sort();
+    keep
 }
 
 struct EncoderLayer {
@@ -244,9 +265,13 @@ impl Network for Transformer {
     }
 
     fn examples(&self, instances: &[&Instance]) -> Vec<MaskedExample> {
+        use rand::SeedableRng;
         let s = &self.schema;
+        let class = s.type_id("class");
         let mut out = Vec::new();
-        for inst in instances {
+        // Seeded per instance position, so the views do not depend on batch order.
+        for (i, inst) in instances.iter().enumerate() {
+            let mut rng = StdRng::seed_from_u64(0x5eed_0000 + i as u64);
             let mut types: Vec<TypeId> = inst.features.iter().map(|f| f.type_id).collect();
             types.dedup();
             types.sort();
@@ -264,12 +289,25 @@ impl Network for Transformer {
                     .copied()
                     .filter(|f| !hidden.contains(&f.type_id))
                     .collect();
-                let targets = inst
+                let targets: Vec<usize> = inst
                     .features
                     .iter()
                     .filter(|f| f.type_id == t)
                     .map(|&f| self.vocab.flat(f))
                     .collect();
+                let mut sorted = known.clone();
+                sorted.sort();
+                for _ in 0..self.config.sparse_views {
+                    let view = sparse_view(&known, class, &mut rng);
+                    if view != sorted {
+                        out.push(MaskedExample {
+                            known: view,
+                            query: t,
+                            targets: targets.clone(),
+                            weight: inst.weight as f32,
+                        });
+                    }
+                }
                 out.push(MaskedExample {
                     known,
                     query: t,

@@ -4,6 +4,7 @@ pub mod answer;
 pub mod lexicon;
 pub mod parser;
 pub mod text;
+pub mod vectors;
 pub mod wordnet;
 
 pub use answer::{parse_answer, AnswerError};

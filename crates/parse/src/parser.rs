@@ -84,6 +84,9 @@ pub struct Found {
     pub text: String,
     /// Matched after correcting a typo.
     pub corrected: bool,
+    /// Read through a back-off ("word vectors") because no word list names it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub backoff: Option<&'static str>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Default)]
@@ -137,6 +140,8 @@ pub struct Parser {
     reference: Option<TypeId>,
     colour: Option<TypeId>,
     attributes: Vec<TypeId>,
+    /// The word-vector back-off for object words no word list names.
+    nearest: Option<std::sync::Arc<crate::vectors::NearestClass>>,
 }
 
 impl Parser {
@@ -159,7 +164,22 @@ impl Parser {
             reference,
             colour,
             attributes,
+            nearest: None,
         }
+    }
+
+    /// Adds the word-vector back-off: a description with no known class reads its last
+    /// unknown word as the nearest class (see [`crate::vectors`]).
+    pub fn with_vectors(mut self, vectors: crate::vectors::WordVectors) -> Self {
+        self.nearest = self.class.map(|c| {
+            std::sync::Arc::new(crate::vectors::NearestClass::new(vectors, &self.schema, c))
+        });
+        self
+    }
+
+    /// Whether the word-vector back-off is loaded.
+    pub fn has_vectors(&self) -> bool {
+        self.nearest.is_some()
     }
 
     pub fn lexicon(&self) -> &Lexicon {
@@ -209,7 +229,37 @@ impl Parser {
         let mut parsed = Parsed::default();
         let segments = self.segments(&tokens, &mut parsed.unrecognized);
         self.interpret(&segments, &mut parsed);
+        self.back_off(&mut parsed);
         parsed
+    }
+
+    /// With no class found, the last unknown word that lies near a class in the vector
+    /// space is read as that class: in "the airpods on the desk" it is the object.
+    fn back_off(&self, parsed: &mut Parsed) {
+        let (Some(n), Some(class)) = (&self.nearest, self.class) else {
+            return;
+        };
+        if parsed.features.iter().any(|f| f.feature.type_id == class) {
+            return;
+        }
+        let found = parsed
+            .unrecognized
+            .iter()
+            .enumerate()
+            .rev()
+            .find_map(|(i, w)| n.nearest(w).map(|(v, _)| (i, v)));
+        if let Some((i, v)) = found {
+            let word = parsed.unrecognized.remove(i);
+            parsed.features.insert(
+                0,
+                Found {
+                    feature: Feature::new(class, v),
+                    text: word,
+                    corrected: false,
+                    backoff: Some("word vectors"),
+                },
+            );
+        }
     }
 
     fn segments(&self, tokens: &[String], unrecognized: &mut Vec<String>) -> Vec<Segment> {
@@ -328,6 +378,7 @@ impl Parser {
                     feature: f,
                     text: m.text.clone(),
                     corrected: m.corrected,
+                    backoff: None,
                 });
             }
         };
