@@ -239,3 +239,152 @@ fn train_transformer_then_ask_with_it_and_resume() {
     assert!(!o.status.success());
     assert!(err.contains("unknown setting 'd_modle'"), "{err}");
 }
+
+/// The tiny hand-labelled corpus cut three ways (every third instance in validation,
+/// every third in test) and into two sources, "even" and "odd".
+fn three_way_corpus(dir: &Path) -> PathBuf {
+    let text = std::fs::read_to_string(root().join("fixtures/tiny-corpus.jsonl")).unwrap();
+    let mut out = String::new();
+    for (i, line) in text.lines().enumerate() {
+        let mut v: serde_json::Value = serde_json::from_str(line).unwrap();
+        let split = ["train", "validation", "test"][i % 3];
+        v["split"] = serde_json::json!(split);
+        v["source"] = serde_json::json!(if i % 2 == 0 { "even" } else { "odd" });
+        out.push_str(&serde_json::to_string(&v).unwrap());
+        out.push('\n');
+    }
+    let f = dir.join("corpus.jsonl");
+    std::fs::write(&f, out).unwrap();
+    f
+}
+
+#[test]
+fn an_ensemble_is_trained_loaded_and_asked() {
+    let tmp = tempfile::tempdir().unwrap();
+    let corpus = three_way_corpus(tmp.path());
+    let member = |combine: &str| {
+        let out = tmp.path().join(format!("cooccur-{combine}.json"));
+        let o = bin()
+            .args([
+                "train",
+                "--model",
+                "cooccur",
+                "--combine",
+                combine,
+                "--corpus",
+            ])
+            .arg(&corpus)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{:?}", text(&o));
+        out
+    };
+    let (a, b) = (member("product"), member("mean"));
+    let ens = tmp.path().join("ensemble.json");
+    let o = bin()
+        .args(["train", "--model", "ensemble", "--corpus"])
+        .arg(&corpus)
+        .arg("--member")
+        .arg(&a)
+        .arg("--member")
+        .arg(&b)
+        .arg("--out")
+        .arg(&ens)
+        .output()
+        .unwrap();
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{out}\n{err}");
+    assert!(out.contains("| member | weight |"), "{out}");
+    let file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&ens).unwrap()).unwrap();
+    assert_eq!(file["format"], "clarifind-ensemble");
+    // Members are written relative to the ensemble file, so the folder can move.
+    assert_eq!(file["members"][0]["model"], "cooccur-product.json");
+    let o = bin()
+        .args([
+            "ask",
+            "the silver fork",
+            "--answers",
+            "",
+            "--json",
+            "--model",
+        ])
+        .arg(&ens)
+        .output()
+        .unwrap();
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{out}\n{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["model"], "ensemble");
+    // An ensemble needs members, and members of the corpus's schema.
+    let o = bin()
+        .args(["train", "--model", "ensemble", "--corpus"])
+        .arg(&corpus)
+        .arg("--out")
+        .arg(tmp.path().join("none.json"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(
+        text(&o).1.contains("needs at least one --member"),
+        "{:?}",
+        text(&o)
+    );
+    let o = bin()
+        .current_dir(root())
+        .args([
+            "train",
+            "--model",
+            "ensemble",
+            "--member",
+            "models/transformer.json",
+            "--corpus",
+        ])
+        .arg(&corpus)
+        .arg("--out")
+        .arg(tmp.path().join("bad.json"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(
+        text(&o).1.contains("retrain it on this corpus"),
+        "{:?}",
+        text(&o)
+    );
+    // A corrupt ensemble file is a clear error.
+    std::fs::write(&ens, r#"{"format": "clarifind-ensemble", "version": 1}"#).unwrap();
+    let o = bin()
+        .args(["ask", "the fork", "--model"])
+        .arg(&ens)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(text(&o).1.contains("ensemble file"), "{:?}", text(&o));
+}
+
+#[test]
+fn leave_out_scores_each_source_without_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    let corpus = three_way_corpus(tmp.path());
+    let o = bin()
+        .args(["eval", "corpus", "--leave-out", "all", "--corpus"])
+        .arg(&corpus)
+        .output()
+        .unwrap();
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{out}\n{err}");
+    assert!(out.contains("| even |") && out.contains("| odd |"), "{out}");
+    let o = bin()
+        .args(["eval", "corpus", "--leave-out", "nosuch", "--corpus"])
+        .arg(&corpus)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(
+        text(&o).1.contains("no such source (sources: even, odd)"),
+        "{:?}",
+        text(&o)
+    );
+}

@@ -328,3 +328,48 @@ fn resumed_training_equals_uninterrupted_training() {
         assert_eq!(x, y, "{n}");
     }
 }
+
+/// Sparse views: besides each full masked example, copies that keep the class and 0 to 3
+/// of the other known features, as people describe; deterministic; none without the option.
+#[test]
+fn sparse_views_add_class_led_subsets() {
+    use clarifind_neural::transformer::{Transformer, TransformerConfig};
+    let s = schema();
+    let corpus = forced_corpus(&s);
+    let refs: Vec<&Instance> = corpus.iter().collect();
+    let cfg = |views: usize| TransformerConfig {
+        d_model: 8,
+        heads: 2,
+        layers: 1,
+        feed_forward: 8,
+        dropout: 0.0,
+        label_smoothing: 0.0,
+        sparse_views: views,
+    };
+    let plain = Transformer::new(&s, cfg(0), 0.5).unwrap().examples(&refs);
+    let sparse = Transformer::new(&s, cfg(1), 0.5).unwrap().examples(&refs);
+    let again = Transformer::new(&s, cfg(1), 0.5).unwrap().examples(&refs);
+    assert!(
+        sparse.len() > plain.len(),
+        "{} vs {}",
+        sparse.len(),
+        plain.len()
+    );
+    let key = |e: &clarifind_neural::transformer::MaskedExample| (e.known.clone(), e.query);
+    assert_eq!(
+        sparse.iter().map(key).collect::<Vec<_>>(),
+        again.iter().map(key).collect::<Vec<_>>(),
+        "the same views every time"
+    );
+    let class = s.type_id("class").unwrap();
+    let full: Vec<_> = plain.iter().map(key).collect();
+    for e in sparse.iter().filter(|e| !full.contains(&key(e))) {
+        // A view: never the query, the class kept when the instance has one and it is
+        // not the query, at most 3 other features.
+        assert!(e.known.iter().all(|f| f.type_id != e.query));
+        if e.query != class {
+            assert!(e.known.iter().any(|f| f.type_id == class), "{:?}", e.known);
+        }
+        assert!(e.known.iter().filter(|f| f.type_id != class).count() <= 3);
+    }
+}

@@ -644,4 +644,42 @@ mod tests {
             Err(ParseError::NothingKnown { .. })
         ));
     }
+
+    /// Words no source names reach a known class: through WordNet's hypernyms (the
+    /// shipped lexicon), else through word vectors, and the result says how.
+    #[test]
+    fn unknown_words_back_off_to_a_known_class() {
+        let s = Schema::default_schema();
+        let p = Parser::new(&s);
+        let got = p.parse("the cleaver").unwrap();
+        assert_eq!(s.value_name(got.features[0].feature), "knife");
+        assert_eq!(got.features[0].text, "cleaver");
+        assert_eq!(got.features[0].backoff, None);
+        // "gizmo" is in no source and not in WordNet's lexicon: no vectors, no reading.
+        assert!(matches!(
+            p.parse("the gizmo"),
+            Err(ParseError::NothingKnown { .. })
+        ));
+        // A toy vector space where "gizmo" points at "remote" and "zzz" at nothing.
+        let words = vec!["remote".into(), "gizmo".into(), "zzz".into(), "bed".into()];
+        let data = vec![1.0, 0.0, 0.95, 0.3, -1.0, 0.0, 0.0, 1.0];
+        let v = crate::vectors::WordVectors::from_parts(words, 2, data);
+        let p = Parser::new(&s).with_vectors(v);
+        let got = p.parse("the gizmo next to the bed").unwrap();
+        let class = got
+            .features
+            .iter()
+            .find(|f| s.type_name(f.feature.type_id) == "class")
+            .unwrap();
+        assert_eq!(s.value_name(class.feature), "remote");
+        assert_eq!(class.backoff, Some("word vectors"));
+        assert!(got.unrecognized.is_empty());
+        assert!(matches!(
+            p.parse("the zzz"),
+            Err(ParseError::NothingKnown { .. })
+        ));
+        // A known class is never replaced by a guess.
+        let got = p.parse("the gizmo fork").unwrap();
+        assert!(got.features.iter().all(|f| f.backoff.is_none()));
+    }
 }
