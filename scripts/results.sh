@@ -12,15 +12,19 @@ data=${1:-../shared/data/expression-dataset-dev}
 mkdir -p target docs/img
 
 models=()
-for m in cooccur-mean cooccur transformer nalp tucker; do
+for m in cooccur-mean cooccur ensemble transformer nalp tucker; do
   [ -f "models/$m.json" ] && models+=(--model "models/$m.json")
 done
 # The corpus tables score the models trained on the open-vocabulary corpus (their schema
 # is data/schema.toml); a model still on the paper's closed schema cannot read it, and its
 # previous corpus figures stay in docs/results.md beside these.
 open=()
-for m in cooccur-mean cooccur transformer nalp tucker; do
-  [ -f "models/$m.json" ] && grep -q 'open-household' "models/$m.json" && open+=(--model "models/$m.json")
+for m in cooccur-mean cooccur ensemble transformer nalp tucker; do
+  [ -f "models/$m.json" ] || continue
+  # An ensemble's schema is its members'.
+  if grep -q 'open-household' "models/$m.json" || grep -q '"clarifind-ensemble"' "models/$m.json"; then
+    open+=(--model "models/$m.json")
+  fi
 done
 
 $bin eval corpus --corpus corpus --split validation "${open[@]}" --out target/validation.md >/dev/null
@@ -29,6 +33,7 @@ $bin eval expressions --data "$data" "${models[@]}" --out target/expressions.md 
   --json target/expressions.json --plot docs/img/expressions.svg >/dev/null
 $bin eval expressions --data "$data" "${models[@]}" --use-stated-places \
   --condition base --condition informative --out target/expressions-stated.md >/dev/null
+$bin eval corpus --corpus corpus --leave-out all --out target/leave-out.md >/dev/null
 $bin eval parser --data "$data" --lexicon all --out target/parser.md >/dev/null
 $bin eval parser --data "$data" --lexicon names-wordnet --out target/parser-general.md >/dev/null
 
@@ -42,7 +47,7 @@ def put(doc, name, path):
     if n != 1:
         raise SystemExit(f"docs/results.md has no {name} markers")
     return new
-for name in ["validation", "test", "expressions", "expressions-stated", "parser", "parser-general"]:
+for name in ["validation", "test", "leave-out", "expressions", "expressions-stated", "parser", "parser-general"]:
     doc = put(doc, name, f"target/{name}.md")
 open("docs/results.md", "w").write(doc)
 PY

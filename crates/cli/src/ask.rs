@@ -107,16 +107,27 @@ pub fn parse_scripted(schema: &Schema, text: &str) -> Result<HashMap<String, Str
 pub fn run(args: AskArgs) -> Result<()> {
     let model = crate::models::load(args.model.as_deref())?;
     let schema = model.schema().clone();
-    let parser = match clarifind_parse::vectors::default_dir() {
-        // Word vectors are optional (scripts/fetch-glove.sh): without them a word that no
-        // word list names stays "not understood".
-        Some(dir) => Parser::new(&schema).with_vectors(
-            clarifind_parse::vectors::WordVectors::load(&dir)
-                .with_context(|| format!("word vectors in {} are unreadable: fetch them again with scripts/fetch-glove.sh", dir.display()))?,
-        ),
-        None => Parser::new(&schema),
-    };
-    let parsed = parser
+    let mut parser = Parser::new(&schema);
+    let mut parsed = parser.parse_lenient(&args.description);
+    // Word vectors are optional (scripts/fetch-glove.sh) and 80 MB: loaded only when the
+    // description names no known class and has a word no word list knows.
+    let class = schema.type_id("class");
+    let no_class = !parsed
+        .features
+        .iter()
+        .any(|f| Some(f.feature.type_id) == class);
+    if no_class && !parsed.unrecognized.is_empty() {
+        if let Some(dir) = clarifind_parse::vectors::default_dir() {
+            let v = clarifind_parse::vectors::WordVectors::load(&dir).with_context(|| {
+                format!(
+                    "word vectors in {} are unreadable: fetch them again with scripts/fetch-glove.sh",
+                    dir.display()
+                )
+            })?;
+            parser = parser.with_vectors(v);
+        }
+    }
+    parsed = parser
         .parse(&args.description)
         .with_context(|| format!("cannot use the description \"{}\"", args.description.trim()))?;
     let scripted = match &args.answers {

@@ -3,9 +3,11 @@
 //! (b) Training throughput (examples per second) of each network on 128-example batches.
 //!
 //! Untrained networks with the shipped default hyper-parameters and a fixed seed: the
-//! work per call does not depend on the weights. `cargo bench -p clarifind-neural`.
+//! work per call does not depend on the weights. Each is measured with the paper's closed
+//! schema (140 values) and the open household schema (about 1,900 values), in one run, so
+//! the cost of the larger embedding tables is a ratio. `cargo bench -p clarifind-neural`.
 
-use clarifind_core::clarify::{candidate_types, information_gains};
+use clarifind_core::clarify::{candidate_types, information_gains, MAX_HYPOTHETICAL_ANSWERS};
 use clarifind_core::corpus::{read_instances, Instance, Split};
 use clarifind_core::{
     AnswerPrior, Distribution, Evidence, KnowledgeError, KnowledgeModel, Schema, TypeId,
@@ -42,15 +44,22 @@ impl KnowledgeModel for OneByOne<'_> {
     }
 }
 
-fn network(kind: ModelKind) -> AnyNetwork {
-    let s = Schema::default_schema();
+/// The two vocabularies measured: the paper's and the open one.
+fn schemas() -> [(&'static str, Schema); 2] {
+    [
+        ("paper", Schema::paper()),
+        ("open", Schema::default_schema()),
+    ]
+}
+
+fn network(kind: ModelKind, s: &Schema) -> AnyNetwork {
     let cfg = match kind {
         ModelKind::Transformer => serde_json::to_value(TransformerConfig::default()),
         ModelKind::Nalp => serde_json::to_value(NalpConfig::default()),
         ModelKind::Tucker => serde_json::to_value(TuckerConfig::default()),
     }
     .expect("configs serialise");
-    let net = AnyNetwork::build(kind, &s, &cfg, 0.5).expect("default config builds");
+    let net = AnyNetwork::build(kind, s, &cfg, 0.5).expect("default config builds");
     initialise(&net.parameters(), 0, &default_rule).expect("init");
     net
 }
@@ -65,98 +74,102 @@ fn transformer_flops(c: &TransformerConfig, l: usize, values: usize) -> f64 {
 }
 
 fn information_gain_decision(cr: &mut Criterion) {
-    let s = Schema::default_schema();
-    let net = network(ModelKind::Transformer);
-    let model = net.as_model();
-    // "the silver fork": class and colour known; room unknown.
-    let evidence = Evidence::from_features([
-        s.feature("class", "fork").expect("schema has fork"),
-        s.feature("colour", "silver").expect("schema has silver"),
-    ]);
-    let query = s.room();
-    let current = model.distribution(&evidence, query).expect("prediction");
-    let candidates = candidate_types(&s, &evidence, &[]);
-    let rows: usize = candidates.iter().map(|&t| s.num_values(t)).sum();
-    let flops = rows as f64 * transformer_flops(&TransformerConfig::default(), 4, s.total_values());
-    eprintln!(
-        "information-gain decision: {} candidate types, {rows} hypothetical evidence sets, {:.1} MFLOP per decision",
-        candidates.len(),
-        flops / 1e6
-    );
     let mut g = cr.benchmark_group("information_gain_decision");
     g.sample_size(20);
-    g.bench_function("transformer_batched", |b| {
-        b.iter(|| {
-            information_gains(
-                model,
-                &evidence,
-                query,
-                &current,
-                &candidates,
-                AnswerPrior::Uniform,
-            )
-            .expect("gains")
-        })
-    });
-    let single = OneByOne(model);
-    g.bench_function("transformer_one_by_one", |b| {
-        b.iter(|| {
-            information_gains(
-                &single,
-                &evidence,
-                query,
-                &current,
-                &candidates,
-                AnswerPrior::Uniform,
-            )
-            .expect("gains")
-        })
-    });
+    for (label, s) in schemas() {
+        let net = network(ModelKind::Transformer, &s);
+        let model = net.as_model();
+        // "the silver fork": class and colour known; room unknown.
+        let evidence = Evidence::from_features([
+            s.feature("class", "fork").expect("schema has fork"),
+            s.feature("colour", "silver").expect("schema has silver"),
+        ]);
+        let query = s.room();
+        let current = model.distribution(&evidence, query).expect("prediction");
+        let candidates = candidate_types(&s, &evidence, &[]);
+        // Types with more values are asked through their most probable ones only.
+        let rows: usize = candidates
+            .iter()
+            .map(|&t| s.num_values(t).min(MAX_HYPOTHETICAL_ANSWERS))
+            .sum();
+        let flops =
+            rows as f64 * transformer_flops(&TransformerConfig::default(), 4, s.total_values());
+        eprintln!(
+            "information-gain decision ({label} schema, {} values): {} candidate types, {rows} hypothetical evidence sets, {:.1} MFLOP per decision",
+            s.total_values(),
+            candidates.len(),
+            flops / 1e6
+        );
+        g.bench_function(format!("transformer_batched/{label}"), |b| {
+            b.iter(|| {
+                information_gains(
+                    model,
+                    &evidence,
+                    query,
+                    &current,
+                    &candidates,
+                    AnswerPrior::Uniform,
+                )
+                .expect("gains")
+            })
+        });
+        let single = OneByOne(model);
+        g.bench_function(format!("transformer_one_by_one/{label}"), |b| {
+            b.iter(|| {
+                information_gains(
+                    &single,
+                    &evidence,
+                    query,
+                    &current,
+                    &candidates,
+                    AnswerPrior::Uniform,
+                )
+                .expect("gains")
+            })
+        });
+    }
     g.finish();
 }
 
-fn corpus() -> Vec<Instance> {
-    let s = Schema::default_schema();
+/// The hand-labelled tiny corpus: its values are the paper's, so both schemas read it and
+/// both networks see the same batch.
+fn corpus(s: &Schema) -> Vec<Instance> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let real = root.join("corpus/instances.jsonl");
-    let path = if real.exists() {
-        real
-    } else {
-        root.join("fixtures/tiny-corpus.jsonl")
-    };
-    read_instances(&path, &s).expect("corpus reads")
+    read_instances(&root.join("fixtures/tiny-corpus.jsonl"), s).expect("corpus reads")
 }
 
 fn training_throughput(cr: &mut Criterion) {
-    let instances = corpus();
-    let train: Vec<&Instance> = instances
-        .iter()
-        .filter(|i| i.split.is_none_or(|x| x == Split::Train))
-        .collect();
     let mut g = cr.benchmark_group("training_step_128");
     g.sample_size(10);
     g.throughput(Throughput::Elements(128));
-    for kind in [ModelKind::Transformer, ModelKind::Tucker, ModelKind::Nalp] {
-        let net = network(kind);
-        let mut adam = Adam::new(net.parameters(), 1e-4, 1.0).expect("adam");
-        let mut rng = rand::rngs::StdRng::seed_from_u64(0);
-        macro_rules! step {
-            ($n:expr) => {{
-                let ex = $n.examples(&train);
-                let batch: Vec<_> = ex.iter().cycle().take(128).cloned().collect();
-                g.bench_function(kind.name(), |b| {
-                    b.iter(|| {
-                        let loss = $n.loss(&batch, &mut rng).expect("loss");
-                        adam.step(&loss.backward().expect("backward"))
-                            .expect("step")
-                    })
-                });
-            }};
-        }
-        match &net {
-            AnyNetwork::Transformer(n) => step!(n),
-            AnyNetwork::Tucker(n) => step!(n),
-            AnyNetwork::Nalp(n) => step!(n),
+    for (label, s) in schemas() {
+        let instances = corpus(&s);
+        let train: Vec<&Instance> = instances
+            .iter()
+            .filter(|i| i.split.is_none_or(|x| x == Split::Train))
+            .collect();
+        for kind in [ModelKind::Transformer, ModelKind::Tucker, ModelKind::Nalp] {
+            let net = network(kind, &s);
+            let mut adam = Adam::new(net.parameters(), 1e-4, 1.0).expect("adam");
+            let mut rng = rand::rngs::StdRng::seed_from_u64(0);
+            macro_rules! step {
+                ($n:expr) => {{
+                    let ex = $n.examples(&train);
+                    let batch: Vec<_> = ex.iter().cycle().take(128).cloned().collect();
+                    g.bench_function(format!("{}/{label}", kind.name()), |b| {
+                        b.iter(|| {
+                            let loss = $n.loss(&batch, &mut rng).expect("loss");
+                            adam.step(&loss.backward().expect("backward"))
+                                .expect("step")
+                        })
+                    });
+                }};
+            }
+            match &net {
+                AnyNetwork::Transformer(n) => step!(n),
+                AnyNetwork::Tucker(n) => step!(n),
+                AnyNetwork::Nalp(n) => step!(n),
+            }
         }
     }
     g.finish();

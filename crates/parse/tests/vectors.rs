@@ -1,0 +1,31 @@
+//! The word-vector back-off on the real GloVe vectors (`scripts/fetch-glove.sh`; CI fetches
+//! them, so there this test runs).
+
+use clarifind_core::Schema;
+use clarifind_parse::vectors::{default_dir, WordVectors};
+use clarifind_parse::{ParseError, Parser};
+
+#[test]
+fn brand_names_back_off_to_their_kind() {
+    let Some(dir) = default_dir() else {
+        eprintln!("skipped: no GloVe vectors (run scripts/fetch-glove.sh)");
+        if std::env::var("CI").is_ok() {
+            panic!("CI must fetch the GloVe vectors (scripts/fetch-glove.sh)");
+        }
+        return;
+    };
+    let s = Schema::default_schema();
+    let p = Parser::new(&s).with_vectors(WordVectors::load(&dir).unwrap());
+    // Words in no source and no WordNet entry, read as the kind they name.
+    for (word, class) in [("ipad", "tablet"), ("vaseline", "lotion"), ("clorox", "detergent")] {
+        let got = p.parse(&format!("the {word}")).unwrap();
+        let f = &got.features[0];
+        assert_eq!(s.value_name(f.feature), class, "{word}");
+        assert_eq!(f.backoff, Some("word vectors"));
+    }
+    // Nothing near enough: still not understood, never a wild guess.
+    assert!(matches!(
+        p.parse("the roomba"),
+        Err(ParseError::NothingKnown { .. })
+    ));
+}
