@@ -130,7 +130,7 @@ fn fit_is_at_least_as_good_as_its_best_member() {
                     .copied()
                     .filter(|f| !schema.is_target(f.type_id)),
             );
-            (!truths.is_empty()).then(|| Row {
+            (!truths.is_empty()).then_some(Row {
                 target: room,
                 evidence: ev,
                 truths,

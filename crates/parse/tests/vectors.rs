@@ -17,7 +17,11 @@ fn brand_names_back_off_to_their_kind() {
     let s = Schema::default_schema();
     let p = Parser::new(&s).with_vectors(WordVectors::load(&dir).unwrap());
     // Words in no source and no WordNet entry, read as the kind they name.
-    for (word, class) in [("ipad", "tablet"), ("vaseline", "lotion"), ("clorox", "detergent")] {
+    for (word, class) in [
+        ("ipad", "tablet"),
+        ("vaseline", "lotion"),
+        ("clorox", "detergent"),
+    ] {
         let got = p.parse(&format!("the {word}")).unwrap();
         let f = &got.features[0];
         assert_eq!(s.value_name(f.feature), class, "{word}");
