@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # Trains the three neural knowledge models on corpus/ and writes models/<kind>.json with
 # its safetensors weights; logs (per-epoch loss and validation HIT) go to target/train-*.log.
-# Deterministic for a seed on one machine. Takes about an hour on 2 CPU cores.
+# Deterministic for a seed on one machine. The Transformer takes about 45 minutes on 2 CPU
+# cores on the open corpus. The shipped TuckER and NaLP files predate the open vocabulary
+# (they were trained on the paper-schema corpus); rerunning this script for them trains
+# them on the open corpus (NaLP: many hours at 76 examples per second).
 #
 #   scripts/train-neural.sh [transformer|nalp|tucker ...]
 set -euo pipefail
@@ -12,8 +15,11 @@ mkdir -p target/checkpoints
 kinds=("$@"); [ ${#kinds[@]} -eq 0 ] && kinds=(transformer tucker nalp)
 for kind in "${kinds[@]}"; do
   case $kind in
-    # LINK's published settings (Adam lr 1e-4, batch 128, clipping 1.0, up to 100 epochs).
-    transformer) extra=(--patience 5) ;;
+    # On the open corpus (75k instances, 180k masked examples with sparse views) an epoch
+    # takes about 10 minutes on 2 cores, so LINK's lr 1e-4 for up to 100 epochs is out of
+    # reach: lr 1e-3 (as good on the paper corpus in a third of the epochs, docs/models.md),
+    # at most 4 epochs (the best validation epoch of a first 8-epoch run was the 3rd).
+    transformer) extra=(--learning-rate 1e-3 --patience 2 --epochs 4) ;;
     # The same at lr 1e-3: as good on validation in a third of the epochs (docs/models.md).
     transformer-lr1e-3) $bin train --model transformer --corpus corpus --out target/transformer-lr1e-3.json \
         --seed 0 --fresh --checkpoint target/checkpoints/transformer-lr1e-3 --learning-rate 1e-3 --patience 5 2>&1 | tee target/train-transformer-lr1e-3.log

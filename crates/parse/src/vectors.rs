@@ -8,6 +8,12 @@ use clarifind_core::{Schema, TypeId, ValueId};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
+/// GloVe's rows are in order of corpus frequency; the vectors of rarer words than this are
+/// too noisy to place a word by ("thingamajig", rank 369,016, lies 0.71 from mousepad),
+/// so such words are left unread. Brand names a household robot hears are far more
+/// frequent (ipad 22,596; clorox 66,653; vaseline 89,979).
+pub const MAX_RANK: usize = 100_000;
+
 /// Below this cosine similarity a word is left unread rather than guessed. In GloVe's
 /// 50-d space brand names sit 0.75 to 0.85 from their kind ("ipad" -> tablet 0.78,
 /// "vaseline" -> lotion 0.83, "clorox" -> detergent 0.73) while loose associations reach
@@ -100,12 +106,13 @@ impl WordVectors {
         Self { index, dim, data }
     }
 
-    /// The unit vector of a phrase: the mean of its known words' vectors.
+    /// The unit vector of a phrase: the mean of its known words' vectors (words ranked
+    /// below [`MAX_RANK`] count as unknown).
     pub fn phrase(&self, phrase: &str) -> Option<Vec<f32>> {
         let mut acc = vec![0f32; self.dim];
         let mut n = 0;
         for w in phrase.split_whitespace() {
-            if let Some(&i) = self.index.get(&w.to_lowercase()) {
+            if let Some(&i) = self.index.get(&w.to_lowercase()).filter(|&&i| i < MAX_RANK) {
                 for (a, x) in acc
                     .iter_mut()
                     .zip(&self.data[i * self.dim..(i + 1) * self.dim])

@@ -27,9 +27,15 @@ fn brand_names_back_off_to_their_kind() {
         assert_eq!(s.value_name(f.feature), class, "{word}");
         assert_eq!(f.backoff, Some("word vectors"));
     }
-    // Nothing near enough: still not understood, never a wild guess.
-    assert!(matches!(
-        p.parse("the roomba"),
-        Err(ParseError::NothingKnown { .. })
-    ));
+    // Too rare for a trustworthy vector, or nothing near enough: still not understood,
+    // never a wild guess.
+    for word in ["roomba", "thingamajig", "spork"] {
+        assert!(
+            matches!(
+                p.parse(&format!("the {word}")),
+                Err(ParseError::NothingKnown { .. })
+            ),
+            "{word}"
+        );
+    }
 }
