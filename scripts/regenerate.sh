@@ -37,7 +37,11 @@ for combine in mean product; do
   echo "$combine: theta $theta"
 done
 
-# Neural models are retrained by scripts/train-neural.sh (about an hour); the tables of
-# docs/results.md come from whatever models/ holds.
+# The ensemble of the open-vocabulary models (weights and temperature on validation;
+# docs/models.md). The neural models are retrained by scripts/train-neural.sh; the tables
+# of docs/results.md come from whatever models/ holds.
+members=(--member models/cooccur.json --member models/cooccur-mean.json)
+grep -q 'open-household' models/transformer.json && members+=(--member models/transformer.json)
+$bin train --model ensemble "${members[@]}" --corpus corpus --out models/ensemble.json
 scripts/results.sh
 echo "regenerated corpus/, models/cooccur*.json, docs/corpus.md, docs/results.md"

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 /// The model `clarifind ask` uses when none is named.
-pub const DEFAULT_MODEL: &str = "models/cooccur.json";
+pub const DEFAULT_MODEL: &str = "models/ensemble.json";
 
 /// Where the default model is looked for: the working directory, then the checkout this
 /// binary was built from (so `cargo run` works from any folder of the clone).
