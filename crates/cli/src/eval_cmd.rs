@@ -86,15 +86,7 @@ fn run_corpus(a: CorpusArgs) -> Result<()> {
         results.push(r);
     }
     let md = markdown(&results, split, &a);
-    print!("{md}");
-    if let Some(p) = &a.out {
-        std::fs::write(p, &md).with_context(|| format!("cannot write {}", p.display()))?;
-    }
-    if let Some(p) = &a.json {
-        std::fs::write(p, serde_json::to_string_pretty(&results)?)
-            .with_context(|| format!("cannot write {}", p.display()))?;
-    }
-    Ok(())
+    emit(&md, &results, &a)
 }
 
 fn markdown(results: &[CorpusEval], split: Split, a: &CorpusArgs) -> String {
@@ -241,12 +233,17 @@ fn run_leave_out(a: &CorpusArgs) -> Result<()> {
             cell(w.location.instances, w.location.hit3),
         );
     }
+    emit(&md, &results, a)
+}
+
+/// Prints the Markdown and writes it (`--out`) and the results as JSON (`--json`).
+fn emit<T: serde::Serialize>(md: &str, results: &T, a: &CorpusArgs) -> Result<()> {
     print!("{md}");
     if let Some(p) = &a.out {
-        std::fs::write(p, &md).with_context(|| format!("cannot write {}", p.display()))?;
+        std::fs::write(p, md).with_context(|| format!("cannot write {}", p.display()))?;
     }
     if let Some(p) = &a.json {
-        std::fs::write(p, serde_json::to_string_pretty(&results)?)
+        std::fs::write(p, serde_json::to_string_pretty(results)?)
             .with_context(|| format!("cannot write {}", p.display()))?;
     }
     Ok(())

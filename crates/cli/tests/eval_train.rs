@@ -332,16 +332,28 @@ fn an_ensemble_is_trained_loaded_and_asked() {
         "{:?}",
         text(&o)
     );
+    // A member counted on the paper's closed schema cannot join an open-schema ensemble.
+    let paper = tmp.path().join("paper.json");
     let o = bin()
         .current_dir(root())
         .args([
             "train",
             "--model",
-            "ensemble",
-            "--member",
-            "models/transformer.json",
+            "cooccur",
+            "--schema",
+            "data/schema-paper.toml",
             "--corpus",
         ])
+        .arg(&corpus)
+        .arg("--out")
+        .arg(&paper)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{:?}", text(&o));
+    let o = bin()
+        .args(["train", "--model", "ensemble", "--member"])
+        .arg(&paper)
+        .arg("--corpus")
         .arg(&corpus)
         .arg("--out")
         .arg(tmp.path().join("bad.json"))

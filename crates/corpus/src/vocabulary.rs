@@ -62,6 +62,15 @@ pub struct Vocabulary {
 /// Spelling -> source -> placed records.
 type Spellings = BTreeMap<String, BTreeMap<String, usize>>;
 
+impl Vocabulary {
+    fn drop(&mut self, why: &'static str, name: &str) {
+        self.dropped
+            .entry(why)
+            .or_default()
+            .insert(name.to_string());
+    }
+}
+
 /// How WordNet reads one source name.
 enum Reading {
     /// A phrase WordNet has, with its first object sense.
@@ -139,18 +148,14 @@ pub fn propose(
         let free = FREE_TEXT.contains(&source.as_str());
         for (name, &[_, placed]) in names {
             if placed == 0 {
-                vocab
-                    .dropped
-                    .entry("never placed in a room or at a location")
-                    .or_default()
-                    .insert(name.clone());
+                vocab.drop("never placed in a room or at a location", name);
                 continue;
             }
             let (phrase, sense) = match read_name(wn, name, free) {
                 Reading::Sense(p, s) => (p, Some(s)),
                 Reading::Verbatim(p) => (p, None),
                 Reading::Dropped(why) => {
-                    vocab.dropped.entry(why).or_default().insert(name.clone());
+                    vocab.drop(why, name);
                     continue;
                 }
             };
@@ -174,11 +179,7 @@ pub fn propose(
                 .iter()
                 .any(|t| !parser.values_named(&phrase, t).is_empty());
             if place {
-                vocab
-                    .dropped
-                    .entry("a room or location of the schema")
-                    .or_default()
-                    .insert(name.clone());
+                vocab.drop("a room or location of the schema", name);
                 continue;
             }
             let key = match sense {
