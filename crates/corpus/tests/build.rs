@@ -47,13 +47,8 @@ fn raw_dir(name: &str) -> PathBuf {
             "behavior/bddl-3.6.0/bddl/activity_definitions/{task}/problem0.bddl"
         ));
         std::fs::create_dir_all(dst.parent().unwrap()).unwrap();
-        std::fs::copy(
-            f.join(format!(
-                "behavior/activity_definitions/{task}/problem0.bddl"
-            )),
-            dst,
-        )
-        .unwrap();
+        // Hand-made set-ups, laid out under the upstream file name.
+        std::fs::copy(f.join(format!("behavior/{task}.bddl")), dst).unwrap();
     }
     d
 }
