@@ -266,24 +266,9 @@ pub fn read(
             }
             if let Some(sup) = support.get(inst.as_str()) {
                 let sup_name = words(type_of(&setup, sup));
-                let location = mapping
-                    .get("locations", &sup_name)
-                    .map(str::to_string)
-                    .or_else(|| {
-                        parser
-                            .values_named(&sup_name, "location")
-                            .into_iter()
-                            .next()
-                    });
-                let reference = mapping
-                    .get("references", &sup_name)
-                    .map(str::to_string)
-                    .or_else(|| {
-                        parser
-                            .values_named(&sup_name, "reference object")
-                            .into_iter()
-                            .next()
-                    });
+                let location = crate::value_of(&sup_name, "locations", "location", mapping, parser);
+                let reference =
+                    crate::value_of(&sup_name, "references", "reference object", mapping, parser);
                 if location.is_none() && reference.is_none() {
                     report.unmapped(SOURCE, "support", &sup_name);
                 }

@@ -45,6 +45,21 @@ pub fn class_of(name: &str, mapping: &Mapping, parser: &Parser) -> Option<String
         .next()
 }
 
+/// The schema value of `type_name` that a source name means: the mapping file's `table`
+/// first, then the schema lexicon.
+pub fn value_of(
+    name: &str,
+    table: &str,
+    type_name: &str,
+    mapping: &Mapping,
+    parser: &Parser,
+) -> Option<String> {
+    mapping
+        .get(table, name)
+        .map(str::to_string)
+        .or_else(|| parser.values_named(name, type_name).into_iter().next())
+}
+
 /// A source reader: the file or folder to read, the report to add to.
 type Reader<'a> = dyn FnMut(&Path, &mut BuildReport) -> Result<Vec<RawRecord>, String> + 'a;
 

@@ -159,15 +159,12 @@ pub fn propose(
                     continue;
                 }
             };
-            if let Some(known) = parser.values_named(&phrase, "class").into_iter().next() {
-                vocab
-                    .synonyms_of_known
-                    .entry(known)
-                    .or_default()
-                    .insert(name.clone());
-                continue;
-            }
-            if let Some(known) = kind_of_known(wn, base, &phrase, sense) {
+            let known = parser
+                .values_named(&phrase, "class")
+                .into_iter()
+                .next()
+                .or_else(|| kind_of_known(wn, base, &phrase, sense));
+            if let Some(known) = known {
                 vocab
                     .synonyms_of_known
                     .entry(known)
