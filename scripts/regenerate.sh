@@ -38,10 +38,25 @@ for combine in mean product; do
 done
 
 # The ensemble of the open-vocabulary models (weights and temperature on validation;
-# docs/models.md). The neural models are retrained by scripts/train-neural.sh; the tables
-# of docs/results.md come from whatever models/ holds.
-members=(--member models/cooccur.json --member models/cooccur-mean.json)
-grep -q 'open-household' models/transformer.json && members+=(--member models/transformer.json)
-$bin train --model ensemble "${members[@]}" --corpus corpus --out models/ensemble.json
+# docs/models.md), fitted on members that have not seen the validation split. The neural
+# models are retrained by scripts/train-neural.sh; the tables of docs/results.md come from
+# whatever models/ holds.
+scripts/heldout-models.sh
+members=(--member target/heldout/cooccur.json --member target/heldout/cooccur-mean.json)
+grep -q 'open-household' models/transformer.json && members+=(--member target/heldout/transformer.json)
+# Written beside its members, so that the member paths in the file are their bare names,
+# which then name the shipped members in models/.
+$bin train --model ensemble "${members[@]}" --corpus corpus --out target/heldout/ensemble.json
+cp target/heldout/ensemble.json models/ensemble.json
+
+# The final fit: with θ and the ensemble chosen, the shipped Co-Occur files count every
+# split, so that the robot knows the objects held out for validation and test too. The
+# corpus tables score target/heldout/ (scripts/results.sh), never these.
+for combine in mean product; do
+  out=models/cooccur.json; [ "$combine" = mean ] && out=models/cooccur-mean.json
+  theta=$(python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["config"]["threshold"])' "$out")
+  $bin train --model cooccur --corpus corpus --fit-on all --combine $combine --smoothing 1 \
+    --threshold "$theta" --out "$out" >/dev/null
+done
 scripts/results.sh
 echo "regenerated corpus/, models/cooccur*.json, docs/corpus.md, docs/results.md"

@@ -18,12 +18,15 @@ done
 # The corpus tables score the models trained on the open-vocabulary corpus (their schema
 # is data/schema.toml); a model still on the paper's closed schema cannot read it, and its
 # previous corpus figures stay in docs/results.md beside these.
+# They score the held-out copies (scripts/heldout-models.sh): the shipped Co-Occur files
+# have counted the validation and test splits too.
+scripts/heldout-models.sh >/dev/null
 open=()
 for m in cooccur-mean cooccur ensemble transformer nalp tucker; do
-  [ -f "models/$m.json" ] || continue
+  [ -f "target/heldout/$m.json" ] || continue
   # An ensemble's schema is its members'.
-  if grep -q 'open-household' "models/$m.json" || grep -q '"clarifind-ensemble"' "models/$m.json"; then
-    open+=(--model "models/$m.json")
+  if grep -q 'open-household' "target/heldout/$m.json" || grep -q '"clarifind-ensemble"' "target/heldout/$m.json"; then
+    open+=(--model "target/heldout/$m.json")
   fi
 done
 

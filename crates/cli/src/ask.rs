@@ -1,13 +1,13 @@
 //! `clarifind ask`: one object, asked about at the terminal or scripted.
 
 use anyhow::{bail, Context, Result};
-use clarifind_core::{
-    Answer, AnswerPrior, Dialogue, DialogueConfig, Policy, Prediction, Question, Schema, Step,
-};
-use clarifind_parse::{parse_answer, Parser};
+use clarifind_core::{AnswerPrior, DialogueConfig, Policy, Prediction, Question, Schema, Step};
+use clarifind_parse::Parser;
+use clarifind_session::{Session, SessionError, SessionOptions};
 use serde_json::json;
 use std::collections::HashMap;
 use std::io::{BufRead, IsTerminal, Write};
+use std::sync::Arc;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum PolicyArg {
@@ -108,15 +108,15 @@ pub fn run(args: AskArgs) -> Result<()> {
     let model = crate::models::load(args.model.as_deref())?;
     let schema = model.schema().clone();
     let mut parser = Parser::new(&schema);
-    let mut parsed = parser.parse_lenient(&args.description);
     // Word vectors are optional (scripts/fetch-glove.sh) and 80 MB: loaded only when the
     // description names no known class and has a word no word list knows.
+    let first = parser.parse_lenient(&args.description);
     let class = schema.type_id("class");
-    let no_class = !parsed
+    let no_class = !first
         .features
         .iter()
         .any(|f| Some(f.feature.type_id) == class);
-    if no_class && !parsed.unrecognized.is_empty() {
+    if no_class && !first.unrecognized.is_empty() {
         if let Some(dir) = clarifind_parse::vectors::default_dir() {
             let v = clarifind_parse::vectors::WordVectors::load(&dir).with_context(|| {
                 format!(
@@ -127,9 +127,7 @@ pub fn run(args: AskArgs) -> Result<()> {
             parser = parser.with_vectors(v);
         }
     }
-    parsed = parser
-        .parse(&args.description)
-        .with_context(|| format!("cannot use the description \"{}\"", args.description.trim()))?;
+    let parser = Arc::new(parser);
     let scripted = match &args.answers {
         Some(a) => Some(parse_scripted(&schema, a)?),
         None => None,
@@ -153,22 +151,23 @@ pub fn run(args: AskArgs) -> Result<()> {
         unknown_counts: false,
         seed: args.seed,
     };
-    let understood: Vec<String> = parsed
-        .features
+    let (mut session, mut step) = Session::start(
+        model.clone(),
+        parser,
+        &args.description,
+        SessionOptions::new(config),
+    )?;
+    let understood: Vec<String> = session
+        .understood()
         .iter()
         .map(|f| {
-            let name = format!(
-                "{}={}",
-                schema.type_name(f.feature.type_id),
-                schema.value_name(f.feature)
-            );
-            let value = schema.value_name(f.feature);
+            let name = format!("{}={}", f.type_name, f.value);
             if f.corrected {
                 format!("{name} (read \"{}\" as a typo)", f.text)
-            } else if let Some(how) = f.backoff {
-                format!("{name} (read \"{}\" as {value} by {how})", f.text)
-            } else if !same_words(&f.text, value) {
-                format!("{name} (read \"{}\" as {value})", f.text)
+            } else if let Some(how) = &f.backoff {
+                format!("{name} (read \"{}\" as {} by {how})", f.text, f.value)
+            } else if !same_words(&f.text, &f.value) {
+                format!("{name} (read \"{}\" as {})", f.text, f.value)
             } else {
                 name
             }
@@ -181,16 +180,18 @@ pub fn run(args: AskArgs) -> Result<()> {
         Box::new(std::io::stdout())
     };
     writeln!(say, "Understood: {}", understood.join(", "))?;
-    if !parsed.unrecognized.is_empty() {
-        writeln!(say, "Not understood: {}", parsed.unrecognized.join(", "))?;
+    if !session.not_understood().is_empty() {
+        writeln!(
+            say,
+            "Not understood: {}",
+            session.not_understood().join(", ")
+        )?;
     }
-    if !parsed.ignored.is_empty() {
-        writeln!(say, "Not used: {}", parsed.ignored.join("; "))?;
+    if !session.not_used().is_empty() {
+        writeln!(say, "Not used: {}", session.not_used().join("; "))?;
     }
     writeln!(say, "Model: {} (threshold {threshold})", model.name())?;
 
-    let evidence = parsed.evidence(&args.description);
-    let (mut dialogue, mut step) = Dialogue::start(model.clone(), evidence, config)?;
     let stdin = std::io::stdin();
     let mut lines = stdin.lock().lines();
     let mut n = 0;
@@ -199,11 +200,10 @@ pub fn run(args: AskArgs) -> Result<()> {
             Step::Done(p) => break p,
             Step::Ask(q) => {
                 n += 1;
-                let answer = match &scripted {
-                    Some(map) => scripted_answer(&schema, &parser, &q, map, &mut say)?,
-                    None => interactive_answer(&schema, &parser, &q, n, &mut lines, &mut say)?,
+                step = match &scripted {
+                    Some(map) => scripted_answer(&mut session, &q, map, &mut say)?,
+                    None => interactive_answer(&mut session, &q, n, &mut lines, &mut say)?,
                 };
-                step = dialogue.answer(answer)?;
             }
         }
     };
@@ -212,14 +212,9 @@ pub fn run(args: AskArgs) -> Result<()> {
             "description": args.description,
             "model": model.name(),
             "threshold": threshold,
-            "understood": parsed.features.iter().map(|f| json!({
-                "type": schema.type_name(f.feature.type_id),
-                "value": schema.value_name(f.feature),
-                "text": f.text,
-                "corrected": f.corrected,
-            })).collect::<Vec<_>>(),
-            "not_understood": parsed.unrecognized,
-            "not_used": parsed.ignored,
+            "understood": session.understood(),
+            "not_understood": session.not_understood(),
+            "not_used": session.not_used(),
             "prediction": prediction,
         });
         println!("{}", serde_json::to_string_pretty(&out)?);
@@ -264,17 +259,17 @@ fn choices(values: &[String]) -> String {
 }
 
 fn scripted_answer(
-    schema: &Schema,
-    parser: &Parser,
+    session: &mut Session,
     q: &Question,
     map: &HashMap<String, String>,
     say: &mut dyn Write,
-) -> Result<Answer> {
+) -> Result<Step> {
     writeln!(say, "{}", question_line(q, 0).replacen("Q0 ", "Q ", 1))?;
     match map.get(&q.type_name) {
         Some(text) => {
             writeln!(say, "> {text}")?;
-            parse_answer(schema, parser.lexicon(), q.type_id, text)
+            session
+                .answer_text(text)
                 .with_context(|| format!("scripted answer for {}", q.type_name))
         }
         None => {
@@ -283,19 +278,18 @@ fn scripted_answer(
                 "> (no scripted answer for {}: don't know)",
                 q.type_name
             )?;
-            Ok(Answer::Unknown)
+            Ok(session.skip()?)
         }
     }
 }
 
 fn interactive_answer(
-    schema: &Schema,
-    parser: &Parser,
+    session: &mut Session,
     q: &Question,
     n: usize,
     lines: &mut impl Iterator<Item = std::io::Result<String>>,
     say: &mut dyn Write,
-) -> Result<Answer> {
+) -> Result<Step> {
     writeln!(say, "{}", question_line(q, n))?;
     loop {
         write!(say, "> ")?;
@@ -308,9 +302,11 @@ fn interactive_answer(
             // Piped answers are not echoed by a terminal; show them so the transcript reads.
             writeln!(say, "{}", line.trim())?;
         }
-        match parse_answer(schema, parser.lexicon(), q.type_id, &line) {
-            Ok(a) => return Ok(a),
-            Err(e) => writeln!(say, "{e}")?,
+        match session.answer_text(&line) {
+            Ok(step) => return Ok(step),
+            // The question stays open: ask again.
+            Err(SessionError::Answer { source, .. }) => writeln!(say, "{source}")?,
+            Err(e) => return Err(e.into()),
         }
     }
 }

@@ -5,7 +5,6 @@ use clarifind_core::Schema;
 use clarifind_corpus::mapping::Mapping;
 use clarifind_corpus::report::BuildReport;
 use clarifind_corpus::{build, write, BuildOptions, CorpusStats, Progress};
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, clap::Subcommand)]
@@ -290,100 +289,36 @@ fn run_stats(a: StatsArgs) -> Result<()> {
     Ok(())
 }
 
-/// Multipliers tried for each source's weight, relative to the corpus as built.
-const WEIGHT_GRID: [f64; 5] = [0.25, 0.5, 1.0, 2.0, 4.0];
-
-/// Coordinate ascent over per-source weight multipliers: Co-Occur (product) is counted on
-/// the training split with each source's instances scaled, and scored on the validation
-/// split as built (its weights do not move, so the scores stay comparable; derived
-/// instances are left out of it): the mean of
-/// room and location HIT@1 with full evidence and from the class alone, since people
-/// mostly name a class and little else.
+/// `clarifind corpus weights`: the search is `clarifind_corpus::weights`; this prints it
+/// and, with --write, updates the mapping files.
 fn run_weights(a: WeightsArgs) -> Result<()> {
-    use clarifind_cooccur::{Combine, CooccurConfig, CooccurModel};
-    use clarifind_core::corpus::{read_instances, Split};
-    use clarifind_eval::{evaluate_class_only, evaluate_corpus};
+    use clarifind_core::corpus::read_instances;
+    use clarifind_corpus::weights::{choose_source_weights, weight_key, WEIGHT_GRID};
     let schema = Schema::default_schema();
     let file = crate::train::corpus_file(&a.corpus)?;
     let instances = read_instances(&file, &schema)?;
     let mut sources: Vec<String> = instances.iter().map(|i| i.source.clone()).collect();
     sources.sort();
     sources.dedup();
-    let train: Vec<_> = instances
-        .iter()
-        .filter(|i| i.split.is_none_or(|s| s == Split::Train))
-        .collect();
-    // Scored on observed instances only: the derived `near` ones would reward their own
-    // weight.
-    let observed: Vec<_> = instances
-        .iter()
-        .filter(|i| i.source != clarifind_corpus::NEAR_SOURCE)
-        .cloned()
-        .collect();
-    let validation: Vec<&clarifind_core::corpus::Instance> = observed
-        .iter()
-        .filter(|i| i.split == Some(Split::Validation))
-        .collect();
-    let config = CooccurConfig {
-        combine: Combine::Product,
-        smoothing: 1.0,
-        threshold: 0.65,
-    };
-    let score = |m: &BTreeMap<String, f64>| -> Result<(f64, f64)> {
-        let scaled: Vec<_> = train
-            .iter()
-            .map(|i| {
-                let mut i = (*i).clone();
-                i.weight *= m.get(&i.source).copied().unwrap_or(1.0);
-                i
-            })
-            .collect();
-        let model = CooccurModel::build(schema.clone(), &scaled, config.clone())?;
-        let full = evaluate_corpus(&model, &observed, Split::Validation)?;
-        let sparse = evaluate_class_only(&model, &validation)?;
-        Ok((
-            (full.room.hit1 + full.location.hit1) / 2.0,
-            (sparse.room.hit1 + sparse.location.hit1) / 2.0,
-        ))
-    };
-    let mut m: BTreeMap<String, f64> = sources.iter().map(|s| (s.clone(), 1.0)).collect();
-    let start = score(&m)?;
-    let mut best = (start.0 + start.1) / 2.0;
     let bar = indicatif::ProgressBar::new((2 * sources.len() * WEIGHT_GRID.len()) as u64);
-    for _pass in 0..2 {
-        for s in &sources {
-            for &x in &WEIGHT_GRID {
-                bar.inc(1);
-                let mut trial = m.clone();
-                trial.insert(s.clone(), x);
-                let (f, c) = score(&trial)?;
-                if (f + c) / 2.0 > best + 1e-9 {
-                    best = (f + c) / 2.0;
-                    m = trial;
-                }
-            }
-        }
-    }
+    let choice = choose_source_weights(&instances, &schema, &|| bar.inc(1))?;
     bar.finish_and_clear();
-    let end = score(&m)?;
+    let (m, start, end) = (choice.multipliers, choice.start, choice.end);
     println!("| source | weight key | current | multiplier | chosen |\n|---|---|---:|---:|---:|");
     let mut writes = Vec::new();
     for s in &sources {
-        let key = if s == clarifind_corpus::NEAR_SOURCE {
-            "near_weight"
-        } else {
-            "source_weight"
-        };
+        let key = weight_key(s);
         let path = a.mappings.join(format!("{s}.toml"));
         let current = Mapping::load(Some(&a.mappings), s, &schema)
             .map(|mp| mp.number(key, 1.0))
             .unwrap_or(1.0);
-        let chosen = current * m[s];
-        println!("| {s} | {key} | {current} | {} | {chosen} |", m[s]);
+        let x = m.get(s).copied().unwrap_or(1.0);
+        let chosen = (current * x * 100.0).round() / 100.0;
+        println!("| {s} | {key} | {current} | {x:.3} | {chosen} |");
         writes.push((path, key, chosen));
     }
     println!(
-        "\nvalidation (mean room/location HIT@1): full evidence {:.4} -> {:.4}, class alone {:.4} -> {:.4}",
+        "\nvalidation (room/location HIT@1, mean over sources): full evidence {:.4} -> {:.4}, class alone {:.4} -> {:.4}",
         start.0, end.0, start.1, end.1
     );
     if a.write {

@@ -105,7 +105,7 @@ pub fn run(a: ExpressionArgs) -> Result<()> {
     let schema = Schema::default_schema();
     let dataset = ExpressionDataset::load(&a.data, &schema, &FeatureMapping::shipped())
         .with_context(|| "cannot read the Expression Dataset (pass --data DIR)".to_string())?;
-    let parser = Parser::new(&schema);
+    let parser = Arc::new(Parser::new(&schema));
     let parsed = parse_expressions(&dataset, &parser, a.use_stated_places);
     eprintln!(
         "{} objects, {} expressions kept by the upstream filter ({} dropped)",
@@ -154,32 +154,35 @@ pub fn run(a: ExpressionArgs) -> Result<()> {
     }
     for s in &specs {
         let m = crate::models::load(Some(s))?;
-        // An LLM is named by its model ("llm:SmolLM2-..."), not by the engine spec.
-        let label = if s.starts_with("llm:") {
-            m.name()
-        } else {
-            Path::new(s)
+        // A model file is labelled by its file name; an LLM by its model
+        // ("llm:SmolLM2-..."), not by the engine spec.
+        let label = match s.parse::<clarifind_models::ModelSpec>()? {
+            clarifind_models::ModelSpec::File(p) | clarifind_models::ModelSpec::Kind(_, p) => p
                 .file_stem()
                 .map(|x| x.to_string_lossy().to_string())
-                .unwrap_or_else(|| s.clone())
+                .unwrap_or_else(|| s.clone()),
+            _ => m.name(),
         };
         models.push((label, m));
     }
-    let runs: usize = models
-        .iter()
-        .map(|(l, m)| {
-            if l == "corpus majority" {
-                1
-            } else if m.name().starts_with("llm") {
-                conditions.len() + usize::from(a.condition.is_empty())
-            } else {
-                conditions
-                    .iter()
-                    .filter(|&&c| c != Condition::ModelChosen)
-                    .count()
-            }
-        })
-        .sum();
+    // What each model is run under follows from what it can do: a model that ignores the
+    // evidence (the majority baseline) has only the base condition, and only a model that
+    // chooses its own questions (an LLM) has model-chosen.
+    let conditions_of = |model: &Arc<dyn KnowledgeModel>| -> Vec<Condition> {
+        if !model.reads_evidence() {
+            return vec![Condition::Base];
+        }
+        let mut c: Vec<Condition> = conditions
+            .iter()
+            .copied()
+            .filter(|&c| c != Condition::ModelChosen || model.chooses_questions())
+            .collect();
+        if model.chooses_questions() && a.condition.is_empty() {
+            c.push(Condition::ModelChosen);
+        }
+        c
+    };
+    let runs: usize = models.iter().map(|(_, m)| conditions_of(m).len()).sum();
     let bar = ProgressBar::new((runs * parsed.len()) as u64);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} dialogues {elapsed} {msg}")
@@ -187,42 +190,40 @@ pub fn run(a: ExpressionArgs) -> Result<()> {
     );
     let mut results: Vec<(String, ConditionResult)> = Vec::new();
     for (label, model) in &models {
-        let conds: Vec<Condition> = if label == "corpus majority" {
-            vec![Condition::Base]
-        } else if model.name().starts_with("llm") {
-            let mut c = conditions.clone();
-            if a.condition.is_empty() {
-                c.push(Condition::ModelChosen);
-            }
-            c
-        } else {
-            // Only LLMs choose their own questions.
-            if conditions.contains(&Condition::ModelChosen) {
-                eprintln!("{label}: skipping condition model-chosen (only LLMs choose their own questions)");
-            }
-            conditions
-                .iter()
-                .copied()
-                .filter(|&c| c != Condition::ModelChosen)
-                .collect()
-        };
+        let conds = conditions_of(model);
+        if conditions.contains(&Condition::ModelChosen) && !model.chooses_questions() {
+            eprintln!(
+                "{label}: skipping condition model-chosen (it does not choose its own questions)"
+            );
+        }
         // A model trained on another schema (the paper's closed vocabulary) reads the
         // dataset and the descriptions with its own schema: ids are per schema.
         let own;
-        let (ds, ps, sc) = if model.schema().signature() == schema.signature() {
-            (&dataset, &parsed, &schema)
+        let (ds, ps, pa) = if model.schema().signature() == schema.signature() {
+            (&dataset, &parsed, &parser)
         } else {
             let sc = model.schema().clone();
             let ds = ExpressionDataset::load(&a.data, &sc, &FeatureMapping::shipped())
                 .with_context(|| format!("cannot read the Expression Dataset for {label}"))?;
-            let ps = parse_expressions(&ds, &Parser::new(&sc), a.use_stated_places);
-            own = (ds, ps, sc);
+            let pa = Arc::new(Parser::new(&sc));
+            let ps = parse_expressions(&ds, &pa, a.use_stated_places);
+            own = (ds, ps, pa);
             (&own.0, &own.1, &own.2)
         };
         for &c in &conds {
             bar.set_message(format!("{label} / {}", c.name()));
-            let r = evaluate_expressions(model, ds, ps, c, &options, sc, &mut || bar.inc(1))
+            let r = evaluate_expressions(model, ds, ps, c, &options, pa, &mut || bar.inc(1))
                 .with_context(|| format!("evaluating {label} ({})", c.name()))?;
+            if r.unscored.room + r.unscored.location > 0 {
+                bar.suspend(|| {
+                    eprintln!(
+                        "{label} / {}: {} expressions without a true room and {} without a true location are not scored",
+                        c.name(),
+                        r.unscored.room,
+                        r.unscored.location
+                    )
+                });
+            }
             results.push((label.clone(), r));
         }
     }

@@ -8,7 +8,6 @@ mod lexicon_cmd;
 mod models;
 mod plot;
 mod train;
-mod train_neural;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};

@@ -1,21 +1,23 @@
 //! `clarifind train`: build a knowledge model from a corpus.
 
-use anyhow::{bail, Context, Result};
-use clarifind_cooccur::{Combine, CooccurConfig, CooccurModel};
-use clarifind_core::corpus::{read_instances, Split};
+use anyhow::{Context, Result};
+use clarifind_cooccur::Combine;
 use clarifind_core::Schema;
-use serde_json::json;
-use std::path::{Path, PathBuf};
+use clarifind_models::train::{FitOn as LibFitOn, Observer};
+use clarifind_models::{ModelKind, ModelSpec, TrainOutcome, TrainRequest};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::PathBuf;
+
+/// `--model` of `clarifind train`: any kind the registry knows.
+fn kind_parser() -> impl clap::builder::TypedValueParser<Value = ModelKind> {
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(ModelKind::names()).try_map(|s| s.parse::<ModelKind>())
+}
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum ModelKind {
-    Cooccur,
-    /// LINK's masked role-value Transformer.
-    Transformer,
-    Nalp,
-    Tucker,
-    /// A weighted product of trained models (--member), weights chosen on validation.
-    Ensemble,
+pub enum FitOn {
+    Train,
+    All,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -26,7 +28,8 @@ pub enum CombineArg {
 
 #[derive(Debug, clap::Args)]
 pub struct TrainArgs {
-    #[arg(long, value_enum)]
+    /// What to train: cooccur, transformer, nalp, tucker, or ensemble (of --member models).
+    #[arg(long, value_parser = kind_parser())]
     pub model: ModelKind,
     /// A corpus folder (with instances.jsonl) or a JSONL file.
     #[arg(long)]
@@ -73,6 +76,12 @@ pub struct TrainArgs {
     /// Neural models: ignore and overwrite an existing checkpoint.
     #[arg(long)]
     pub fresh: bool,
+    /// Co-Occur: which splits are counted. `train` (the default) for a model that is
+    /// scored on validation and test; `all` for the model a robot runs, once θ has been
+    /// chosen: the corpus splits by object, so a train-only model has never heard of the
+    /// objects held out for validation and test.
+    #[arg(long, value_enum, default_value_t = FitOn::Train)]
+    pub fit_on: FitOn,
     /// Ensemble: a member model (repeat; anything --model accepts). One member alone
     /// gets only its temperature fitted.
     #[arg(long)]
@@ -80,17 +89,41 @@ pub struct TrainArgs {
 }
 
 /// The instances file of a corpus folder, or the file itself.
-pub fn corpus_file(path: &Path) -> Result<PathBuf> {
-    if path.is_dir() {
-        let f = path.join("instances.jsonl");
-        if !f.exists() {
-            bail!("corpus folder {} has no instances.jsonl", path.display());
+pub fn corpus_file(path: &std::path::Path) -> Result<PathBuf> {
+    Ok(clarifind_models::train::corpus_file(path)?)
+}
+
+/// Neural training progress: one bar per epoch, one line per finished epoch.
+struct Bars {
+    bar: Option<ProgressBar>,
+}
+
+impl Observer for Bars {
+    fn epoch_start(&mut self, epoch: usize, batches: usize) {
+        let bar = ProgressBar::new(batches as u64);
+        bar.set_style(
+            ProgressStyle::with_template(
+                "epoch {prefix:>3} {bar:30} {pos}/{len} batches {elapsed} loss {msg}",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        bar.set_prefix(epoch.to_string());
+        self.bar = Some(bar);
+    }
+    fn batch_done(&mut self, loss: f64) {
+        if let Some(b) = &self.bar {
+            b.inc(1);
+            b.set_message(format!("{loss:.4}"));
         }
-        Ok(f)
-    } else if path.exists() {
-        Ok(path.to_path_buf())
-    } else {
-        bail!("corpus {} does not exist", path.display())
+    }
+    fn epoch_done(&mut self, r: &clarifind_neural::train::EpochRecord) {
+        if let Some(b) = self.bar.take() {
+            b.finish_and_clear();
+        }
+        eprintln!(
+            "epoch {:>3}  loss {:.4}  validation R_H@1 {:.3} R_H@3 {:.3} L_H@1 {:.3} L_H@3 {:.3}",
+            r.epoch, r.loss, r.room_hit1, r.room_hit3, r.location_hit1, r.location_hit3
+        );
     }
 }
 
@@ -99,177 +132,103 @@ pub fn run(args: TrainArgs) -> Result<()> {
         Some(p) => Schema::load(p)?,
         None => Schema::default_schema(),
     };
-    let file = corpus_file(&args.corpus)?;
-    let all = read_instances(&file, &schema)?;
-    // Instances without a split (a hand-made corpus) all count as training data.
-    let train: Vec<_> = all
-        .iter()
-        .filter(|i| i.split.is_none_or(|s| s == Split::Train))
-        .cloned()
-        .collect();
-    if train.is_empty() {
-        bail!("corpus {} has no training instances", file.display());
-    }
-    match args.model {
-        ModelKind::Cooccur => {
-            let config = CooccurConfig {
-                combine: match args.combine {
-                    CombineArg::Mean => Combine::Mean,
-                    CombineArg::Product => Combine::Product,
-                },
-                smoothing: args.smoothing,
-                threshold: args.threshold.unwrap_or(0.65),
-            };
-            let model = CooccurModel::build(schema, &train, config)?.with_provenance(json!({
-                "corpus": file.display().to_string(),
-                "training_instances": train.len(),
-                "training_weight": train.iter().map(|i| i.weight).sum::<f64>(),
-            }));
-            if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
-                std::fs::create_dir_all(dir)
-                    .with_context(|| format!("cannot create {}", dir.display()))?;
-            }
-            model.save(&args.out)?;
-            println!(
-                "co-occurrence model from {} training instances written to {}",
-                train.len(),
-                args.out.display()
-            );
-        }
-        ModelKind::Transformer | ModelKind::Nalp | ModelKind::Tucker => {
-            crate::train_neural::run(&args, schema, &file, all)?
-        }
-        ModelKind::Ensemble => train_ensemble(&args, &schema, &file, &all)?,
-    }
-    Ok(())
-}
-
-/// Fits an ensemble's weights and temperature on the validation split, then θ as for the
-/// other models (midpoint of the mean room confidence of correct and incorrect
-/// predictions), and writes the ensemble file.
-fn train_ensemble(
-    args: &TrainArgs,
-    schema: &Schema,
-    file: &Path,
-    all: &[clarifind_core::corpus::Instance],
-) -> Result<()> {
-    use clarifind_ensemble::{fit, Ensemble, EnsembleFile, MemberSpec, Row};
-    if args.member.is_empty() {
-        bail!("--model ensemble needs at least one --member MODEL");
-    }
-    let members: Vec<_> = args
+    let members = args
         .member
         .iter()
-        .map(|m| crate::models::load(Some(m)))
-        .collect::<Result<_>>()?;
-    for (spec, m) in args.member.iter().zip(&members) {
-        if m.schema().signature() != schema.signature() {
-            bail!(
-                "member {spec} has schema '{}', the corpus is read with '{}': retrain it on this corpus",
-                m.schema().name(),
-                schema.name()
-            );
-        }
-    }
-    let rows: Vec<Row> = clarifind_eval::split_rows(all, Split::Validation, schema)
-        .into_iter()
-        .map(|(target, (evidence, truths, weight))| Row {
-            target,
-            evidence,
-            truths,
-            weight,
+        .map(|m| {
+            m.parse::<ModelSpec>()
+                .with_context(|| format!("--member {m}"))
         })
-        .collect();
-    if rows.is_empty() {
-        bail!(
-            "corpus {} has no validation instances to fit the ensemble on",
-            file.display()
+        .collect::<Result<Vec<_>>>()?;
+    let request = TrainRequest {
+        kind: args.model,
+        corpus: args.corpus.clone(),
+        out: args.out.clone(),
+        schema,
+        threshold: args.threshold,
+        combine: match args.combine {
+            CombineArg::Mean => Combine::Mean,
+            CombineArg::Product => Combine::Product,
+        },
+        smoothing: args.smoothing,
+        fit_on: match args.fit_on {
+            FitOn::Train => LibFitOn::Train,
+            FitOn::All => LibFitOn::All,
+        },
+        epochs: args.epochs,
+        learning_rate: args.learning_rate,
+        batch_size: args.batch_size,
+        patience: args.patience,
+        seed: args.seed,
+        config: args.config.clone(),
+        checkpoint: args.checkpoint.clone(),
+        fresh: args.fresh,
+        members,
+    };
+    if let Some(net) = args.model.network() {
+        eprintln!(
+            "training {} on {} (learning rate {})",
+            net.name(),
+            args.corpus.display(),
+            args.learning_rate
+                .unwrap_or_else(|| net.default_learning_rate())
         );
     }
-    eprintln!(
-        "fitting {} members on {} validation questions",
-        members.len(),
-        rows.len()
-    );
-    let f = fit(&members, &rows)?;
-    let name = args
-        .out
-        .file_stem()
-        .map(|s| s.to_string_lossy().to_string())
-        .unwrap_or_else(|| "ensemble".into());
-    let pairs: Vec<_> = members
-        .iter()
-        .cloned()
-        .zip(f.weights.iter().copied())
-        .collect();
-    let provisional = Ensemble::new(name.clone(), pairs.clone(), 0.65)?;
-    let threshold = match args.threshold {
-        Some(t) => t,
-        None => {
-            let e = clarifind_eval::evaluate_corpus(&provisional, all, Split::Validation)?;
-            (e.room.midpoint_threshold() * 100.0).round() / 100.0
+    let outcome = clarifind_models::train(&request, &mut Bars { bar: None })?;
+    let out = args.out.display();
+    match outcome {
+        TrainOutcome::Cooccur { instances } => {
+            println!("co-occurrence model from {instances} instances written to {out}");
         }
-    };
-    // Member paths are written relative to the ensemble file when they are files.
-    let base = args.out.parent().unwrap_or(Path::new(""));
-    let specs: Vec<MemberSpec> = args
-        .member
-        .iter()
-        .zip(&f.weights)
-        .map(|(m, &w)| MemberSpec {
-            model: relative_to(Path::new(m), base).unwrap_or_else(|| m.clone()),
-            weight: w,
-        })
-        .collect();
-    let out = EnsembleFile {
-        format: clarifind_ensemble::FORMAT.into(),
-        version: clarifind_ensemble::VERSION,
-        name,
-        members: specs,
-        threshold,
-        provenance: json!({
-            "corpus": file.display().to_string(),
-            "fitted_on": "validation",
-            "validation_hit1": f.hit1,
-            "validation_nll": f.nll,
-            "member_hit1": f.member_hit1,
-            "members": args.member,
-        }),
-    };
-    std::fs::write(&args.out, serde_json::to_string_pretty(&out)?)
-        .with_context(|| format!("cannot write {}", args.out.display()))?;
-    println!("\n| member | weight | validation HIT@1 alone |\n|---|---:|---:|");
-    for ((m, w), h) in args.member.iter().zip(&f.weights).zip(&f.member_hit1) {
-        println!("| {m} | {w:.3} | {h:.4} |");
+        TrainOutcome::Neural {
+            kind,
+            report,
+            threshold,
+            confidence_correct,
+            confidence_incorrect,
+        } => {
+            println!(
+                "\n| epoch | loss | R_H@1 | R_H@3 | L_H@1 | L_H@3 |\n|---:|---:|---:|---:|---:|---:|"
+            );
+            for r in &report.history {
+                println!(
+                    "| {}{} | {:.4} | {:.3} | {:.3} | {:.3} | {:.3} |",
+                    r.epoch,
+                    if r.epoch == report.best_epoch {
+                        " (best)"
+                    } else {
+                        ""
+                    },
+                    r.loss,
+                    r.room_hit1,
+                    r.room_hit3,
+                    r.location_hit1,
+                    r.location_hit3
+                );
+            }
+            println!(
+                "\n{} written to {out} (weights beside it); best epoch {}{}; validation confidence room correct {confidence_correct:.2} / incorrect {confidence_incorrect:.2} -> theta {threshold:.2}",
+                kind.name(),
+                report.best_epoch,
+                if report.stopped_early { ", stopped early" } else { "" },
+            );
+        }
+        TrainOutcome::Ensemble {
+            members,
+            weights,
+            member_hit1,
+            hit1,
+            nll,
+            threshold,
+        } => {
+            println!("\n| member | weight | validation HIT@1 alone |\n|---|---:|---:|");
+            for ((m, w), h) in members.iter().zip(&weights).zip(&member_hit1) {
+                println!("| {m} | {w:.3} | {h:.4} |");
+            }
+            println!(
+                "\nensemble validation HIT@1 {hit1:.4}, NLL {nll:.4}, threshold {threshold:.2}; written to {out}"
+            );
+        }
     }
-    println!(
-        "\nensemble validation HIT@1 {:.4}, NLL {:.4}, threshold {threshold:.2}; written to {}",
-        f.hit1,
-        f.nll,
-        args.out.display()
-    );
     Ok(())
-}
-
-/// `path` relative to `base` when `path` is a file below it or beside it.
-fn relative_to(path: &Path, base: &Path) -> Option<String> {
-    if !path.exists() {
-        return None;
-    }
-    let abs = std::fs::canonicalize(path).ok()?;
-    let base = std::fs::canonicalize(if base.as_os_str().is_empty() {
-        Path::new(".")
-    } else {
-        base
-    })
-    .ok()?;
-    abs.strip_prefix(&base)
-        .ok()
-        .map(|p| p.display().to_string())
-        .or_else(|| {
-            let up = base.parent()?;
-            abs.strip_prefix(up)
-                .ok()
-                .map(|p| format!("../{}", p.display()))
-        })
 }

@@ -190,6 +190,17 @@ fn bad_input_gives_clear_errors() {
     fails_with(
         &["ask", "fork", "--model", corrupt.to_str().unwrap()],
         "",
+        "is not a clarifind model: not JSON",
+    );
+    // Whole JSON that says it is Co-Occur but holds none of it.
+    std::fs::write(
+        &corrupt,
+        "{\"format\": \"clarifind-cooccur\", \"version\": 1}",
+    )
+    .unwrap();
+    fails_with(
+        &["ask", "fork", "--model", corrupt.to_str().unwrap()],
+        "",
         "not a valid co-occurrence model",
     );
     fails_with(
@@ -222,7 +233,8 @@ fn shipped_default_model_answers() {
 
 #[test]
 fn shipped_model_is_rebuilt_from_the_shipped_corpus() {
-    // models/cooccur.json must be what scripts/regenerate.sh makes from corpus/.
+    // models/cooccur.json must be what scripts/regenerate.sh makes from corpus/: the final
+    // fit, counted on every split.
     let out = tmp("rebuild").join("cooccur.json");
     let shipped = std::fs::read(root().join("models/cooccur.json")).unwrap();
     let meta: serde_json::Value = serde_json::from_slice(&shipped).unwrap();
@@ -235,6 +247,8 @@ fn shipped_model_is_rebuilt_from_the_shipped_corpus() {
             "cooccur",
             "--corpus",
             "corpus",
+            "--fit-on",
+            "all",
             "--combine",
             "product",
             "--smoothing",

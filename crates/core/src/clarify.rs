@@ -205,7 +205,7 @@ pub fn choose_question<R: Rng>(
             }))
         }
         Policy::ModelChosen => {
-            let chosen = model.choose_question(evidence, query, candidates)?;
+            let chosen = model.own_question(evidence, query, candidates)?;
             match chosen {
                 Some(t) if !candidates.contains(&t) => Err(KnowledgeError::Backend {
                     model: model.name(),

@@ -8,9 +8,53 @@ use crate::clarify::{candidate_types, choose_question, Gain, Policy};
 use crate::distribution::Distribution;
 use crate::evidence::{Evidence, Origin};
 use crate::knowledge::{KnowledgeError, KnowledgeModel};
-use crate::schema::{Feature, Schema, TypeId, ValueId};
-use rand::rngs::StdRng;
+use crate::schema::{Feature, Schema, SchemaError, TypeId, ValueId};
 use rand::SeedableRng;
+// The standard generator (`rand::rngs::StdRng` is this type), named so that a stored
+// dialogue can carry its position in the random stream.
+use rand_chacha::ChaCha12Rng;
+
+/// The random policy's generator, stored as its seed, stream and position. (rand_chacha's
+/// own serde form holds the position as a u128, which JSON values and serde's tagged enums
+/// cannot carry.)
+#[derive(Debug, Clone, PartialEq)]
+pub struct PolicyRng(ChaCha12Rng);
+
+impl PolicyRng {
+    pub fn seeded(seed: u64) -> Self {
+        Self(ChaCha12Rng::seed_from_u64(seed))
+    }
+}
+
+#[derive(Serialize, Deserialize)]
+struct StoredRng {
+    seed: [u8; 32],
+    stream: u64,
+    /// The 68-bit word position, high and low halves.
+    word_pos: [u64; 2],
+}
+
+impl Serialize for PolicyRng {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let pos = self.0.get_word_pos();
+        StoredRng {
+            seed: self.0.get_seed(),
+            stream: self.0.get_stream(),
+            word_pos: [(pos >> 64) as u64, pos as u64],
+        }
+        .serialize(s)
+    }
+}
+
+impl<'de> Deserialize<'de> for PolicyRng {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let r = StoredRng::deserialize(d)?;
+        let mut rng = ChaCha12Rng::from_seed(r.seed);
+        rng.set_stream(r.stream);
+        rng.set_word_pos((u128::from(r.word_pos[0]) << 64) | u128::from(r.word_pos[1]));
+        Ok(Self(rng))
+    }
+}
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
@@ -99,8 +143,10 @@ pub struct StageResult {
     pub confidence: f64,
     /// All values, most probable first.
     pub ranked: Vec<Ranked>,
-    #[serde(skip)]
-    pub distribution: Option<Distribution>,
+    /// The distribution over the type's values in schema order, from which `ranked` and
+    /// every score are read.
+    #[serde(rename = "probabilities")]
+    pub distribution: Distribution,
     /// True when the description stated this type, so nothing was predicted.
     pub stated: bool,
     /// Questions asked during this stage.
@@ -108,8 +154,8 @@ pub struct StageResult {
 }
 
 impl StageResult {
-    pub fn distribution(&self) -> Option<&Distribution> {
-        self.distribution.as_ref()
+    pub fn distribution(&self) -> &Distribution {
+        &self.distribution
     }
 }
 
@@ -141,28 +187,58 @@ pub enum DialogueError {
     BadValue { type_name: String, index: usize },
     #[error("threshold must lie in [0, 1], got {0}")]
     BadThreshold(f64),
-    #[error("internal dialogue error: {0}")]
-    Internal(&'static str),
+    #[error("evidence does not fit the model's schema: {0}")]
+    BadEvidence(#[source] SchemaError),
+    #[error("stored dialogue does not fit the model's schema: {0}")]
+    BadState(String),
+}
+
+/// Where the dialogue is. The location stage carries the room stage's result, so a
+/// location stage without a room cannot be written down.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "stage", rename_all = "snake_case")]
+#[allow(clippy::large_enum_variant)]
+pub enum Phase {
+    Room,
+    Location {
+        room: StageResult,
+        /// The predicted room, added to the evidence when prediction is iterative.
+        predicted_room: Feature,
+    },
+}
+
+/// A question asked and not yet answered, with the gains that chose it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct OpenQuestion {
+    pub question: Question,
+    pub gains: Vec<Gain>,
+}
+
+/// Everything a dialogue is, except the model: what a session store keeps between two
+/// answers. [`Dialogue::restore`] checks it against the model's schema.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DialogueState {
+    pub config: DialogueConfig,
+    /// Description pairs and answers (never the predicted room).
+    pub evidence: Evidence,
+    pub phase: Phase,
+    pub asked: Vec<TypeId>,
+    pub questions_used: usize,
+    pub stage_questions: usize,
+    pub open: Option<OpenQuestion>,
+    pub transcript: Vec<Turn>,
+    /// The random policy's generator, at its position in the stream.
+    pub rng: PolicyRng,
 }
 
 pub struct Dialogue {
     model: Arc<dyn KnowledgeModel>,
-    config: DialogueConfig,
-    /// Description pairs and answers (never the predicted room).
-    evidence: Evidence,
-    stage: Stage,
-    predicted_room: Option<Feature>,
-    room: Option<StageResult>,
-    asked: Vec<TypeId>,
-    questions_used: usize,
-    stage_questions: usize,
-    open: Option<(Question, Vec<Gain>)>,
-    transcript: Vec<Turn>,
-    rng: StdRng,
+    state: DialogueState,
 }
 
 impl Dialogue {
-    /// Starts a dialogue about one object and takes its first step.
+    /// Starts a dialogue about one object and takes its first step. Every evidence pair
+    /// must exist in the model's schema.
     pub fn start(
         model: Arc<dyn KnowledgeModel>,
         evidence: Evidence,
@@ -171,32 +247,64 @@ impl Dialogue {
         if !(0.0..=1.0).contains(&config.threshold) {
             return Err(DialogueError::BadThreshold(config.threshold));
         }
-        let rng = StdRng::seed_from_u64(config.seed);
+        for item in &evidence.items {
+            model
+                .schema()
+                .check(item.feature)
+                .map_err(DialogueError::BadEvidence)?;
+        }
+        let rng = PolicyRng::seeded(config.seed);
         let mut d = Self {
             model,
-            config,
-            evidence,
-            stage: Stage::Room,
-            predicted_room: None,
-            room: None,
-            asked: Vec::new(),
-            questions_used: 0,
-            stage_questions: 0,
-            open: None,
-            transcript: Vec::new(),
-            rng,
+            state: DialogueState {
+                config,
+                evidence,
+                phase: Phase::Room,
+                asked: Vec::new(),
+                questions_used: 0,
+                stage_questions: 0,
+                open: None,
+                transcript: Vec::new(),
+                rng,
+            },
         };
         let step = d.advance()?;
         Ok((d, step))
     }
 
+    /// A dialogue from its stored state (a session store, another replica), checked
+    /// against the model's schema: every type and value id, the distributions' lengths,
+    /// the threshold. A finished dialogue (no open question) is refused: there is nothing
+    /// left to answer.
+    pub fn restore(
+        model: Arc<dyn KnowledgeModel>,
+        state: DialogueState,
+    ) -> Result<Self, DialogueError> {
+        check_state(model.schema(), &state)?;
+        Ok(Self { model, state })
+    }
+
+    /// The stored form of this dialogue.
+    pub fn state(&self) -> &DialogueState {
+        &self.state
+    }
+
+    pub fn model(&self) -> &Arc<dyn KnowledgeModel> {
+        &self.model
+    }
+
     /// The question waiting for an answer, if any.
     pub fn open_question(&self) -> Option<&Question> {
-        self.open.as_ref().map(|(q, _)| q)
+        self.state.open.as_ref().map(|o| &o.question)
     }
 
     pub fn evidence(&self) -> &Evidence {
-        &self.evidence
+        &self.state.evidence
+    }
+
+    /// The questions and answers so far.
+    pub fn transcript(&self) -> &[Turn] {
+        &self.state.transcript
     }
 
     pub fn schema(&self) -> &Schema {
@@ -205,7 +313,11 @@ impl Dialogue {
 
     /// Answers the open question and takes the next step.
     pub fn answer(&mut self, answer: Answer) -> Result<Step, DialogueError> {
-        let (question, gains) = self.open.take().ok_or(DialogueError::NoOpenQuestion)?;
+        let OpenQuestion { question, gains } = self
+            .state
+            .open
+            .take()
+            .ok_or(DialogueError::NoOpenQuestion)?;
         let schema = self.model.schema();
         let t = question.type_id;
         let mut names = Vec::new();
@@ -214,7 +326,7 @@ impl Dialogue {
                 if v.0 >= schema.num_values(t) {
                     // Put the question back: a bad index must not lose the dialogue state.
                     let type_name = question.type_name.clone();
-                    self.open = Some((question, gains));
+                    self.state.open = Some(OpenQuestion { question, gains });
                     return Err(DialogueError::BadValue {
                         type_name,
                         index: v.0,
@@ -224,23 +336,23 @@ impl Dialogue {
             for &v in values {
                 let f = Feature::new(t, v);
                 names.push(schema.value_name(f).to_string());
-                self.evidence.push(f, Origin::Answer);
+                self.state.evidence.push(f, Origin::Answer);
             }
         }
         let counts = match &answer {
             Answer::Values(v) => !v.is_empty(),
-            Answer::Unknown => self.config.unknown_counts,
+            Answer::Unknown => self.state.config.unknown_counts,
         };
         if counts {
-            self.questions_used += 1;
-            self.stage_questions += 1;
+            self.state.questions_used += 1;
+            self.state.stage_questions += 1;
         }
-        self.asked.push(t);
+        self.state.asked.push(t);
         let gains = gains
             .iter()
             .map(|g| (schema.type_name(g.type_id).to_string(), g.gain))
             .collect();
-        self.transcript.push(Turn {
+        self.state.transcript.push(Turn {
             question,
             answer: names,
             gains,
@@ -248,20 +360,27 @@ impl Dialogue {
         self.advance()
     }
 
+    fn stage(&self) -> Stage {
+        match self.state.phase {
+            Phase::Room => Stage::Room,
+            Phase::Location { .. } => Stage::Location,
+        }
+    }
+
     fn query(&self) -> TypeId {
         let s = self.model.schema();
-        match self.stage {
-            Stage::Room => s.room(),
-            Stage::Location => s.location(),
+        match self.state.phase {
+            Phase::Room => s.room(),
+            Phase::Location { .. } => s.location(),
         }
     }
 
     /// The evidence the current stage predicts from.
     fn stage_evidence(&self) -> Evidence {
-        let mut e = self.evidence.clone();
-        if self.stage == Stage::Location && self.config.iterative {
-            if let Some(room) = self.predicted_room {
-                e.push(room, Origin::Predicted);
+        let mut e = self.state.evidence.clone();
+        if let Phase::Location { predicted_room, .. } = &self.state.phase {
+            if self.state.config.iterative {
+                e.push(*predicted_room, Origin::Predicted);
             }
         }
         e
@@ -291,18 +410,18 @@ impl Dialogue {
             };
             let confidence = distribution.confidence();
             if !is_stated
-                && confidence <= self.config.threshold
-                && self.questions_used < self.config.max_questions
+                && confidence <= self.state.config.threshold
+                && self.state.questions_used < self.state.config.max_questions
             {
-                let candidates = candidate_types(schema, &evidence, &self.asked);
+                let candidates = candidate_types(schema, &evidence, &self.state.asked);
                 let choice = choose_question(
-                    self.config.policy,
+                    self.state.config.policy,
                     self.model.as_ref(),
                     &evidence,
                     query,
                     &distribution,
                     &candidates,
-                    &mut self.rng,
+                    &mut self.state.rng.0,
                 )?;
                 if let Some(choice) = choice {
                     let ft = schema.feature_type(choice.type_id);
@@ -310,20 +429,22 @@ impl Dialogue {
                         type_id: choice.type_id,
                         type_name: ft.name.clone(),
                         text: ft.question.clone(),
-                        stage: self.stage,
+                        stage: self.stage(),
                         confidence,
                         gain: choice.gain,
                         values: ft.values.iter().map(|v| v.name.clone()).collect(),
                     };
-                    self.open = Some((q.clone(), choice.gains));
+                    self.state.open = Some(OpenQuestion {
+                        question: q.clone(),
+                        gains: choice.gains,
+                    });
                     return Ok(Step::Ask(q));
                 }
             }
+            let argmax = Feature::new(query, distribution.argmax());
             let result = StageResult {
-                stage: self.stage,
-                predicted: schema
-                    .value_name(Feature::new(query, distribution.argmax()))
-                    .to_string(),
+                stage: self.stage(),
+                predicted: schema.value_name(argmax).to_string(),
                 confidence,
                 ranked: distribution
                     .ranked()
@@ -333,31 +454,88 @@ impl Dialogue {
                         probability: p,
                     })
                     .collect(),
-                distribution: Some(distribution.clone()),
+                distribution,
                 stated: is_stated,
-                questions: self.stage_questions,
+                questions: self.state.stage_questions,
             };
-            self.stage_questions = 0;
-            match self.stage {
-                Stage::Room => {
-                    self.predicted_room = Some(Feature::new(query, distribution.argmax()));
-                    self.room = Some(result);
-                    self.stage = Stage::Location;
+            self.state.stage_questions = 0;
+            match std::mem::replace(&mut self.state.phase, Phase::Room) {
+                Phase::Room => {
+                    self.state.phase = Phase::Location {
+                        room: result,
+                        predicted_room: argmax,
+                    };
                 }
-                Stage::Location => {
-                    let room = self
-                        .room
-                        .clone()
-                        .ok_or(DialogueError::Internal("location stage without a room"))?;
+                Phase::Location {
+                    room,
+                    predicted_room,
+                } => {
+                    self.state.phase = Phase::Location {
+                        room: room.clone(),
+                        predicted_room,
+                    };
                     return Ok(Step::Done(Prediction {
                         room,
                         location: result,
-                        transcript: self.transcript.clone(),
-                        questions_asked: self.questions_used,
+                        transcript: self.state.transcript.clone(),
+                        questions_asked: self.state.questions_used,
                         evidence: self.stage_evidence().describe(schema),
                     }));
                 }
             }
         }
     }
+}
+
+/// Every id in a stored dialogue exists in `schema`, every distribution has the length of
+/// its type, and the dialogue waits for an answer.
+fn check_state(schema: &Schema, state: &DialogueState) -> Result<(), DialogueError> {
+    let bad = |e: SchemaError| DialogueError::BadState(e.to_string());
+    if !(0.0..=1.0).contains(&state.config.threshold) {
+        return Err(DialogueError::BadThreshold(state.config.threshold));
+    }
+    for item in &state.evidence.items {
+        schema.check(item.feature).map_err(bad)?;
+    }
+    for &t in &state.asked {
+        schema.check_type(t).map_err(bad)?;
+    }
+    let check_result = |r: &StageResult, t: TypeId| -> Result<(), DialogueError> {
+        let n = schema.num_values(t);
+        if r.distribution.probs().len() != n {
+            return Err(DialogueError::BadState(format!(
+                "the {} distribution has {} values, type '{}' has {n}",
+                schema.type_name(t),
+                r.distribution.probs().len(),
+                schema.type_name(t)
+            )));
+        }
+        Ok(())
+    };
+    if let Phase::Location {
+        room,
+        predicted_room,
+    } = &state.phase
+    {
+        schema.check(*predicted_room).map_err(bad)?;
+        if predicted_room.type_id != schema.room() {
+            return Err(DialogueError::BadState(
+                "the predicted room is not a room".into(),
+            ));
+        }
+        check_result(room, schema.room())?;
+    }
+    let Some(open) = &state.open else {
+        return Err(DialogueError::BadState(
+            "the dialogue has no open question: it is finished".into(),
+        ));
+    };
+    schema.check_type(open.question.type_id).map_err(bad)?;
+    for g in &open.gains {
+        schema.check_type(g.type_id).map_err(bad)?;
+    }
+    for turn in &state.transcript {
+        schema.check_type(turn.question.type_id).map_err(bad)?;
+    }
+    Ok(())
 }

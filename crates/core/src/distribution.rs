@@ -3,9 +3,35 @@
 use crate::schema::ValueId;
 use serde::{Deserialize, Serialize};
 
+/// Stored as its list of probabilities; reading one back checks that it is one
+/// (finite, non-negative, summing to 1) and keeps the numbers exactly as written.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "Vec<f64>", into = "Vec<f64>")]
 pub struct Distribution {
     probs: Vec<f64>,
+}
+
+impl TryFrom<Vec<f64>> for Distribution {
+    type Error = DistributionError;
+    fn try_from(probs: Vec<f64>) -> Result<Self, Self::Error> {
+        if probs.is_empty() {
+            return Err(DistributionError::Empty);
+        }
+        if let Some(&bad) = probs.iter().find(|s| !s.is_finite() || **s < 0.0) {
+            return Err(DistributionError::BadScore(bad));
+        }
+        let total: f64 = probs.iter().sum();
+        if (total - 1.0).abs() > 1e-6 {
+            return Err(DistributionError::NotNormalised(total));
+        }
+        Ok(Self { probs })
+    }
+}
+
+impl From<Distribution> for Vec<f64> {
+    fn from(d: Distribution) -> Self {
+        d.probs
+    }
 }
 
 #[derive(Debug, thiserror::Error, PartialEq)]
@@ -14,6 +40,8 @@ pub enum DistributionError {
     Empty,
     #[error("scores must be finite and non-negative, got {0}")]
     BadScore(f64),
+    #[error("probabilities must sum to 1, these sum to {0}")]
+    NotNormalised(f64),
 }
 
 impl Distribution {

@@ -53,11 +53,24 @@ pub trait KnowledgeModel: Send + Sync {
         query: TypeId,
     ) -> Result<Vec<Distribution>, KnowledgeError>;
 
-    /// For models that choose their own clarifying questions (the paper's "Clar" variants
-    /// of LLMs): given the evidence, the query being predicted and the types that may still
-    /// be asked, the type to ask now or `None` to predict. Models without that ability
-    /// return `UnsupportedPolicy`.
-    fn choose_question(
+    /// Whether the answer depends on the evidence at all. A baseline that always says the
+    /// same (the majority value) does not, so asking it questions measures nothing.
+    fn reads_evidence(&self) -> bool {
+        true
+    }
+
+    /// Whether the model can choose its own clarifying questions
+    /// ([`KnowledgeModel::own_question`]; the paper's "Clar" variants of LLMs). Callers
+    /// ask this instead of reading the model's name.
+    fn chooses_questions(&self) -> bool {
+        false
+    }
+
+    /// For models that choose their own clarifying questions: given the evidence, the
+    /// query being predicted and the types that may still be asked, the type to ask now or
+    /// `None` to predict. Models without that ability return `UnsupportedPolicy`. (The
+    /// engine's own choice, by information gain, is `clarify::choose_question`.)
+    fn own_question(
         &self,
         _evidence: &Evidence,
         _query: TypeId,

@@ -9,11 +9,13 @@ pub mod dialogue;
 pub mod distribution;
 pub mod evidence;
 pub mod knowledge;
+pub mod metrics;
 pub mod schema;
 
 pub use clarify::{AnswerPrior, Gain, Policy};
 pub use dialogue::{
-    Answer, Dialogue, DialogueConfig, DialogueError, Prediction, Question, Stage, Step,
+    Answer, Dialogue, DialogueConfig, DialogueError, DialogueState, Phase, Prediction, Question,
+    Stage, Step,
 };
 pub use distribution::{entropy, Distribution};
 pub use evidence::{Evidence, Origin};

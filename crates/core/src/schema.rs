@@ -73,6 +73,14 @@ pub enum SchemaError {
     Toml(#[from] toml::de::Error),
     #[error("schema is invalid: {0}")]
     Invalid(String),
+    #[error("type index {0} is out of range for schema '{1}' ({2} types)")]
+    NoSuchType(usize, String, usize),
+    #[error("value index {index} is out of range for type '{type_name}' ({values} values)")]
+    NoSuchValue {
+        type_name: String,
+        index: usize,
+        values: usize,
+    },
 }
 
 /// The feature types and their values. Must contain the two target types `room` and
@@ -171,6 +179,35 @@ impl Schema {
     pub fn types(&self) -> &[FeatureType] {
         &self.types
     }
+    /// `t` when it names a type of this schema. Ids that come from outside (a stored
+    /// session, a request) pass through here before anything indexes with them.
+    pub fn check_type(&self, t: TypeId) -> Result<TypeId, SchemaError> {
+        if t.0 < self.types.len() {
+            Ok(t)
+        } else {
+            Err(SchemaError::NoSuchType(
+                t.0,
+                self.name.clone(),
+                self.types.len(),
+            ))
+        }
+    }
+
+    /// `f` when its type and value exist in this schema.
+    pub fn check(&self, f: Feature) -> Result<Feature, SchemaError> {
+        let t = self.check_type(f.type_id)?;
+        let values = self.num_values(t);
+        if f.value.0 < values {
+            Ok(f)
+        } else {
+            Err(SchemaError::NoSuchValue {
+                type_name: self.type_name(t).to_string(),
+                index: f.value.0,
+                values,
+            })
+        }
+    }
+
     pub fn type_ids(&self) -> impl Iterator<Item = TypeId> {
         (0..self.types.len()).map(TypeId)
     }

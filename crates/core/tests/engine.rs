@@ -437,17 +437,113 @@ fn stated_room_is_used_not_predicted() {
 }
 
 #[test]
-fn random_policy_is_deterministic_for_a_seed() {
-    let mut c = DialogueConfig::paper(0.99);
-    c.policy = Policy::Random;
-    c.seed = 42;
-    let first = |c: &DialogueConfig| match start(toy(colour_decides), Evidence::new(), c.clone()).1
-    {
-        Step::Ask(q) => q.type_name,
-        Step::Done(_) => panic!(),
+fn random_policy_follows_its_seed() {
+    let first = |seed: u64| {
+        let mut c = DialogueConfig::paper(0.99);
+        c.policy = Policy::Random;
+        c.seed = seed;
+        match start(toy(colour_decides), Evidence::new(), c).1 {
+            Step::Ask(q) => q.type_name,
+            Step::Done(_) => panic!("the random policy asks while unsure"),
+        }
     };
-    let a = first(&c);
-    assert_eq!(a, first(&c));
+    // The same seed, the same question...
+    assert_eq!(first(42), first(42));
+    // ...and the seed matters: three candidate types (class, colour, fullness), so 32
+    // seeds that all drew the same one would mean the seed is ignored.
+    let drawn: std::collections::BTreeSet<String> = (0..32).map(first).collect();
+    assert!(drawn.len() >= 2, "every seed asked {drawn:?}");
+}
+
+/// P(room) = (0.9, 0.1) without fullness; (0.5, 0.5) if full, (1, 0) if empty.
+fn fullness_misleads(s: &Schema, e: &Evidence, q: TypeId) -> Vec<f64> {
+    if q == s.room() {
+        match (
+            has(s, e, "fullness", "full"),
+            has(s, e, "fullness", "empty"),
+        ) {
+            (true, _) => vec![0.5, 0.5],
+            (_, true) => vec![1.0, 0.0],
+            _ => vec![0.9, 0.1],
+        }
+    } else {
+        vec![1.0; s.num_values(q)]
+    }
+}
+
+#[test]
+fn information_gain_can_be_negative_under_the_uniform_prior() {
+    // The paper's p'(v) = 1/|V| need not agree with the model: here the uniform answer
+    // prior weights "full" (which makes the room uncertain) far more than the model's
+    // prior implies. I = H(0.9, 0.1) - (1/2 H(0.5, 0.5) + 1/2 H(1, 0))
+    //   = 0.325083 - 0.346574 = -0.021491 nats.
+    let m = toy(fullness_misleads);
+    let s = m.schema().clone();
+    let e = Evidence::new();
+    let p = m.distribution(&e, s.room()).unwrap();
+    let fullness = s.type_id("fullness").unwrap();
+    let g = information_gains(
+        m.as_ref(),
+        &e,
+        s.room(),
+        &p,
+        &[fullness],
+        AnswerPrior::Uniform,
+    )
+    .unwrap();
+    let expected = -(0.9f64 * 0.9f64.ln() + 0.1 * 0.1f64.ln()) - 0.5 * 2f64.ln();
+    assert!((g[0].gain - expected).abs() < 1e-12, "{g:?}");
+    assert!((g[0].gain - -0.021491).abs() < 1e-6);
+    // A question that can only lose is never asked.
+    assert_eq!(most_informative(&g), None);
+}
+
+#[test]
+fn a_dialogue_state_round_trips_and_bad_ids_are_refused() {
+    let m = toy(colour_decides);
+    let s = m.schema().clone();
+    let e = Evidence::from_features([s.feature("class", "cup").unwrap()]);
+    let (d, step) = start(m.clone(), e, DialogueConfig::paper(0.65));
+    assert!(matches!(step, Step::Ask(_)));
+    let json = serde_json::to_string(d.state()).unwrap();
+    let state: DialogueState = serde_json::from_str(&json).unwrap();
+    let mut back = Dialogue::restore(m.clone(), state).unwrap();
+    let red = s.value_id(s.type_id("colour").unwrap(), "red").unwrap();
+    let Step::Done(p) = back.answer(Answer::Values(vec![red])).unwrap() else {
+        panic!("one answer decides")
+    };
+    assert_eq!(p.room.predicted, "kitchen");
+    // A value index past the type's values, as a corrupted store might hold it.
+    let mut bad: serde_json::Value = serde_json::from_str(&json).unwrap();
+    bad["evidence"]["items"][0]["feature"]["value"] = serde_json::json!(7);
+    let bad: DialogueState = serde_json::from_value(bad).unwrap();
+    assert!(matches!(
+        Dialogue::restore(m.clone(), bad),
+        Err(DialogueError::BadState(_))
+    ));
+    // So is a type index past the schema's types, in the open question.
+    let mut bad: serde_json::Value = serde_json::from_str(&json).unwrap();
+    bad["open"]["question"]["type_id"] = serde_json::json!(99);
+    let bad: DialogueState = serde_json::from_value(bad).unwrap();
+    assert!(matches!(
+        Dialogue::restore(m, bad),
+        Err(DialogueError::BadState(_))
+    ));
+}
+
+#[test]
+fn evidence_outside_the_schema_is_refused_at_start() {
+    let m = toy(colour_decides);
+    let e = Evidence::from_features([Feature::new(TypeId(0), ValueId(5))]);
+    assert!(matches!(
+        Dialogue::start(m.clone(), e, DialogueConfig::paper(0.65)),
+        Err(DialogueError::BadEvidence(_))
+    ));
+    let e = Evidence::from_features([Feature::new(TypeId(42), ValueId(0))]);
+    assert!(matches!(
+        Dialogue::start(m, e, DialogueConfig::paper(0.65)),
+        Err(DialogueError::BadEvidence(_))
+    ));
 }
 
 #[test]
@@ -467,8 +563,9 @@ mod properties {
     use proptest::prelude::*;
 
     proptest! {
-        /// Information gain under a uniform prior is never negative for a model whose
-        /// prior is the average of its posteriors, and entropy is bounded by ln n.
+        /// Entropy lies in [0, ln n] and probabilities sum to 1. (Information gain is not
+        /// bounded below under the paper's uniform answer prior: see
+        /// `information_gain_can_be_negative_under_the_uniform_prior`.)
         #[test]
         fn entropy_is_bounded(scores in proptest::collection::vec(0.0f64..10.0, 1..12)) {
             let d = Distribution::from_scores(scores.clone()).unwrap();
@@ -477,6 +574,35 @@ mod properties {
             prop_assert!(h <= (scores.len() as f64).ln() + 1e-9);
             let total: f64 = d.probs().iter().sum();
             prop_assert!((total - 1.0).abs() < 1e-9);
+        }
+
+        /// Under the model's own answer prior, a model whose prior is the p'-weighted mean
+        /// of its posteriors (a coherent one) never expects to lose: H is concave, so
+        /// H(sum p' P_v) >= sum p' H(P_v).
+        #[test]
+        fn coherent_gain_is_never_negative(a in 0.01f64..0.99, r1 in 0.0f64..1.0, r2 in 0.0f64..1.0) {
+            let rule = move |s: &Schema, e: &Evidence, q: TypeId| -> Vec<f64> {
+                let full = vec![r1, 1.0 - r1];
+                let empty = vec![r2, 1.0 - r2];
+                if q == s.room() {
+                    match (has(s, e, "fullness", "full"), has(s, e, "fullness", "empty")) {
+                        (true, _) => full,
+                        (_, true) => empty,
+                        _ => vec![a * r1 + (1.0 - a) * r2, a * (1.0 - r1) + (1.0 - a) * (1.0 - r2)],
+                    }
+                } else if q == s.type_id("fullness").unwrap() {
+                    vec![a, 1.0 - a]
+                } else {
+                    vec![1.0; s.num_values(q)]
+                }
+            };
+            let m = FnModel::new(rule);
+            let s = m.schema().clone();
+            let e = Evidence::new();
+            let p = m.distribution(&e, s.room()).unwrap();
+            let fullness = s.type_id("fullness").unwrap();
+            let g = information_gains(&m, &e, s.room(), &p, &[fullness], AnswerPrior::Model).unwrap();
+            prop_assert!(g[0].gain >= -1e-12, "{:?}", g);
         }
 
         /// The dialogue never asks more than the budget, whatever the answers.
@@ -499,6 +625,29 @@ mod properties {
             prop_assert!(p.questions_asked <= budget);
             let total: f64 = p.room.ranked.iter().map(|r| r.probability).sum();
             prop_assert!((total - 1.0).abs() < 1e-9);
+        }
+    }
+}
+
+#[test]
+fn a_restored_dialogue_continues_the_random_stream() {
+    let mut c = DialogueConfig::paper(0.99);
+    c.policy = Policy::Random;
+    c.max_questions = 3;
+    c.unknown_counts = true;
+    for seed in 0..8 {
+        c.seed = seed;
+        let (mut straight, _) = start(toy(colour_decides), Evidence::new(), c.clone());
+        let (stored, _) = start(toy(colour_decides), Evidence::new(), c.clone());
+        let json = serde_json::to_string(stored.state()).unwrap();
+        let mut back =
+            Dialogue::restore(toy(colour_decides), serde_json::from_str(&json).unwrap()).unwrap();
+        for _ in 0..2 {
+            assert_eq!(
+                straight.answer(Answer::Unknown).unwrap(),
+                back.answer(Answer::Unknown).unwrap(),
+                "seed {seed}"
+            );
         }
     }
 }

@@ -2,7 +2,11 @@
 //!
 //! One instance per (object, room, receptacle) row with any `correct` or `misplaced`
 //! votes, weighted by (w_c * correct + w_m * misplaced) / annotators (weights in the
-//! mapping file). Receptacles map to a location, and those that are themselves reference
+//! mapping file), divided by the number of receptacles the source lists for that room.
+//! Without that division every object inherits the source's layout as room knowledge: the
+//! annotators judged 16 kitchen and 14 living-room receptacles but 2 in the garage, so a
+//! hammer accepted almost everywhere came out a living-room object. Divided, an object's
+//! mass in a room is the mean plausibility of its receptacles there. Receptacles map to a location, and those that are themselves reference
 //! objects (bed, sofa, sink, ...) also give a reference object. Rooms outside the schema
 //! (closet, lobby, ...) leave the room out but keep the location. Rows that give no
 //! feature besides the class are dropped, and counted as such.
@@ -47,6 +51,9 @@ pub fn read(
     let annotators = mapping.number("annotators", 10.0).max(1.0);
     let bar = progress.spinner("housekeep rows");
     let mut out = Vec::new();
+    let mut receptacles: std::collections::HashMap<(String, String), f64> =
+        std::collections::HashMap::new();
+    let mut rooms_of: Vec<(String, String)> = Vec::new();
     let mut only_class = 0usize;
     for (i, row) in reader.records().enumerate() {
         bar.inc(1);
@@ -72,11 +79,14 @@ pub fn read(
                 continue;
             }
         };
+        let (obj, room, recep) = (field(c_obj), field(c_room), field(c_recep));
+        *receptacles
+            .entry((obj.to_string(), room.to_string()))
+            .or_default() += 1.0;
         let weight = (w_c * ok as f64 + w_m * mis as f64) / annotators;
         if weight <= 0.0 {
             continue;
         }
-        let (obj, room, recep) = (field(c_obj), field(c_room), field(c_recep));
         let mut f = Vec::new();
         match mapping.get("rooms", room) {
             Some(r) => f.push(("room".to_string(), r.to_string())),
@@ -113,6 +123,7 @@ pub fn read(
             only_class += 1;
             continue;
         }
+        rooms_of.push((obj.to_string(), room.to_string()));
         out.push(RawRecord {
             source: SOURCE,
             source_id: format!("{obj}/{room}/{recep}"),
@@ -122,6 +133,9 @@ pub fn read(
         });
     }
     bar.finish();
+    for (r, key) in out.iter_mut().zip(&rooms_of) {
+        r.weight /= receptacles.get(key).copied().unwrap_or(1.0).max(1.0);
+    }
     if only_class > 0 {
         report.skip(format!(
             "{}: {only_class} voted rows mapped to a class only (room and receptacle outside the schema)",

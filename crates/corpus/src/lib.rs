@@ -18,6 +18,7 @@ pub mod tidybot;
 pub mod vicomte;
 pub mod visual_genome;
 pub mod vocabulary;
+pub mod weights;
 
 use clarifind_core::corpus::{InstanceRecord, Split};
 use clarifind_core::Schema;

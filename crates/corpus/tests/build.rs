@@ -152,9 +152,11 @@ fn every_source_maps_its_fixture() {
     assert_eq!(un["scene group (no room label)"]["robothor"], 1);
     assert!(!r.iter().any(|x| x.source_id.starts_with("robothor")));
 
-    // Housekeep: vote weights, room-specific table mapping, receptacle references.
+    // Housekeep: vote weights, shared among the room's receptacles (the fork's kitchen has
+    // two readable rows: counter and table), room-specific table mapping, receptacle
+    // references.
     let fork = find(r, "housekeep", "fork/kitchen/counter");
-    assert!((fork.weight - 0.9).abs() < 1e-12);
+    assert!((fork.weight - 0.9 / 2.0 * source_weight("housekeep")).abs() < 1e-12);
     assert_eq!(
         feats(find(r, "housekeep", "fork/kitchen/table")),
         vec!["class=fork", "location=kitchen table", "room=kitchen"]
@@ -171,7 +173,11 @@ fn every_source_maps_its_fixture() {
         feats(find(r, "housekeep", "laptop/bedroom/bed")),
         vec!["class=laptop", "reference object=bed", "room=bedroom"]
     );
-    assert!((find(r, "housekeep", "laptop/bedroom/bed").weight - 0.7).abs() < 1e-12);
+    assert!(
+        (find(r, "housekeep", "laptop/bedroom/bed").weight - 0.7 * source_weight("housekeep"))
+            .abs()
+            < 1e-12
+    );
     assert!(b.report.unmapped["housekeep"]["object"].contains_key("action figure"));
     assert!(b.report.unmapped["housekeep"]["room"].contains_key("closet"));
     assert!(
@@ -184,9 +190,20 @@ fn every_source_maps_its_fixture() {
     );
 
     // ViComTe: class-level proportions, merged classes (mug + cup) and materials (iron -> metal).
-    assert!((find(r, "vicomte", "colour/fork/silver").weight - 0.75).abs() < 1e-12);
-    assert!((find(r, "vicomte", "colour/cup/white").weight - 0.6).abs() < 1e-12);
-    assert!((find(r, "vicomte", "material/fork/metal").weight - 25.0 / 30.0).abs() < 1e-12);
+    assert!(
+        (find(r, "vicomte", "colour/fork/silver").weight - (0.75) * source_weight("vicomte")).abs()
+            < 1e-12
+    );
+    assert!(
+        (find(r, "vicomte", "colour/cup/white").weight - (0.6) * source_weight("vicomte")).abs()
+            < 1e-12
+    );
+    assert!(
+        (find(r, "vicomte", "material/fork/metal").weight
+            - (25.0 / 30.0) * source_weight("vicomte"))
+        .abs()
+            < 1e-12
+    );
     assert!(
         !r.iter().any(|x| x.source_id.starts_with("colour/clock")),
         "below min_count"

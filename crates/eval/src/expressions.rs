@@ -10,8 +10,8 @@
 
 use crate::pickle::{read_object_features, ObjectFeatureTable, PickleError};
 use clarifind_core::{
-    Answer, AnswerPrior, Dialogue, DialogueConfig, DialogueError, Evidence, KnowledgeModel, Policy,
-    Question, Schema, Step, TypeId, ValueId,
+    Answer, AnswerPrior, DialogueConfig, DialogueError, Evidence, KnowledgeModel, Policy, Question,
+    Schema, Step, TypeId, ValueId,
 };
 use clarifind_parse::Parser;
 use serde::{Deserialize, Serialize};
@@ -442,38 +442,8 @@ pub fn parse_expressions(
     out
 }
 
-/// HIT@1 / HIT@3 over the expressions that have a truth for the target.
-#[derive(Debug, Clone, Copy, Default, Serialize, PartialEq)]
-pub struct HitScores {
-    pub n: usize,
-    pub hit1: f64,
-    pub hit3: f64,
-}
-
-#[derive(Default)]
-struct HitCount {
-    n: usize,
-    h1: usize,
-    h3: usize,
-}
-
-impl HitCount {
-    fn add(&mut self, rank: Option<usize>) {
-        if let Some(r) = rank {
-            self.n += 1;
-            self.h1 += usize::from(r <= 1);
-            self.h3 += usize::from(r <= 3);
-        }
-    }
-    fn scores(&self) -> HitScores {
-        let d = self.n.max(1) as f64;
-        HitScores {
-            n: self.n,
-            hit1: self.h1 as f64 / d,
-            hit3: self.h3 as f64 / d,
-        }
-    }
-}
+use clarifind_core::metrics::HitCounter;
+pub use clarifind_core::metrics::HitScores;
 
 /// What happened with one expression.
 #[derive(Debug, Clone, Serialize)]
@@ -485,6 +455,9 @@ pub struct ExpressionOutcome {
     pub location_rank: Option<usize>,
     pub predicted_room: String,
     pub predicted_location: String,
+    /// Confidence of the final room and location predictions.
+    pub room_confidence: f64,
+    pub location_confidence: f64,
     pub questions: usize,
     /// Question types asked, with the answers ("" = don't know).
     pub asked: Vec<(String, String)>,
@@ -509,44 +482,68 @@ pub struct ConditionResult {
     pub room: HitScores,
     pub location: HitScores,
     pub mean_questions: f64,
+    /// Expressions whose object has no true room / location to score against (the
+    /// dataset gives none): counted here, in no HIT@k.
+    pub unscored: Unscored,
     pub per_object: Vec<ObjectScores>,
     pub outcomes: Vec<ExpressionOutcome>,
+}
+
+#[derive(Debug, Clone, Copy, Default, Serialize, PartialEq)]
+pub struct Unscored {
+    pub room: usize,
+    pub location: usize,
 }
 
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
     #[error(transparent)]
     Dialogue(#[from] DialogueError),
+    #[error(transparent)]
+    Session(#[from] clarifind_session::SessionError),
     #[error("model '{model}' uses schema '{model_schema}', the parser '{parser_schema}'")]
     SchemaMismatch {
         model: String,
         model_schema: String,
         parser_schema: String,
     },
+    #[error("expression at line {1} is about object {0}, which the dataset does not hold")]
+    UnknownObject(u32, usize),
     #[error("the dialogue asked more than {0} questions; the budget is broken")]
     Runaway(usize),
 }
 
-fn best_rank(
-    dist: Option<&clarifind_core::Distribution>,
-    truth: Option<&[ValueId]>,
-) -> Option<usize> {
-    let (d, t) = (dist?, truth?);
-    t.iter().map(|&v| d.pessimistic_rank(v)).min()
-}
-
-/// Runs one dialogue for one expression with the simulated user.
+/// Runs one dialogue for one expression with the simulated user: the same
+/// [`Session`](clarifind_session::Session) a person at `clarifind ask` meets, reading the
+/// expression's text, with the protocol's options (lenient parsing, stated places dropped
+/// unless `use_stated_places`).
 pub fn run_expression(
     model: &Arc<dyn KnowledgeModel>,
+    parser: &Arc<Parser>,
     expression: &ParsedExpression,
     truth: &ObjectTruth,
     config: DialogueConfig,
+    use_stated_places: bool,
 ) -> Result<ExpressionOutcome, RunError> {
+    use clarifind_session::{Session, SessionOptions, StatedPlaces};
     let schema = model.schema();
     let user = SimulatedUser { truth };
     let limit = schema.types().len() + config.max_questions + 1;
-    let (mut dialogue, mut step) =
-        Dialogue::start(Arc::clone(model), expression.evidence.clone(), config)?;
+    let options = SessionOptions {
+        dialogue: config,
+        stated_places: if use_stated_places {
+            StatedPlaces::Use
+        } else {
+            StatedPlaces::Drop
+        },
+        lenient: true,
+    };
+    let (mut session, mut step) = Session::start(
+        Arc::clone(model),
+        Arc::clone(parser),
+        &expression.text,
+        options,
+    )?;
     let mut turns = 0;
     let prediction = loop {
         match step {
@@ -556,20 +553,24 @@ pub fn run_expression(
                 if turns > limit {
                     return Err(RunError::Runaway(limit));
                 }
-                step = dialogue.answer(user.answer(&q))?;
+                step = session.respond(user.answer(&q))?;
             }
         }
+    };
+    let rank = |r: &clarifind_core::dialogue::StageResult, t| {
+        truth
+            .values(t)
+            .and_then(|v| clarifind_core::metrics::best_rank(r.distribution(), v))
     };
     Ok(ExpressionOutcome {
         object: expression.object,
         line: expression.line,
-        room_rank: best_rank(prediction.room.distribution(), truth.values(schema.room())),
-        location_rank: best_rank(
-            prediction.location.distribution(),
-            truth.values(schema.location()),
-        ),
+        room_rank: rank(&prediction.room, schema.room()),
+        location_rank: rank(&prediction.location, schema.location()),
         predicted_room: prediction.room.predicted.clone(),
         predicted_location: prediction.location.predicted.clone(),
+        room_confidence: prediction.room.confidence,
+        location_confidence: prediction.location.confidence,
         questions: prediction.questions_asked,
         asked: prediction
             .transcript
@@ -587,9 +588,10 @@ pub fn evaluate_expressions(
     expressions: &[ParsedExpression],
     condition: Condition,
     options: &ExpressionOptions,
-    parser_schema: &Schema,
+    parser: &Arc<Parser>,
     progress: &mut dyn FnMut(),
 ) -> Result<ConditionResult, RunError> {
+    let parser_schema = parser.schema();
     if model.schema().signature() != parser_schema.signature() {
         return Err(RunError::SchemaMismatch {
             model: model.name(),
@@ -602,22 +604,34 @@ pub fn evaluate_expressions(
         .unwrap_or_else(|| model.default_threshold());
     let mut outcomes = Vec::with_capacity(expressions.len());
     for (i, e) in expressions.iter().enumerate() {
-        let Some(object) = dataset.object(e.object) else {
-            continue;
-        };
+        let object = dataset
+            .object(e.object)
+            .ok_or(RunError::UnknownObject(e.object, e.line))?;
         let mut config = condition.config(options, threshold);
         // One seed per expression, so the random condition does not depend on the order.
         config.seed = options.seed.wrapping_add(i as u64);
-        outcomes.push(run_expression(model, e, &object.truth, config)?);
+        outcomes.push(run_expression(
+            model,
+            parser,
+            e,
+            &object.truth,
+            config,
+            options.use_stated_places,
+        )?);
         progress();
     }
+    // Each expression counts once (unweighted), as in the paper's tables.
     let summarise = |items: &[&ExpressionOutcome]| {
-        let mut room = HitCount::default();
-        let mut location = HitCount::default();
+        let mut room = HitCounter::new();
+        let mut location = HitCounter::new();
         let mut questions = 0usize;
         for o in items {
-            room.add(o.room_rank);
-            location.add(o.location_rank);
+            if let Some(r) = o.room_rank {
+                room.add_rank(r, o.room_confidence, 1.0);
+            }
+            if let Some(r) = o.location_rank {
+                location.add_rank(r, o.location_confidence, 1.0);
+            }
             questions += o.questions;
         }
         (
@@ -645,6 +659,13 @@ pub fn evaluate_expressions(
             }
         })
         .collect();
+    let unscored = Unscored {
+        room: outcomes.iter().filter(|o| o.room_rank.is_none()).count(),
+        location: outcomes
+            .iter()
+            .filter(|o| o.location_rank.is_none())
+            .count(),
+    };
     Ok(ConditionResult {
         model: model.name(),
         condition,
@@ -653,6 +674,7 @@ pub fn evaluate_expressions(
         room,
         location,
         mean_questions,
+        unscored,
         per_object,
         outcomes,
     })

@@ -16,31 +16,8 @@ use clarifind_core::corpus::{Instance, Split};
 use clarifind_core::{Evidence, KnowledgeError, KnowledgeModel, TypeId};
 use serde::Serialize;
 
-/// Mean and standard deviation (weighted).
-#[derive(Debug, Clone, Copy, Default, Serialize, PartialEq)]
-pub struct MeanStd {
-    pub mean: f64,
-    pub std: f64,
-    pub n: usize,
-}
-
-fn mean_std(values: &[(f64, f64)]) -> MeanStd {
-    let w: f64 = values.iter().map(|v| v.1).sum();
-    if w <= 0.0 {
-        return MeanStd::default();
-    }
-    let mean = values.iter().map(|(x, wt)| x * wt).sum::<f64>() / w;
-    let var = values
-        .iter()
-        .map(|(x, wt)| wt * (x - mean).powi(2))
-        .sum::<f64>()
-        / w;
-    MeanStd {
-        mean,
-        std: var.sqrt(),
-        n: values.len(),
-    }
-}
+use clarifind_core::metrics::HitCounter;
+pub use clarifind_core::metrics::MeanStd;
 
 #[derive(Debug, Clone, Default, Serialize, PartialEq)]
 pub struct TargetEval {
@@ -66,6 +43,26 @@ pub struct CorpusEval {
     pub split: String,
     pub room: TargetEval,
     pub location: TargetEval,
+}
+
+impl TargetEval {
+    pub fn scores(&self) -> clarifind_core::metrics::HitScores {
+        clarifind_core::metrics::HitScores {
+            n: self.instances,
+            hit1: self.hit1,
+            hit3: self.hit3,
+        }
+    }
+}
+
+impl CorpusEval {
+    /// Room and location HIT@k, as training's validation reads them.
+    pub fn scores(&self) -> clarifind_core::metrics::StageScores {
+        clarifind_core::metrics::StageScores {
+            room: self.room.scores(),
+            location: self.location.scores(),
+        }
+    }
 }
 
 const BATCH: usize = 256;
@@ -128,37 +125,23 @@ fn evaluate_target(
     drop: &[TypeId],
 ) -> Result<TargetEval, KnowledgeError> {
     let rows = protocol_rows(instances, target, drop);
-    let mut hits1 = 0.0;
-    let mut hits3 = 0.0;
-    let mut total = 0.0;
-    let mut correct = Vec::new();
-    let mut incorrect = Vec::new();
+    let mut hits = HitCounter::new();
     for chunk in rows.chunks(BATCH) {
         let evidence: Vec<Evidence> = chunk.iter().map(|r| r.0.clone()).collect();
         let dists = model.distributions(&evidence, target)?;
         for ((_, truths, w), d) in chunk.iter().zip(&dists) {
-            // An instance with several true values (rare) counts a hit for any of them.
-            let h1 = truths.iter().any(|&t| d.hit_at(t, 1));
-            let h3 = truths.iter().any(|&t| d.hit_at(t, 3));
-            total += w;
-            if h1 {
-                hits1 += w;
-                correct.push((d.confidence(), *w));
-            } else {
-                incorrect.push((d.confidence(), *w));
-            }
-            if h3 {
-                hits3 += w;
-            }
+            // An instance with several true values (rare) counts a hit for any of them;
+            // protocol rows always have at least one.
+            hits.add(d, truths, *w);
         }
     }
-    let denom = if total > 0.0 { total } else { 1.0 };
+    let scores = hits.scores();
     Ok(TargetEval {
         instances: rows.len(),
-        hit1: hits1 / denom,
-        hit3: hits3 / denom,
-        confidence_correct: mean_std(&correct),
-        confidence_incorrect: mean_std(&incorrect),
+        hit1: scores.hit1,
+        hit3: scores.hit3,
+        confidence_correct: hits.confidence_correct(),
+        confidence_incorrect: hits.confidence_incorrect(),
     })
 }
 
@@ -208,6 +191,9 @@ impl Majority {
 impl KnowledgeModel for Majority {
     fn name(&self) -> String {
         "majority".into()
+    }
+    fn reads_evidence(&self) -> bool {
+        false
     }
     fn schema(&self) -> &clarifind_core::Schema {
         &self.schema

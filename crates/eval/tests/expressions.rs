@@ -143,7 +143,8 @@ fn hit_scores_use_pessimistic_ties_and_answers_change_predictions() {
     let tmp = upstream_layout();
     let schema = Schema::default_schema();
     let ds = load(tmp.path());
-    let parsed = parse_expressions(&ds, &Parser::new(&schema), false);
+    let parser = Arc::new(Parser::new(&schema));
+    let parsed = parse_expressions(&ds, &parser, false);
     let model: Arc<dyn KnowledgeModel> = Arc::new(Scripted {
         schema: schema.clone(),
     });
@@ -154,7 +155,7 @@ fn hit_scores_use_pessimistic_ties_and_answers_change_predictions() {
             &parsed,
             c,
             &ExpressionOptions::default(),
-            &schema,
+            &parser,
             &mut || {},
         )
         .unwrap()
@@ -168,6 +169,9 @@ fn hit_scores_use_pessimistic_ties_and_answers_change_predictions() {
     // Only the cup has a location (counter); without "dirty" the model says floor.
     assert_eq!(base.location.n, 3);
     assert_eq!(base.location.hit1, 0.0);
+    // The book's two expressions have no true location: counted as unscored, not lost.
+    assert_eq!(base.unscored.location, 2);
+    assert_eq!(base.unscored.room, 0);
     assert_eq!(base.mean_questions, 0.0);
     let inf = run(Condition::Informative);
     // Every gain but cleanliness' is zero, so cleanliness is asked; "dirty" moves the cup

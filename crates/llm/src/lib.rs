@@ -211,7 +211,11 @@ impl KnowledgeModel for LlmModel {
             .collect()
     }
 
-    fn choose_question(
+    fn chooses_questions(&self) -> bool {
+        true
+    }
+
+    fn own_question(
         &self,
         evidence: &Evidence,
         query: TypeId,

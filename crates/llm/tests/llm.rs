@@ -304,11 +304,11 @@ fn the_model_chooses_a_question_or_to_predict() {
     let cands = [s.type_id("material").unwrap(), s.type_id("colour").unwrap()];
     let ask = fixed(&s, 1, LlmConfig::default());
     assert_eq!(
-        ask.choose_question(&e, s.room(), &cands).unwrap(),
+        ask.own_question(&e, s.room(), &cands).unwrap(),
         Some(cands[1])
     );
     let predict = fixed(&s, 2, LlmConfig::default());
-    assert_eq!(predict.choose_question(&e, s.room(), &cands).unwrap(), None);
+    assert_eq!(predict.own_question(&e, s.room(), &cands).unwrap(), None);
 }
 
 /// An engine that knows the answer: it reads the options and puts 0.9 on the room the

@@ -18,7 +18,7 @@ use clarifind_neural::init::{default_rule, initialise};
 use clarifind_neural::nalp::NalpConfig;
 use clarifind_neural::transformer::TransformerConfig;
 use clarifind_neural::tucker::TuckerConfig;
-use clarifind_neural::{ModelKind, Network};
+use clarifind_neural::{Network, NetworkKind};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use rand::SeedableRng;
 use std::path::Path;
@@ -52,11 +52,11 @@ fn schemas() -> [(&'static str, Schema); 2] {
     ]
 }
 
-fn network(kind: ModelKind, s: &Schema) -> AnyNetwork {
+fn network(kind: NetworkKind, s: &Schema) -> AnyNetwork {
     let cfg = match kind {
-        ModelKind::Transformer => serde_json::to_value(TransformerConfig::default()),
-        ModelKind::Nalp => serde_json::to_value(NalpConfig::default()),
-        ModelKind::Tucker => serde_json::to_value(TuckerConfig::default()),
+        NetworkKind::Transformer => serde_json::to_value(TransformerConfig::default()),
+        NetworkKind::Nalp => serde_json::to_value(NalpConfig::default()),
+        NetworkKind::Tucker => serde_json::to_value(TuckerConfig::default()),
     }
     .expect("configs serialise");
     let net = AnyNetwork::build(kind, s, &cfg, 0.5).expect("default config builds");
@@ -77,7 +77,7 @@ fn information_gain_decision(cr: &mut Criterion) {
     let mut g = cr.benchmark_group("information_gain_decision");
     g.sample_size(20);
     for (label, s) in schemas() {
-        let net = network(ModelKind::Transformer, &s);
+        let net = network(NetworkKind::Transformer, &s);
         let model = net.as_model();
         // "the silver fork": class and colour known; room unknown.
         let evidence = Evidence::from_features([
@@ -148,7 +148,11 @@ fn training_throughput(cr: &mut Criterion) {
             .iter()
             .filter(|i| i.split.is_none_or(|x| x == Split::Train))
             .collect();
-        for kind in [ModelKind::Transformer, ModelKind::Tucker, ModelKind::Nalp] {
+        for kind in [
+            NetworkKind::Transformer,
+            NetworkKind::Tucker,
+            NetworkKind::Nalp,
+        ] {
             let net = network(kind, &s);
             let mut adam = Adam::new(net.parameters(), 1e-4, 1.0).expect("adam");
             let mut rng = rand::rngs::StdRng::seed_from_u64(0);

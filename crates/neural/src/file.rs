@@ -19,19 +19,47 @@ pub const VERSION: u32 = 1;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
-pub enum ModelKind {
+pub enum NetworkKind {
     Transformer,
     Nalp,
     Tucker,
 }
 
-impl ModelKind {
+impl NetworkKind {
+    pub const ALL: [NetworkKind; 3] = [
+        NetworkKind::Transformer,
+        NetworkKind::Nalp,
+        NetworkKind::Tucker,
+    ];
+
     pub fn name(self) -> &'static str {
         match self {
-            ModelKind::Transformer => "transformer",
-            ModelKind::Nalp => "nalp",
-            ModelKind::Tucker => "tucker",
+            NetworkKind::Transformer => "transformer",
+            NetworkKind::Nalp => "nalp",
+            NetworkKind::Tucker => "tucker",
         }
+    }
+
+    /// The learning rate each network trains with unless told otherwise: LINK's 1e-4 for
+    /// the Transformer; for NaLP and TuckER the rates at which their validation score
+    /// rises within the epoch budget on this corpus (docs/models.md).
+    pub fn default_learning_rate(self) -> f64 {
+        match self {
+            NetworkKind::Transformer => 1e-4,
+            NetworkKind::Nalp => 1e-3,
+            NetworkKind::Tucker => 5e-4,
+        }
+    }
+
+    /// The network's default hyper-parameters, as the JSON its file stores.
+    pub fn default_config(self) -> serde_json::Value {
+        let v = match self {
+            NetworkKind::Transformer => serde_json::to_value(TransformerConfig::default()),
+            NetworkKind::Nalp => serde_json::to_value(NalpConfig::default()),
+            NetworkKind::Tucker => serde_json::to_value(TuckerConfig::default()),
+        };
+        // Plain structs of numbers and booleans always serialise.
+        v.unwrap_or(serde_json::Value::Null)
     }
 }
 
@@ -39,7 +67,7 @@ impl ModelKind {
 pub struct NeuralFile {
     pub format: String,
     pub version: u32,
-    pub kind: ModelKind,
+    pub kind: NetworkKind,
     /// The schema the model was trained on, embedded so the file stands alone.
     pub schema: String,
     pub schema_signature: String,
@@ -61,7 +89,7 @@ pub enum AnyNetwork {
 
 impl AnyNetwork {
     pub fn build(
-        kind: ModelKind,
+        kind: NetworkKind,
         schema: &Schema,
         config: &serde_json::Value,
         threshold: f64,
@@ -71,15 +99,15 @@ impl AnyNetwork {
             message: format!("{} configuration: {e}", kind.name()),
         };
         Ok(match kind {
-            ModelKind::Transformer => {
+            NetworkKind::Transformer => {
                 let c: TransformerConfig = serde_json::from_value(config.clone()).map_err(bad)?;
                 AnyNetwork::Transformer(Transformer::new(schema, c, threshold)?)
             }
-            ModelKind::Nalp => {
+            NetworkKind::Nalp => {
                 let c: NalpConfig = serde_json::from_value(config.clone()).map_err(bad)?;
                 AnyNetwork::Nalp(Nalp::new(schema, c, threshold)?)
             }
-            ModelKind::Tucker => {
+            NetworkKind::Tucker => {
                 let c: TuckerConfig = serde_json::from_value(config.clone()).map_err(bad)?;
                 AnyNetwork::Tucker(Tucker::new(schema, c, threshold)?)
             }

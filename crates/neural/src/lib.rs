@@ -21,8 +21,8 @@ pub mod train;
 pub mod transformer;
 pub mod tucker;
 
-pub use file::{load, ModelKind, NeuralFile};
-pub use train::{train, TrainConfig, TrainReport};
+pub use file::{load, NetworkKind, NeuralFile};
+pub use train::{train, TrainConfig, TrainReport, Validation};
 
 #[derive(Debug, thiserror::Error)]
 pub enum NeuralError {

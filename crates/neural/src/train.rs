@@ -1,12 +1,14 @@
 //! The training loop shared by every network: seeded shuffling, Adam with clipping,
-//! per-epoch validation HIT@1/@3 on the corpus validation split, early stopping, and
-//! checkpoints that resume exactly where training stopped.
+//! per-epoch validation HIT@1/@3 (scored by the caller's [`Validation`], so that this
+//! crate needs the engine only), early stopping, and checkpoints that resume exactly where
+//! training stopped.
 
 use crate::adam::Adam;
 use crate::{Network, NeuralError, Result};
 use candle_core::Tensor;
 use clarifind_core::corpus::{Instance, Split};
-use clarifind_eval::evaluate_corpus;
+use clarifind_core::metrics::StageScores;
+use clarifind_core::{KnowledgeError, KnowledgeModel};
 use rand::rngs::StdRng;
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
@@ -70,6 +72,27 @@ pub trait Observer {
 
 impl Observer for () {}
 
+/// Scores the network after each epoch. The command line scores the corpus validation
+/// split with `clarifind_eval`; any closure over a model will do.
+pub trait Validation {
+    fn validate(
+        &mut self,
+        model: &dyn KnowledgeModel,
+    ) -> std::result::Result<StageScores, KnowledgeError>;
+}
+
+impl<F> Validation for F
+where
+    F: FnMut(&dyn KnowledgeModel) -> std::result::Result<StageScores, KnowledgeError>,
+{
+    fn validate(
+        &mut self,
+        model: &dyn KnowledgeModel,
+    ) -> std::result::Result<StageScores, KnowledgeError> {
+        self(model)
+    }
+}
+
 #[derive(Debug, Clone, Serialize, Deserialize)]
 struct CheckpointMeta {
     kind: String,
@@ -107,10 +130,12 @@ fn restore<N: Network>(net: &N, prefix: &str, tensors: &HashMap<String, Tensor>)
     Ok(())
 }
 
-/// Trains `net` on the corpus instances of the training split, validating on the
-/// validation split after each epoch, and leaves the best epoch's weights in `net`.
+/// Trains `net` on the corpus instances of the training split, scoring it with
+/// `validation` after each epoch, and leaves the best epoch's weights in `net`.
 /// With `checkpoint`, state is written after every epoch and picked up again when the
 /// files exist (same kind and configuration required).
+// Each argument is an independent input of a run; a struct would only rename them.
+#[allow(clippy::too_many_arguments)]
 pub fn train<N: Network>(
     net: &mut N,
     kind: &str,
@@ -118,6 +143,7 @@ pub fn train<N: Network>(
     instances: &[Instance],
     cfg: &TrainConfig,
     checkpoint: Option<&Path>,
+    validation: &mut dyn Validation,
     observer: &mut dyn Observer,
 ) -> Result<TrainReport> {
     if cfg.batch_size == 0 {
@@ -212,7 +238,7 @@ pub fn train<N: Network>(
             total += value;
             observer.batch_done(value);
         }
-        let eval = evaluate_corpus(&*net, instances, Split::Validation)?;
+        let eval = validation.validate(&*net)?;
         let record = EpochRecord {
             epoch: epoch + 1,
             loss: total / batches.max(1) as f64,

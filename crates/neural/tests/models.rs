@@ -8,7 +8,7 @@ use clarifind_core::{Evidence, KnowledgeModel, Schema};
 use clarifind_neural::file::{load, save, AnyNetwork, NeuralFile, FORMAT, VERSION};
 use clarifind_neural::init::{default_rule, initialise};
 use clarifind_neural::train::{train, TrainConfig};
-use clarifind_neural::{ModelKind, Network};
+use clarifind_neural::{Network, NetworkKind};
 use rand::SeedableRng;
 use serde_json::json;
 
@@ -76,13 +76,13 @@ fn forced_corpus(s: &Schema) -> Vec<Instance> {
     out
 }
 
-fn small_config(kind: ModelKind) -> serde_json::Value {
+fn small_config(kind: NetworkKind) -> serde_json::Value {
     match kind {
-        ModelKind::Transformer => {
+        NetworkKind::Transformer => {
             json!({"d_model": 32, "heads": 4, "layers": 1, "feed_forward": 64, "dropout": 0.0, "label_smoothing": 0.1})
         }
-        ModelKind::Nalp => json!({"dim": 16, "filters": 4, "g_hidden": 32, "negatives": 4}),
-        ModelKind::Tucker => {
+        NetworkKind::Nalp => json!({"dim": 16, "filters": 4, "g_hidden": 32, "negatives": 4}),
+        NetworkKind::Tucker => {
             json!({"entity_dim": 32, "relation_dim": 8, "input_dropout": 0.0, "hidden_dropout1": 0.0, "hidden_dropout2": 0.0, "label_smoothing": 0.1})
         }
     }
@@ -99,7 +99,21 @@ fn train_cfg(epochs: usize) -> TrainConfig {
     }
 }
 
-fn trained(kind: ModelKind, epochs: usize) -> AnyNetwork {
+/// The corpus validation split, scored as `clarifind train` scores it.
+fn validation(
+    corpus: &[clarifind_core::corpus::Instance],
+) -> impl FnMut(
+    &dyn clarifind_core::KnowledgeModel,
+) -> Result<clarifind_core::metrics::StageScores, clarifind_core::KnowledgeError>
+       + '_ {
+    move |m| {
+        let e =
+            clarifind_eval::evaluate_corpus(m, corpus, clarifind_core::corpus::Split::Validation)?;
+        Ok(e.scores())
+    }
+}
+
+fn trained(kind: NetworkKind, epochs: usize) -> AnyNetwork {
     let s = schema();
     let mut net = AnyNetwork::build(kind, &s, &small_config(kind), 0.5).unwrap();
     initialise(&net.parameters(), 7, &default_rule).unwrap();
@@ -107,9 +121,36 @@ fn trained(kind: ModelKind, epochs: usize) -> AnyNetwork {
     let cfg = train_cfg(epochs);
     let c = small_config(kind);
     match &mut net {
-        AnyNetwork::Transformer(n) => train(n, "transformer", c, &corpus, &cfg, None, &mut ()),
-        AnyNetwork::Nalp(n) => train(n, "nalp", c, &corpus, &cfg, None, &mut ()),
-        AnyNetwork::Tucker(n) => train(n, "tucker", c, &corpus, &cfg, None, &mut ()),
+        AnyNetwork::Transformer(n) => train(
+            n,
+            "transformer",
+            c,
+            &corpus,
+            &cfg,
+            None,
+            &mut validation(&corpus),
+            &mut (),
+        ),
+        AnyNetwork::Nalp(n) => train(
+            n,
+            "nalp",
+            c,
+            &corpus,
+            &cfg,
+            None,
+            &mut validation(&corpus),
+            &mut (),
+        ),
+        AnyNetwork::Tucker(n) => train(
+            n,
+            "tucker",
+            c,
+            &corpus,
+            &cfg,
+            None,
+            &mut validation(&corpus),
+            &mut (),
+        ),
     }
     .unwrap();
     net
@@ -127,7 +168,7 @@ fn top(m: &dyn KnowledgeModel, e: &Evidence, q: &str) -> String {
         .to_string()
 }
 
-fn forced_answer_is_ranked_first(kind: ModelKind) {
+fn forced_answer_is_ranked_first(kind: NetworkKind) {
     let s = schema();
     let net = trained(kind, 25);
     let m = net.as_model();
@@ -149,17 +190,17 @@ fn forced_answer_is_ranked_first(kind: ModelKind) {
 
 #[test]
 fn transformer_learns_the_forced_answer() {
-    forced_answer_is_ranked_first(ModelKind::Transformer);
+    forced_answer_is_ranked_first(NetworkKind::Transformer);
 }
 
 #[test]
 fn nalp_learns_the_forced_answer() {
-    forced_answer_is_ranked_first(ModelKind::Nalp);
+    forced_answer_is_ranked_first(NetworkKind::Nalp);
 }
 
 #[test]
 fn tucker_learns_the_forced_answer() {
-    forced_answer_is_ranked_first(ModelKind::Tucker);
+    forced_answer_is_ranked_first(NetworkKind::Tucker);
 }
 
 #[test]
@@ -170,7 +211,11 @@ fn loss_decreases_over_the_first_steps() {
         .iter()
         .filter(|i| i.split == Some(Split::Train))
         .collect();
-    for kind in [ModelKind::Transformer, ModelKind::Nalp, ModelKind::Tucker] {
+    for kind in [
+        NetworkKind::Transformer,
+        NetworkKind::Nalp,
+        NetworkKind::Tucker,
+    ] {
         let net = AnyNetwork::build(kind, &s, &small_config(kind), 0.5).unwrap();
         initialise(&net.parameters(), 1, &default_rule).unwrap();
         let mut adam = clarifind_neural::adam::Adam::new(net.parameters(), 1e-2, 1.0).unwrap();
@@ -193,7 +238,11 @@ fn loss_decreases_over_the_first_steps() {
 #[test]
 fn batched_inference_equals_one_by_one() {
     let s = schema();
-    for kind in [ModelKind::Transformer, ModelKind::Nalp, ModelKind::Tucker] {
+    for kind in [
+        NetworkKind::Transformer,
+        NetworkKind::Nalp,
+        NetworkKind::Tucker,
+    ] {
         let net = trained(kind, 3);
         let m = net.as_model();
         let batch = vec![
@@ -221,7 +270,7 @@ fn batched_inference_equals_one_by_one() {
     }
 }
 
-fn meta(kind: ModelKind) -> NeuralFile {
+fn meta(kind: NetworkKind) -> NeuralFile {
     let s = schema();
     NeuralFile {
         format: FORMAT.into(),
@@ -242,7 +291,11 @@ fn meta(kind: ModelKind) -> NeuralFile {
 fn saved_then_loaded_gives_identical_outputs_and_bad_files_are_clear_errors() {
     let s = schema();
     let dir = tempfile::tempdir().unwrap();
-    for kind in [ModelKind::Transformer, ModelKind::Nalp, ModelKind::Tucker] {
+    for kind in [
+        NetworkKind::Transformer,
+        NetworkKind::Nalp,
+        NetworkKind::Tucker,
+    ] {
         let net = trained(kind, 2);
         let path = dir.path().join(format!("{}.json", kind.name()));
         save(&path, &meta(kind), &net.parameters()).unwrap();
@@ -263,9 +316,9 @@ fn saved_then_loaded_gives_identical_outputs_and_bad_files_are_clear_errors() {
         // Hyper-parameters that do not match the weights.
         let mut m = meta(kind);
         let key = match kind {
-            ModelKind::Transformer => "d_model",
-            ModelKind::Nalp => "dim",
-            ModelKind::Tucker => "entity_dim",
+            NetworkKind::Transformer => "d_model",
+            NetworkKind::Nalp => "dim",
+            NetworkKind::Tucker => "entity_dim",
         };
         m.config[key] = json!(12);
         let text = serde_json::to_string(&m).unwrap().replace(
@@ -288,8 +341,8 @@ fn saved_then_loaded_gives_identical_outputs_and_bad_files_are_clear_errors() {
 
 #[test]
 fn same_seed_gives_the_same_weights() {
-    let a = trained(ModelKind::Transformer, 2);
-    let b = trained(ModelKind::Transformer, 2);
+    let a = trained(NetworkKind::Transformer, 2);
+    let b = trained(NetworkKind::Transformer, 2);
     for ((na, va), (nb, vb)) in a.parameters().iter().zip(b.parameters().iter()) {
         assert_eq!(na, nb);
         let x: Vec<f32> = va.as_tensor().flatten_all().unwrap().to_vec1().unwrap();
@@ -304,14 +357,24 @@ fn resumed_training_equals_uninterrupted_training() {
     let corpus = forced_corpus(&s);
     let dir = tempfile::tempdir().unwrap();
     let ck = dir.path().join("t.json");
-    let kind = ModelKind::Tucker;
+    let kind = NetworkKind::Tucker;
     let run = |epochs: usize, ck: Option<&std::path::Path>| {
         let mut net = AnyNetwork::build(kind, &s, &small_config(kind), 0.5).unwrap();
         initialise(&net.parameters(), 7, &default_rule).unwrap();
         let mut cfg = train_cfg(epochs);
         cfg.patience = 100;
         if let AnyNetwork::Tucker(n) = &mut net {
-            train(n, "tucker", small_config(kind), &corpus, &cfg, ck, &mut ()).unwrap();
+            train(
+                n,
+                "tucker",
+                small_config(kind),
+                &corpus,
+                &cfg,
+                ck,
+                &mut validation(&corpus),
+                &mut (),
+            )
+            .unwrap();
         }
         net
     };

@@ -570,6 +570,11 @@ mod shipped {
         let dir = Path::new("/usr/share/wordnet");
         if !dir.join("data.noun").exists() {
             eprintln!("skipped: WordNet is not installed (apt-get install wordnet-base)");
+            // .ci/run installs it: in CI this test must run, not skip.
+            assert!(
+                std::env::var("CI").is_err(),
+                "CI must install wordnet-base (.ci/run does)"
+            );
             return;
         }
         let wn = WordNet::load(dir).unwrap();

@@ -1,0 +1,509 @@
+//! Training any [`ModelKind`] from a corpus: `train(request)` counts Co-Occur, runs the
+//! shared neural training loop, or fits an ensemble, writes the model file and says what
+//! it did. Progress goes to an [`Observer`]; printing is the caller's.
+
+use crate::{load, LoadError, ModelKind, ModelSpec};
+use clarifind_cooccur::{Combine, CooccurConfig, CooccurModel};
+use clarifind_core::corpus::{read_instances, Instance, Split};
+use clarifind_core::{KnowledgeError, KnowledgeModel, Schema};
+use clarifind_eval::evaluate_corpus;
+use clarifind_neural::file::{save, AnyNetwork, NeuralFile, FORMAT, VERSION};
+pub use clarifind_neural::train::Observer;
+use clarifind_neural::{Network, TrainConfig, TrainReport};
+use serde_json::json;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// Which corpus splits Co-Occur counts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FitOn {
+    /// The training split: a model to be scored on validation and test.
+    #[default]
+    Train,
+    /// Every split: the model a robot runs, once θ has been chosen (the corpus splits by
+    /// object, so a train-only model has never heard of the held-out objects).
+    All,
+}
+
+/// What to train, from what, into which file.
+#[derive(Debug, Clone)]
+pub struct TrainRequest {
+    pub kind: ModelKind,
+    /// A corpus folder (with instances.jsonl) or a JSONL file.
+    pub corpus: PathBuf,
+    pub out: PathBuf,
+    pub schema: Schema,
+    /// Stored with the model; `None`: chosen on the validation split (the midpoint of the
+    /// mean room confidence of correct and incorrect predictions). Co-Occur: 0.65.
+    pub threshold: Option<f64>,
+    /// Co-Occur: how the per-feature frequencies are combined, the smoothing count, and
+    /// which splits are counted.
+    pub combine: Combine,
+    pub smoothing: f64,
+    pub fit_on: FitOn,
+    /// Neural: overrides of the training defaults (the network's own learning rate).
+    pub epochs: Option<usize>,
+    pub learning_rate: Option<f64>,
+    pub batch_size: Option<usize>,
+    pub patience: Option<usize>,
+    pub seed: u64,
+    /// Neural: hyper-parameters as a JSON object merged over the network's defaults.
+    pub config: Option<String>,
+    /// Neural: checkpoint path (default beside `out`), and whether to ignore one there.
+    pub checkpoint: Option<PathBuf>,
+    pub fresh: bool,
+    /// Ensemble: the members.
+    pub members: Vec<ModelSpec>,
+}
+
+impl TrainRequest {
+    /// A request with every optional setting at its default.
+    pub fn new(kind: ModelKind, corpus: impl Into<PathBuf>, out: impl Into<PathBuf>) -> Self {
+        Self {
+            kind,
+            corpus: corpus.into(),
+            out: out.into(),
+            schema: Schema::default_schema(),
+            threshold: None,
+            combine: Combine::Mean,
+            smoothing: 1.0,
+            fit_on: FitOn::Train,
+            epochs: None,
+            learning_rate: None,
+            batch_size: None,
+            patience: None,
+            seed: 0,
+            config: None,
+            checkpoint: None,
+            fresh: false,
+            members: Vec::new(),
+        }
+    }
+}
+
+/// What training did, for the caller to report.
+#[derive(Debug, Clone)]
+pub enum TrainOutcome {
+    Cooccur {
+        instances: usize,
+    },
+    Neural {
+        kind: clarifind_neural::NetworkKind,
+        report: TrainReport,
+        threshold: f64,
+        /// Mean validation room confidence of correct / incorrect predictions.
+        confidence_correct: f64,
+        confidence_incorrect: f64,
+    },
+    Ensemble {
+        members: Vec<String>,
+        weights: Vec<f64>,
+        member_hit1: Vec<f64>,
+        hit1: f64,
+        nll: f64,
+        threshold: f64,
+    },
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum TrainError {
+    #[error("corpus {0} does not exist")]
+    NoCorpus(String),
+    #[error("corpus folder {0} has no instances.jsonl")]
+    NoInstancesFile(String),
+    #[error("corpus {0} has no training instances")]
+    NoTraining(String),
+    #[error("corpus {0} has no validation split; {1} needs one")]
+    NoValidation(String, &'static str),
+    #[error("{0}")]
+    Invalid(String),
+    #[error("cannot write {path}: {source}")]
+    Io {
+        path: String,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error(transparent)]
+    Corpus(#[from] clarifind_core::corpus::CorpusError),
+    #[error(transparent)]
+    Knowledge(#[from] KnowledgeError),
+    #[error(transparent)]
+    Cooccur(#[from] clarifind_cooccur::CooccurError),
+    #[error(transparent)]
+    Neural(#[from] clarifind_neural::NeuralError),
+    #[error(transparent)]
+    Ensemble(#[from] clarifind_ensemble::EnsembleError),
+    #[error(transparent)]
+    Load(#[from] LoadError),
+}
+
+/// The instances file of a corpus folder, or the file itself.
+pub fn corpus_file(path: &Path) -> Result<PathBuf, TrainError> {
+    if path.is_dir() {
+        let f = path.join("instances.jsonl");
+        if !f.exists() {
+            return Err(TrainError::NoInstancesFile(path.display().to_string()));
+        }
+        Ok(f)
+    } else if path.exists() {
+        Ok(path.to_path_buf())
+    } else {
+        Err(TrainError::NoCorpus(path.display().to_string()))
+    }
+}
+
+fn create_parent(out: &Path) -> Result<(), TrainError> {
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|source| TrainError::Io {
+            path: dir.display().to_string(),
+            source,
+        })?;
+    }
+    Ok(())
+}
+
+/// The midpoint rule for θ, rounded to two decimals.
+fn midpoint(model: &dyn KnowledgeModel, all: &[Instance]) -> Result<f64, TrainError> {
+    let e = evaluate_corpus(model, all, Split::Validation)?;
+    Ok((e.room.midpoint_threshold() * 100.0).round() / 100.0)
+}
+
+/// Trains the model `request` describes and writes it to `request.out`.
+pub fn train(
+    request: &TrainRequest,
+    observer: &mut dyn Observer,
+) -> Result<TrainOutcome, TrainError> {
+    let file = corpus_file(&request.corpus)?;
+    let all = read_instances(&file, &request.schema)?;
+    // Instances without a split (a hand-made corpus) all count as training data.
+    if !all
+        .iter()
+        .any(|i| i.split.is_none_or(|s| s == Split::Train))
+    {
+        return Err(TrainError::NoTraining(file.display().to_string()));
+    }
+    create_parent(&request.out)?;
+    match request.kind {
+        ModelKind::Cooccur => train_cooccur(request, &file, &all),
+        ModelKind::Ensemble => train_ensemble(request, &file, &all),
+        ModelKind::Transformer | ModelKind::Nalp | ModelKind::Tucker => {
+            train_neural(request, &file, all, observer)
+        }
+    }
+}
+
+fn train_cooccur(
+    request: &TrainRequest,
+    file: &Path,
+    all: &[Instance],
+) -> Result<TrainOutcome, TrainError> {
+    let counted: Vec<Instance> = match request.fit_on {
+        FitOn::Train => all
+            .iter()
+            .filter(|i| i.split.is_none_or(|s| s == Split::Train))
+            .cloned()
+            .collect(),
+        FitOn::All => all.to_vec(),
+    };
+    let config = CooccurConfig {
+        combine: request.combine,
+        smoothing: request.smoothing,
+        threshold: request.threshold.unwrap_or(0.65),
+    };
+    let model =
+        CooccurModel::build(request.schema.clone(), &counted, config)?.with_provenance(json!({
+            "corpus": file.display().to_string(),
+            "splits": match request.fit_on {
+                FitOn::Train => "train",
+                FitOn::All => "all",
+            },
+            "training_instances": counted.len(),
+            "training_weight": counted.iter().map(|i| i.weight).sum::<f64>(),
+        }));
+    model.save(&request.out)?;
+    Ok(TrainOutcome::Cooccur {
+        instances: counted.len(),
+    })
+}
+
+/// `patch` (a JSON object) merged over `default`, every key known and every value of the
+/// right type.
+fn merged(
+    kind: clarifind_neural::NetworkKind,
+    patch: Option<&str>,
+) -> Result<serde_json::Value, TrainError> {
+    let mut v = kind.default_config();
+    if let Some(p) = patch {
+        let patch: serde_json::Value = serde_json::from_str(p)
+            .map_err(|e| TrainError::Invalid(format!("--config is not valid JSON: {e}")))?;
+        let (Some(obj), Some(over)) = (v.as_object_mut(), patch.as_object()) else {
+            return Err(TrainError::Invalid("--config must be a JSON object".into()));
+        };
+        for (k, x) in over {
+            if !obj.contains_key(k) {
+                return Err(TrainError::Invalid(format!(
+                    "--config: unknown setting '{k}' (known: {})",
+                    obj.keys().cloned().collect::<Vec<_>>().join(", ")
+                )));
+            }
+            obj.insert(k.clone(), x.clone());
+        }
+    }
+    Ok(v)
+}
+
+fn train_neural(
+    request: &TrainRequest,
+    file: &Path,
+    instances: Vec<Instance>,
+    observer: &mut dyn Observer,
+) -> Result<TrainOutcome, TrainError> {
+    let kind = request
+        .kind
+        .network()
+        .ok_or_else(|| TrainError::Invalid(format!("{} is not a neural model", request.kind)))?;
+    if request.fit_on == FitOn::All {
+        return Err(TrainError::Invalid(
+            "--fit-on all is for Co-Occur: the neural models stop early on the validation split"
+                .into(),
+        ));
+    }
+    if !instances.iter().any(|i| i.split == Some(Split::Validation)) {
+        return Err(TrainError::NoValidation(
+            file.display().to_string(),
+            "a neural model (early stopping and θ)",
+        ));
+    }
+    let config = merged(kind, request.config.as_deref())?;
+    let d = TrainConfig::default();
+    let cfg = TrainConfig {
+        learning_rate: request
+            .learning_rate
+            .unwrap_or_else(|| kind.default_learning_rate()),
+        batch_size: request.batch_size.unwrap_or(d.batch_size),
+        max_epochs: request.epochs.unwrap_or(d.max_epochs),
+        patience: request.patience.unwrap_or(d.patience),
+        clip: d.clip,
+        seed: request.seed,
+    };
+    // A wrongly typed setting is caught here, when the network is built from it.
+    let mut net = AnyNetwork::build(kind, &request.schema, &config, 0.5)?;
+    clarifind_neural::init::initialise(
+        &net.parameters(),
+        cfg.seed,
+        &clarifind_neural::init::default_rule,
+    )?;
+    let ck = request
+        .checkpoint
+        .clone()
+        .unwrap_or_else(|| request.out.with_extension("ckpt"));
+    if request.fresh {
+        for ext in ["ckpt.json", "ckpt.safetensors"] {
+            let _ = std::fs::remove_file(ck.with_extension(ext));
+        }
+    }
+    let mut validation =
+        |m: &dyn KnowledgeModel| Ok(evaluate_corpus(m, &instances, Split::Validation)?.scores());
+    #[allow(clippy::too_many_arguments)]
+    fn run<N: Network>(
+        net: &mut N,
+        kind: clarifind_neural::NetworkKind,
+        config: &serde_json::Value,
+        instances: &[Instance],
+        cfg: &TrainConfig,
+        ck: &Path,
+        validation: &mut dyn clarifind_neural::Validation,
+        observer: &mut dyn Observer,
+    ) -> Result<TrainReport, TrainError> {
+        Ok(clarifind_neural::train(
+            net,
+            kind.name(),
+            config.clone(),
+            instances,
+            cfg,
+            Some(ck),
+            validation,
+            observer,
+        )?)
+    }
+    let report = match &mut net {
+        AnyNetwork::Transformer(n) => run(
+            n,
+            kind,
+            &config,
+            &instances,
+            &cfg,
+            &ck,
+            &mut validation,
+            observer,
+        )?,
+        AnyNetwork::Nalp(n) => run(
+            n,
+            kind,
+            &config,
+            &instances,
+            &cfg,
+            &ck,
+            &mut validation,
+            observer,
+        )?,
+        AnyNetwork::Tucker(n) => run(
+            n,
+            kind,
+            &config,
+            &instances,
+            &cfg,
+            &ck,
+            &mut validation,
+            observer,
+        )?,
+    };
+    let val = evaluate_corpus(net.as_model(), &instances, Split::Validation)?;
+    let threshold = request
+        .threshold
+        .unwrap_or_else(|| (val.room.midpoint_threshold() * 100.0).round() / 100.0);
+    let meta = NeuralFile {
+        format: FORMAT.into(),
+        version: VERSION,
+        kind,
+        schema: request.schema.to_toml(),
+        schema_signature: request.schema.signature(),
+        config,
+        train: cfg,
+        threshold,
+        weights: String::new(),
+        corpus: file.display().to_string(),
+        report: report.clone(),
+    };
+    save(&request.out, &meta, &net.parameters())?;
+    Ok(TrainOutcome::Neural {
+        kind,
+        report,
+        threshold,
+        confidence_correct: val.room.confidence_correct.mean,
+        confidence_incorrect: val.room.confidence_incorrect.mean,
+    })
+}
+
+fn train_ensemble(
+    request: &TrainRequest,
+    file: &Path,
+    all: &[Instance],
+) -> Result<TrainOutcome, TrainError> {
+    use clarifind_ensemble::{fit, Ensemble, EnsembleFile, MemberSpec, Row};
+    if request.members.is_empty() {
+        return Err(TrainError::Invalid(
+            "--model ensemble needs at least one --member MODEL".into(),
+        ));
+    }
+    let members: Vec<Arc<dyn KnowledgeModel>> =
+        request.members.iter().map(load).collect::<Result<_, _>>()?;
+    let schema = &request.schema;
+    for (spec, m) in request.members.iter().zip(&members) {
+        if m.schema().signature() != schema.signature() {
+            return Err(TrainError::Invalid(format!(
+                "member {spec} has schema '{}', the corpus is read with '{}': retrain it on this corpus",
+                m.schema().name(),
+                schema.name()
+            )));
+        }
+    }
+    let rows: Vec<Row> = clarifind_eval::split_rows(all, Split::Validation, schema)
+        .into_iter()
+        .map(|(target, (evidence, truths, weight))| Row {
+            target,
+            evidence,
+            truths,
+            weight,
+        })
+        .collect();
+    if rows.is_empty() {
+        return Err(TrainError::NoValidation(
+            file.display().to_string(),
+            "an ensemble (its weights are fitted on it)",
+        ));
+    }
+    let f = fit(&members, &rows)?;
+    let name = request
+        .out
+        .file_stem()
+        .map(|s| s.to_string_lossy().to_string())
+        .unwrap_or_else(|| "ensemble".into());
+    let pairs: Vec<_> = members
+        .iter()
+        .cloned()
+        .zip(f.weights.iter().copied())
+        .collect();
+    let provisional = Ensemble::new(name.clone(), pairs, 0.65)?;
+    let threshold = match request.threshold {
+        Some(t) => t,
+        None => midpoint(&provisional, all)?,
+    };
+    // Member paths are written relative to the ensemble file when they are files.
+    let base = request.out.parent().unwrap_or(Path::new(""));
+    let names: Vec<String> = request.members.iter().map(|m| m.to_string()).collect();
+    let specs: Vec<MemberSpec> = request
+        .members
+        .iter()
+        .zip(&f.weights)
+        .map(|(m, &w)| MemberSpec {
+            model: match m {
+                ModelSpec::File(p) => relative_to(p, base).unwrap_or_else(|| m.to_string()),
+                other => other.to_string(),
+            },
+            weight: w,
+        })
+        .collect();
+    let out = EnsembleFile {
+        format: clarifind_ensemble::FORMAT.into(),
+        version: clarifind_ensemble::VERSION,
+        name,
+        members: specs,
+        threshold,
+        provenance: json!({
+            "corpus": file.display().to_string(),
+            "fitted_on": "validation",
+            "validation_hit1": f.hit1,
+            "validation_nll": f.nll,
+            "member_hit1": f.member_hit1,
+            "members": names,
+        }),
+    };
+    let text = serde_json::to_string_pretty(&out)
+        .map_err(|e| TrainError::Invalid(format!("cannot write the ensemble file: {e}")))?;
+    std::fs::write(&request.out, text).map_err(|source| TrainError::Io {
+        path: request.out.display().to_string(),
+        source,
+    })?;
+    Ok(TrainOutcome::Ensemble {
+        members: names,
+        weights: f.weights,
+        member_hit1: f.member_hit1,
+        hit1: f.hit1,
+        nll: f.nll,
+        threshold,
+    })
+}
+
+/// `path` relative to `base` when `path` is a file below it or beside it.
+fn relative_to(path: &Path, base: &Path) -> Option<String> {
+    if !path.exists() {
+        return None;
+    }
+    let abs = std::fs::canonicalize(path).ok()?;
+    let base = std::fs::canonicalize(if base.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        base
+    })
+    .ok()?;
+    abs.strip_prefix(&base)
+        .ok()
+        .map(|p| p.display().to_string())
+        .or_else(|| {
+            let up = base.parent()?;
+            abs.strip_prefix(up)
+                .ok()
+                .map(|p| format!("../{}", p.display()))
+        })
+}

@@ -1,0 +1,383 @@
+//! One dialogue as a person meets it: their description is parsed into evidence, the
+//! engine's [`Dialogue`] asks while it is unsure, free-text answers are read onto the asked
+//! type's values, and the result is the ranked rooms and places.
+//!
+//! `clarifind ask` (a terminal), `clarifind eval expressions` (the paper's simulated user)
+//! and an HTTP service all drive this one type, so what a person says is read the same way
+//! everywhere. A session is a value: [`Session::state`] is plain serde data that a store can
+//! keep between two answers, and [`Session::restore`] checks it against the model before
+//! anything indexes with its ids.
+
+use clarifind_core::{
+    Answer, Dialogue, DialogueConfig, DialogueError, DialogueState, Feature, KnowledgeModel,
+    Prediction, Question, Step, TypeId, ValueId,
+};
+use clarifind_parse::{parse_answer, AnswerError, ParseError, Parsed, Parser};
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+
+/// What the description's own room and location words do.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum StatedPlaces {
+    /// They are evidence: "the fork in the kitchen" has said the room.
+    #[default]
+    Use,
+    /// They are dropped, as in the paper's protocol, which scores the prediction of places
+    /// the person did not say.
+    Drop,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SessionOptions {
+    pub dialogue: DialogueConfig,
+    #[serde(default)]
+    pub stated_places: StatedPlaces,
+    /// Run even when no word of the description is known (the evaluation scores every
+    /// expression). Otherwise such a description is an error the person can fix by
+    /// rephrasing.
+    #[serde(default)]
+    pub lenient: bool,
+}
+
+impl SessionOptions {
+    pub fn new(dialogue: DialogueConfig) -> Self {
+        Self {
+            dialogue,
+            stated_places: StatedPlaces::Use,
+            lenient: false,
+        }
+    }
+}
+
+/// One feature read from the description, with the words it came from and how.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Understood {
+    #[serde(rename = "type")]
+    pub type_name: String,
+    pub value: String,
+    /// The words as written.
+    pub text: String,
+    /// Matched after correcting a typo.
+    pub corrected: bool,
+    /// Read through a back-off ("word vectors") because no word list names it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub backoff: Option<String>,
+}
+
+/// Where a session is: waiting for an answer, or finished with its result.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "status", rename_all = "snake_case")]
+#[allow(clippy::large_enum_variant)]
+pub enum Status {
+    Asking { dialogue: DialogueState },
+    Done { result: Prediction },
+}
+
+/// A session as stored: the person's words, what was read from them, and the dialogue.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SessionState {
+    pub description: String,
+    /// The model's name and schema signature: a state is restored only with the model it
+    /// was started with.
+    pub model: String,
+    pub schema: String,
+    pub threshold: f64,
+    pub understood: Vec<Understood>,
+    /// Content words that matched nothing in the schema.
+    pub not_understood: Vec<String>,
+    /// Words recognised but not used, and why.
+    pub not_used: Vec<String>,
+    /// Not flattened into the state: the random policy's generator position is a u128,
+    /// which serde's flattening cannot carry.
+    pub progress: Status,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum SessionError {
+    #[error("cannot use the description \"{text}\": {source}")]
+    Description {
+        text: String,
+        #[source]
+        source: ParseError,
+    },
+    /// An answer that fits no value of the asked type; the question stays open.
+    #[error("{source}")]
+    Answer {
+        #[source]
+        source: AnswerError,
+        /// The values the open question accepts.
+        accepted: Vec<String>,
+    },
+    #[error("type '{got}' answers no open question (the question is about {asked})")]
+    WrongType { got: String, asked: String },
+    #[error("the session is finished: there is no question to answer")]
+    Finished,
+    #[error(
+        "the model '{model}' uses schema '{model_schema}', the description parser '{parser_schema}'"
+    )]
+    SchemaMismatch {
+        model: String,
+        model_schema: String,
+        parser_schema: String,
+    },
+    #[error("the stored session was started with model '{stored}', not '{given}'")]
+    ModelMismatch { stored: String, given: String },
+    #[error("the stored session does not fit the model: {0}")]
+    BadState(String),
+    #[error(transparent)]
+    Dialogue(#[from] DialogueError),
+}
+
+/// One dialogue about one object.
+pub struct Session {
+    parser: Arc<Parser>,
+    model: Arc<dyn KnowledgeModel>,
+    description: String,
+    threshold: f64,
+    understood: Vec<Understood>,
+    not_understood: Vec<String>,
+    not_used: Vec<String>,
+    progress: Progress,
+}
+
+// The dialogue is the live case; boxing it would only move the allocation.
+#[allow(clippy::large_enum_variant)]
+enum Progress {
+    Asking(Dialogue),
+    Done(Prediction),
+}
+
+impl Session {
+    /// Reads `text` and takes the first step: a question, or the result when the model is
+    /// sure enough (or may not ask).
+    pub fn start(
+        model: Arc<dyn KnowledgeModel>,
+        parser: Arc<Parser>,
+        text: &str,
+        options: SessionOptions,
+    ) -> Result<(Self, Step), SessionError> {
+        let (schema, parser_schema) = (model.schema(), parser.schema());
+        if schema.signature() != parser_schema.signature() {
+            return Err(SessionError::SchemaMismatch {
+                model: model.name(),
+                model_schema: schema.name().to_string(),
+                parser_schema: parser_schema.name().to_string(),
+            });
+        }
+        let parsed = if options.lenient {
+            parser.parse_lenient(text)
+        } else {
+            parser
+                .parse(text)
+                .map_err(|source| SessionError::Description {
+                    text: text.trim().to_string(),
+                    source,
+                })?
+        };
+        let mut evidence = parsed.evidence(text);
+        if options.stated_places == StatedPlaces::Drop {
+            evidence = evidence.without_types(&[schema.room(), schema.location()]);
+        }
+        let threshold = options.dialogue.threshold;
+        let understood = understood(&parsed, &parser);
+        let (dialogue, step) = Dialogue::start(Arc::clone(&model), evidence, options.dialogue)?;
+        let mut session = Self {
+            description: text.to_string(),
+            threshold,
+            understood,
+            not_understood: parsed.unrecognized,
+            not_used: parsed.ignored,
+            parser,
+            model,
+            progress: Progress::Asking(dialogue),
+        };
+        session.settle(&step);
+        Ok((session, step))
+    }
+
+    /// A session from its stored state, with the model and parser it was started with.
+    /// Every id in the state is checked against the model's schema.
+    pub fn restore(
+        model: Arc<dyn KnowledgeModel>,
+        parser: Arc<Parser>,
+        state: SessionState,
+    ) -> Result<Self, SessionError> {
+        if state.model != model.name() || state.schema != model.schema().signature() {
+            return Err(SessionError::ModelMismatch {
+                stored: state.model,
+                given: model.name(),
+            });
+        }
+        if model.schema().signature() != parser.schema().signature() {
+            return Err(SessionError::SchemaMismatch {
+                model: model.name(),
+                model_schema: model.schema().name().to_string(),
+                parser_schema: parser.schema().name().to_string(),
+            });
+        }
+        let progress = match state.progress {
+            Status::Asking { dialogue } => {
+                Progress::Asking(Dialogue::restore(Arc::clone(&model), dialogue)?)
+            }
+            Status::Done { result } => {
+                let schema = model.schema();
+                for (r, t) in [
+                    (&result.room, schema.room()),
+                    (&result.location, schema.location()),
+                ] {
+                    if r.distribution.probs().len() != schema.num_values(t) {
+                        return Err(SessionError::BadState(format!(
+                            "the {} result has {} values, the schema {}",
+                            schema.type_name(t),
+                            r.distribution.probs().len(),
+                            schema.num_values(t)
+                        )));
+                    }
+                }
+                Progress::Done(result)
+            }
+        };
+        Ok(Self {
+            parser,
+            model,
+            description: state.description,
+            threshold: state.threshold,
+            understood: state.understood,
+            not_understood: state.not_understood,
+            not_used: state.not_used,
+            progress,
+        })
+    }
+
+    /// The stored form of this session.
+    pub fn state(&self) -> SessionState {
+        SessionState {
+            description: self.description.clone(),
+            model: self.model.name(),
+            schema: self.model.schema().signature(),
+            threshold: self.threshold,
+            understood: self.understood.clone(),
+            not_understood: self.not_understood.clone(),
+            not_used: self.not_used.clone(),
+            progress: match &self.progress {
+                Progress::Asking(d) => Status::Asking {
+                    dialogue: d.state().clone(),
+                },
+                Progress::Done(p) => Status::Done { result: p.clone() },
+            },
+        }
+    }
+
+    /// The question waiting for an answer; `None` once the session is finished.
+    pub fn question(&self) -> Option<&Question> {
+        match &self.progress {
+            Progress::Asking(d) => d.open_question(),
+            Progress::Done(_) => None,
+        }
+    }
+
+    /// Answers the open question in the person's words ("it's dirty", "black and red",
+    /// "don't know"). An answer that fits no value is an error that lists the accepted
+    /// values, and the question stays open.
+    pub fn answer_text(&mut self, text: &str) -> Result<Step, SessionError> {
+        let q = self.question().ok_or(SessionError::Finished)?;
+        let (t, accepted) = (q.type_id, q.values.clone());
+        let answer = parse_answer(self.model.schema(), self.parser.lexicon(), t, text)
+            .map_err(|source| SessionError::Answer { source, accepted })?;
+        self.respond(answer)
+    }
+
+    /// Answers the open question with one value of its type.
+    pub fn answer(&mut self, feature: Feature) -> Result<Step, SessionError> {
+        self.answer_values(feature.type_id, vec![feature.value])
+    }
+
+    /// Answers the open question of type `t` with several values ("black and red").
+    pub fn answer_values(&mut self, t: TypeId, values: Vec<ValueId>) -> Result<Step, SessionError> {
+        let q = self.question().ok_or(SessionError::Finished)?;
+        if q.type_id != t {
+            let schema = self.model.schema();
+            let got = schema
+                .check_type(t)
+                .map(|t| schema.type_name(t).to_string())
+                .unwrap_or_else(|_| format!("#{}", t.0));
+            return Err(SessionError::WrongType {
+                got,
+                asked: q.type_name.clone(),
+            });
+        }
+        self.respond(Answer::Values(values))
+    }
+
+    /// "I don't know": the question is dropped, the type not asked again.
+    pub fn skip(&mut self) -> Result<Step, SessionError> {
+        self.respond(Answer::Unknown)
+    }
+
+    /// Answers with an engine [`Answer`] (the simulated user's).
+    pub fn respond(&mut self, answer: Answer) -> Result<Step, SessionError> {
+        let Progress::Asking(d) = &mut self.progress else {
+            return Err(SessionError::Finished);
+        };
+        let step = d.answer(answer)?;
+        self.settle(&step);
+        Ok(step)
+    }
+
+    fn settle(&mut self, step: &Step) {
+        if let Step::Done(p) = step {
+            self.progress = Progress::Done(p.clone());
+        }
+    }
+
+    /// The result, once the session is finished.
+    pub fn result(&self) -> Option<&Prediction> {
+        match &self.progress {
+            Progress::Done(p) => Some(p),
+            Progress::Asking(_) => None,
+        }
+    }
+
+    /// The questions and answers so far.
+    pub fn transcript(&self) -> &[clarifind_core::dialogue::Turn] {
+        match &self.progress {
+            Progress::Asking(d) => d.transcript(),
+            Progress::Done(p) => &p.transcript,
+        }
+    }
+
+    pub fn description(&self) -> &str {
+        &self.description
+    }
+    pub fn threshold(&self) -> f64 {
+        self.threshold
+    }
+    pub fn understood(&self) -> &[Understood] {
+        &self.understood
+    }
+    pub fn not_understood(&self) -> &[String] {
+        &self.not_understood
+    }
+    pub fn not_used(&self) -> &[String] {
+        &self.not_used
+    }
+    pub fn model(&self) -> &Arc<dyn KnowledgeModel> {
+        &self.model
+    }
+}
+
+fn understood(parsed: &Parsed, parser: &Parser) -> Vec<Understood> {
+    let schema = parser.schema();
+    parsed
+        .features
+        .iter()
+        .map(|f| Understood {
+            type_name: schema.type_name(f.feature.type_id).to_string(),
+            value: schema.value_name(f.feature).to_string(),
+            text: f.text.clone(),
+            corrected: f.corrected,
+            backoff: f.backoff.map(str::to_string),
+        })
+        .collect()
+}

@@ -1,0 +1,238 @@
+//! A whole session driven as a person drives it: description in, free-text answers,
+//! result out; and a stored session restored, or refused when it does not fit.
+
+use clarifind_core::*;
+use clarifind_parse::Parser;
+use clarifind_session::{Session, SessionError, SessionOptions, SessionState, StatedPlaces};
+use std::sync::Arc;
+
+const TOY: &str = r#"
+name = "toy"
+[[types]]
+name = "class"
+question = "What is it?"
+queryable = true
+values = [{ name = "cup", synonyms = ["mug"] }, { name = "book" }]
+[[types]]
+name = "room"
+question = "Which room?"
+queryable = false
+values = [{ name = "kitchen" }, { name = "office" }]
+[[types]]
+name = "location"
+question = "Where?"
+queryable = false
+values = [{ name = "counter" }, { name = "shelf" }]
+[[types]]
+name = "colour"
+question = "What colour is it?"
+queryable = true
+multi_valued = true
+values = [{ name = "red" }, { name = "blue" }]
+[[types]]
+name = "cleanliness"
+question = "Is it clean or dirty?"
+queryable = true
+values = [{ name = "clean" }, { name = "dirty" }]
+"#;
+
+/// Red things are in the kitchen, blue ones in the office; the room decides the place.
+struct Toy {
+    schema: Schema,
+}
+
+impl KnowledgeModel for Toy {
+    fn name(&self) -> String {
+        "toy".into()
+    }
+    fn schema(&self) -> &Schema {
+        &self.schema
+    }
+    fn distributions(
+        &self,
+        evidence: &[Evidence],
+        query: TypeId,
+    ) -> Result<Vec<Distribution>, KnowledgeError> {
+        let s = &self.schema;
+        let has = |e: &Evidence, t: &str, v: &str| {
+            let f = s.feature(t, v).unwrap();
+            e.features().any(|g| g == f)
+        };
+        Ok(evidence
+            .iter()
+            .map(|e| {
+                let p = if query == s.room() {
+                    match (has(e, "colour", "red"), has(e, "colour", "blue")) {
+                        (true, false) => vec![0.95, 0.05],
+                        (false, true) => vec![0.05, 0.95],
+                        _ => vec![0.5, 0.5],
+                    }
+                } else if query == s.location() {
+                    if has(e, "room", "kitchen") {
+                        vec![0.9, 0.1]
+                    } else {
+                        vec![0.1, 0.9]
+                    }
+                } else {
+                    vec![1.0; s.num_values(query)]
+                };
+                Distribution::from_scores(p).unwrap()
+            })
+            .collect())
+    }
+}
+
+fn setup() -> (Arc<dyn KnowledgeModel>, Arc<Parser>) {
+    let schema = Schema::from_toml(TOY).unwrap();
+    let parser = Arc::new(Parser::new(&schema));
+    (Arc::new(Toy { schema }), parser)
+}
+
+fn options() -> SessionOptions {
+    SessionOptions::new(DialogueConfig::paper(0.65))
+}
+
+#[test]
+fn a_session_runs_from_text_to_result_on_free_text_answers() {
+    let (model, parser) = setup();
+    let (mut session, step) = Session::start(model, parser, "the mug", options()).unwrap();
+    assert_eq!(session.understood()[0].value, "cup");
+    assert_eq!(session.understood()[0].text, "mug");
+    let Step::Ask(q) = step else {
+        panic!("room 0.5/0.5 is below θ: a question")
+    };
+    // Colour decides the room; cleanliness decides nothing.
+    assert_eq!(q.type_name, "colour");
+    assert_eq!(session.question(), Some(&q));
+    // An answer that fits no value: a typed error listing the choices, nothing lost.
+    match session.answer_text("it is made of wood") {
+        Err(SessionError::Answer { accepted, .. }) => assert_eq!(accepted, ["red", "blue"]),
+        other => panic!("expected an answer error, got {other:?}"),
+    }
+    assert_eq!(session.question(), Some(&q));
+    let Step::Done(p) = session.answer_text("it's red, I think").unwrap() else {
+        panic!("red decides the room")
+    };
+    assert_eq!(p.room.predicted, "kitchen");
+    assert_eq!(p.location.predicted, "counter");
+    assert_eq!(session.result(), Some(&p));
+    assert_eq!(session.transcript().len(), 1);
+    assert_eq!(session.transcript()[0].answer, ["red"]);
+    assert!(matches!(
+        session.answer_text("blue"),
+        Err(SessionError::Finished)
+    ));
+}
+
+#[test]
+fn a_stored_session_continues_where_it_stopped() {
+    let (model, parser) = setup();
+    let (mut straight, _) =
+        Session::start(model.clone(), parser.clone(), "the cup", options()).unwrap();
+    let direct = straight.answer_text("blue").unwrap();
+
+    let (first, _) = Session::start(model.clone(), parser.clone(), "the cup", options()).unwrap();
+    let json = serde_json::to_string(&first.state()).unwrap();
+    drop(first);
+    let state: SessionState = serde_json::from_str(&json).unwrap();
+    let mut again = Session::restore(model, parser, state).unwrap();
+    assert_eq!(again.description(), "the cup");
+    assert_eq!(again.answer_text("blue").unwrap(), direct);
+    // Finished sessions store and restore too (a GET after the last answer).
+    let done: SessionState =
+        serde_json::from_str(&serde_json::to_string(&again.state()).unwrap()).unwrap();
+    let (model, parser) = setup();
+    let back = Session::restore(model, parser, done).unwrap();
+    assert!(back.question().is_none());
+    assert!(back.result().is_some());
+}
+
+#[test]
+fn a_stored_session_with_ids_outside_the_schema_is_a_typed_error() {
+    let (model, parser) = setup();
+    let (first, _) = Session::start(model.clone(), parser.clone(), "the cup", options()).unwrap();
+    let mut v = serde_json::to_value(first.state()).unwrap();
+    v["progress"]["dialogue"]["evidence"]["items"][0]["feature"]["value"] = serde_json::json!(99);
+    let state: SessionState = serde_json::from_value(v).unwrap();
+    assert!(matches!(
+        Session::restore(model.clone(), parser.clone(), state),
+        Err(SessionError::Dialogue(DialogueError::BadState(_)))
+    ));
+    let mut v = serde_json::to_value(first.state()).unwrap();
+    v["progress"]["dialogue"]["asked"] = serde_json::json!([12]);
+    let state: SessionState = serde_json::from_value(v).unwrap();
+    assert!(Session::restore(model.clone(), parser.clone(), state).is_err());
+    // A probability vector that is not one.
+    let mut v = serde_json::to_value(first.state()).unwrap();
+    v["progress"] =
+        serde_json::json!({"status": "done", "result": {"room": {"probabilities": [0.7, 0.7]}}});
+    assert!(serde_json::from_value::<SessionState>(v).is_err());
+    // Another model's session.
+    let mut v = serde_json::to_value(first.state()).unwrap();
+    v["model"] = serde_json::json!("transformer");
+    let state: SessionState = serde_json::from_value(v).unwrap();
+    assert!(matches!(
+        Session::restore(model, parser, state),
+        Err(SessionError::ModelMismatch { .. })
+    ));
+}
+
+#[test]
+fn descriptions_that_say_nothing_known_are_refused_unless_lenient() {
+    let (model, parser) = setup();
+    let err = Session::start(model.clone(), parser.clone(), "the zorblax", options())
+        .err()
+        .expect("nothing known");
+    assert!(
+        err.to_string()
+            .contains("no word of the description is known"),
+        "{err}"
+    );
+    assert!(Session::start(model.clone(), parser.clone(), "  ", options()).is_err());
+    let mut lenient = options();
+    lenient.lenient = true;
+    assert!(Session::start(model, parser, "the zorblax", lenient).is_ok());
+}
+
+#[test]
+fn stated_places_are_evidence_unless_the_protocol_drops_them() {
+    let (model, parser) = setup();
+    let (_, step) = Session::start(
+        model.clone(),
+        parser.clone(),
+        "the cup in the office",
+        options(),
+    )
+    .unwrap();
+    let Step::Done(p) = step else {
+        panic!("the room was said: nothing to ask for it, and the place follows")
+    };
+    assert!(p.room.stated);
+    assert_eq!(p.room.predicted, "office");
+    let mut protocol = options();
+    protocol.stated_places = StatedPlaces::Drop;
+    let (_, step) = Session::start(model, parser, "the cup in the office", protocol).unwrap();
+    assert!(
+        matches!(step, Step::Ask(_)),
+        "dropped: the room is predicted again"
+    );
+}
+
+#[test]
+fn answers_by_value_and_skips() {
+    let (model, parser) = setup();
+    let s = model.schema().clone();
+    let (mut session, _) = Session::start(model, parser, "the cup", options()).unwrap();
+    // A feature of another type than the one asked is refused.
+    let dirty = s.feature("cleanliness", "dirty").unwrap();
+    assert!(matches!(
+        session.answer(dirty),
+        Err(SessionError::WrongType { .. })
+    ));
+    // "don't know" drops colour; nothing else helps, so the result comes.
+    let Step::Done(p) = session.skip().unwrap() else {
+        panic!("no informative question is left")
+    };
+    assert_eq!(p.questions_asked, 0);
+    assert_eq!(session.transcript()[0].answer, Vec::<String>::new());
+}
