@@ -7,6 +7,7 @@ mod eval_expressions;
 mod lexicon_cmd;
 mod models;
 mod plot;
+mod serve;
 mod train;
 
 use anyhow::Result;
@@ -38,6 +39,8 @@ enum Command {
     /// Regenerate derived lexicons (WordNet).
     #[command(subcommand)]
     Lexicon(lexicon_cmd::LexiconCommand),
+    /// Serve dialogues over HTTP/JSON for a robot's task manager (docs: /openapi.json).
+    Serve(serve::ServeArgs),
 }
 
 fn main() {
@@ -48,6 +51,7 @@ fn main() {
         Command::Corpus(c) => corpus_cmd::run(c),
         Command::Eval(c) => eval_cmd::run(c),
         Command::Lexicon(c) => lexicon_cmd::run(c),
+        Command::Serve(a) => serve::run(a),
     };
     if let Err(e) = result {
         // Library errors already quote their source in their message; print a cause only

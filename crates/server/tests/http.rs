@@ -1,0 +1,393 @@
+//! The real server on a loopback port, driven over HTTP as a robot's task manager would.
+
+mod common;
+
+use common::*;
+use proptest::prelude::*;
+use std::time::Duration;
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_whole_dialogue_over_http() {
+    let server = start(memory_state(Duration::from_secs(60), 100)).await;
+    let c = reqwest::Client::new();
+    let b = &server.base;
+    let (status, body) = post(
+        &c,
+        &format!("{b}/v1/sessions"),
+        r#"{"description": "the silver fork", "options": {"theta": 0.99}}"#,
+    )
+    .await;
+    assert_eq!(status, 201, "{body}");
+    let id = body["session"].as_str().unwrap().to_string();
+    assert_eq!(body["understood"][1]["value"], "fork");
+    let ask = &body["next"]["ask"];
+    assert!(ask["question"].as_str().unwrap().ends_with('?'), "{body}");
+    let choices: Vec<String> = serde_json::from_value(ask["choices"].clone()).unwrap();
+
+    // An answer that fits no value: 422 listing the accepted values, session unchanged.
+    let (_, before) = get(&c, &format!("{b}/v1/sessions/{id}")).await;
+    let (status, err) = post(
+        &c,
+        &format!("{b}/v1/sessions/{id}/answer"),
+        r#"{"answer": "purple banana"}"#,
+    )
+    .await;
+    assert_eq!(status, 422, "{err}");
+    assert_eq!(err["accepted"], serde_json::json!(choices));
+    let (_, after) = get(&c, &format!("{b}/v1/sessions/{id}")).await;
+    assert_eq!(before, after);
+
+    // Free text works; "don't know" moves on.
+    let (status, body) = post(
+        &c,
+        &format!("{b}/v1/sessions/{id}/answer"),
+        r#"{"answer": "I don't know"}"#,
+    )
+    .await;
+    assert_eq!(status, 200, "{body}");
+    let done = finish(&c, &[b], &id, body).await;
+    let rooms = done["next"]["done"]["rooms"].as_array().unwrap();
+    assert_eq!(rooms.len(), 7);
+    let total: f64 = rooms.iter().map(|r| r[1].as_f64().unwrap()).sum();
+    assert!((total - 1.0).abs() < 1e-9);
+
+    let (status, state) = get(&c, &format!("{b}/v1/sessions/{id}")).await;
+    assert_eq!(status, 200);
+    assert_eq!(state["status"], "done");
+    assert!(!state["transcript"].as_array().unwrap().is_empty());
+    // A finished session has nothing to answer.
+    let (status, _) = post(
+        &c,
+        &format!("{b}/v1/sessions/{id}/answer"),
+        r#"{"answer": "dirty"}"#,
+    )
+    .await;
+    assert_eq!(status, 409);
+
+    let r = c
+        .delete(format!("{b}/v1/sessions/{id}"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 204);
+    let (status, err) = get(&c, &format!("{b}/v1/sessions/{id}")).await;
+    assert_eq!(status, 404);
+    assert!(err["error"].as_str().unwrap().contains("no such session"));
+    let r = c
+        .delete(format!("{b}/v1/sessions/{id}"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 404);
+
+    // Every response carries a request id.
+    let r = c.get(format!("{b}/healthz")).send().await.unwrap();
+    assert!(r.headers().contains_key("x-request-id"));
+    let metrics = c
+        .get(format!("{b}/metrics"))
+        .send()
+        .await
+        .unwrap()
+        .text()
+        .await
+        .unwrap();
+    assert!(
+        metrics.contains("clarifind_requests_total{route=\"/v1/sessions\",status=\"201\"} 1"),
+        "{metrics}"
+    );
+    assert!(metrics.contains("clarifind_request_duration_seconds_bucket"));
+    assert!(metrics.contains("clarifind_open_sessions 0"));
+    assert!(metrics.contains("clarifind_questions_asked_total"));
+    let openapi = get(&c, &format!("{b}/openapi.json")).await.1;
+    assert_eq!(openapi["openapi"], "3.1.0");
+    assert!(openapi["paths"]["/v1/sessions/{id}/answer"].is_object());
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn bad_requests_are_clear_and_never_5xx() {
+    let server = start(memory_state(Duration::from_secs(60), 100)).await;
+    let c = reqwest::Client::new();
+    let b = &server.base;
+    let cases: &[(&str, &str, u16, &str)] = &[
+        ("/v1/sessions", "{not json", 400, "invalid request body"),
+        (
+            "/v1/sessions",
+            r#"{"descripton": "fork"}"#,
+            400,
+            "unknown field `descripton`",
+        ),
+        (
+            "/v1/sessions",
+            r#"{"description": 5}"#,
+            400,
+            "description: invalid type",
+        ),
+        (
+            "/v1/sessions",
+            r#"{"description": "fork", "options": {"theta": "high"}}"#,
+            400,
+            "options.theta",
+        ),
+        (
+            "/v1/sessions",
+            r#"{"description": "fork", "options": {"theta": 2}}"#,
+            400,
+            "options.theta",
+        ),
+        (
+            "/v1/sessions",
+            r#"{"description": "fork", "options": {"policy": "loud"}}"#,
+            400,
+            "options.policy",
+        ),
+        (
+            "/v1/sessions",
+            r#"{"description": "fork", "options": {"policy": "model-chosen"}}"#,
+            400,
+            "does not choose",
+        ),
+        (
+            "/v1/sessions",
+            r#"{"description": "fork", "options": {"max_questions": 99}}"#,
+            400,
+            "max_questions",
+        ),
+        (
+            "/v1/sessions",
+            r#"{"description": ""}"#,
+            422,
+            "description is empty",
+        ),
+        (
+            "/v1/sessions",
+            r#"{"description": "the zorblaxian quux"}"#,
+            422,
+            "no word of the description is known",
+        ),
+        (
+            "/v1/sessions",
+            r#"{"description": "fork"} trailing"#,
+            400,
+            "trailing",
+        ),
+        (
+            "/v1/predict",
+            r#"{"features": {"class": "spaceship"}}"#,
+            422,
+            "'spaceship' is not a class",
+        ),
+        (
+            "/v1/predict",
+            r#"{"features": {"smell": "bad"}}"#,
+            422,
+            "no such feature type",
+        ),
+        (
+            "/v1/predict",
+            r#"{"features": {"colour": 3}}"#,
+            400,
+            "features.colour",
+        ),
+        (
+            "/v1/sessions/nope/answer",
+            r#"{"answer": "dirty"}"#,
+            404,
+            "no such session",
+        ),
+        (
+            "/v1/sessions/nope/answer",
+            r#"{"answer": 1}"#,
+            400,
+            "answer: invalid type",
+        ),
+        ("/v2/anything", "{}", 404, "no such endpoint"),
+    ];
+    for (path, body, want, needle) in cases {
+        let (status, err) = post(&c, &format!("{b}{path}"), body).await;
+        assert_eq!(status, *want, "{path} {body}: {err}");
+        let msg = err["error"].as_str().unwrap_or_default();
+        assert!(
+            msg.contains(needle),
+            "{path} {body}: '{msg}' lacks '{needle}'"
+        );
+    }
+    let long = format!(r#"{{"description": "{}"}}"#, "fork ".repeat(200));
+    let (status, err) = post(&c, &format!("{b}/v1/sessions"), &long).await;
+    assert_eq!(status, 400, "{err}");
+    assert!(err["error"].as_str().unwrap().contains("at most 500"));
+    let huge = format!(r#"{{"description": "{}"}}"#, "x".repeat(64 * 1024));
+    let r = c
+        .post(format!("{b}/v1/sessions"))
+        .body(huge)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 413);
+    // Predict ranks without questions.
+    let (status, p) = post(
+        &c,
+        &format!("{b}/v1/predict"),
+        r#"{"features": {"class": "toothbrush", "colour": ["white", "blue"]}}"#,
+    )
+    .await;
+    assert_eq!(status, 200, "{p}");
+    assert_eq!(p["questions_asked"], serde_json::Value::Null);
+    assert_eq!(p["done"]["questions_asked"], 0);
+    assert!(p["done"]["rooms"][0][0].is_string());
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_full_table_is_503_and_expired_sessions_are_404() {
+    let server = start(memory_state(Duration::from_millis(300), 2)).await;
+    let c = reqwest::Client::new();
+    let b = &server.base;
+    let body = r#"{"description": "the silver fork"}"#;
+    let (s1, first) = post(&c, &format!("{b}/v1/sessions"), body).await;
+    let (s2, _) = post(&c, &format!("{b}/v1/sessions"), body).await;
+    let (s3, full) = post(&c, &format!("{b}/v1/sessions"), body).await;
+    assert_eq!((s1, s2, s3), (201, 201, 503), "{full}");
+    assert!(full["error"].as_str().unwrap().contains("full"));
+    tokio::time::sleep(Duration::from_millis(400)).await;
+    let id = first["session"].as_str().unwrap();
+    let (status, _) = get(&c, &format!("{b}/v1/sessions/{id}")).await;
+    assert_eq!(status, 404);
+    // Expired sessions make room again.
+    let (status, _) = post(&c, &format!("{b}/v1/sessions"), body).await;
+    assert_eq!(status, 201);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn concurrent_answers_to_one_session_do_not_both_apply() {
+    let server = start(memory_state(Duration::from_secs(60), 100)).await;
+    let c = reqwest::Client::new();
+    let b = server.base.clone();
+    let (_, body) = post(
+        &c,
+        &format!("{b}/v1/sessions"),
+        r#"{"description": "the silver fork", "options": {"max_questions": 5, "theta": 0.99}}"#,
+    )
+    .await;
+    let id = body["session"].as_str().unwrap().to_string();
+    let tasks: Vec<_> = (0..8)
+        .map(|_| {
+            let (c, b, id) = (c.clone(), b.clone(), id.clone());
+            tokio::spawn(async move {
+                post(
+                    &c,
+                    &format!("{b}/v1/sessions/{id}/answer"),
+                    r#"{"answer": "don't know"}"#,
+                )
+                .await
+                .0
+            })
+        })
+        .collect();
+    let mut ok = 0;
+    for t in tasks {
+        match t.await.unwrap() {
+            200 => ok += 1,
+            // Lost a race, or the dialogue ended before this answer came.
+            409 => {}
+            other => panic!("status {other}"),
+        }
+    }
+    // Every applied answer is one turn of the transcript: none applied twice, none lost.
+    let (_, state) = get(&c, &format!("{b}/v1/sessions/{id}")).await;
+    assert_eq!(state["transcript"].as_array().unwrap().len(), ok, "{state}");
+    assert_eq!(state["version"], serde_json::json!(1 + ok));
+}
+
+#[test]
+fn a_stale_version_is_a_conflict_in_the_store() {
+    use clarifind_server::store::{MemoryStore, StoreError};
+    let rt = tokio::runtime::Runtime::new().unwrap();
+    rt.block_on(async {
+        let state = memory_state(Duration::from_secs(60), 10);
+        let parser = std::sync::Arc::new(clarifind_parse::Parser::new(model().schema()));
+        let (s, _) = clarifind_session::Session::start(
+            model(),
+            parser,
+            "the fork",
+            clarifind_session::SessionOptions::new(clarifind_core::DialogueConfig::paper(0.99)),
+        )
+        .unwrap();
+        drop(state);
+        let store = MemoryStore::new(Duration::from_secs(60), 10);
+        let store = clarifind_server::store::Store::Memory(store);
+        store.create("a", &s.state()).await.unwrap();
+        store.update("a", 1, &s.state()).await.unwrap();
+        assert!(matches!(
+            store.update("a", 1, &s.state()).await,
+            Err(StoreError::Conflict)
+        ));
+    });
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, .. ProptestConfig::default() })]
+    /// Arbitrary bodies at every endpoint: never a crash, never a 5xx but the documented
+    /// 503.
+    #[test]
+    fn arbitrary_bodies_never_break_the_server(
+        body in prop_oneof![
+            proptest::collection::vec(any::<u8>(), 0..300).prop_map(|b| String::from_utf8_lossy(&b).into_owned()),
+            json_value().prop_map(|v| v.to_string()),
+            json_value().prop_map(|v| serde_json::json!({"description": v}).to_string()),
+            json_value().prop_map(|v| serde_json::json!({"description": "the fork", "options": v}).to_string()),
+            json_value().prop_map(|v| serde_json::json!({"features": v}).to_string()),
+            json_value().prop_map(|v| serde_json::json!({"answer": v}).to_string()),
+        ],
+        path in prop_oneof![
+            Just("/v1/sessions"), Just("/v1/predict"), Just("/v1/sessions/x/answer"),
+        ],
+    ) {
+        use tower::ServiceExt;
+        let rt = tokio::runtime::Builder::new_current_thread().enable_all().build().unwrap();
+        let status = rt.block_on(async {
+            let app = clarifind_server::router(memory_state(Duration::from_secs(60), 100));
+            let req = axum::http::Request::post(path)
+                .header("content-type", "application/json")
+                .body(axum::body::Body::from(body.clone()))
+                .unwrap();
+            app.oneshot(req).await.unwrap().status()
+        });
+        prop_assert!(!status.is_server_error() || status.as_u16() == 503, "{} on {}: {}", status, path, body);
+    }
+}
+
+fn json_value() -> impl Strategy<Value = serde_json::Value> {
+    let leaf = prop_oneof![
+        Just(serde_json::Value::Null),
+        any::<bool>().prop_map(serde_json::Value::from),
+        any::<i64>().prop_map(serde_json::Value::from),
+        any::<f64>()
+            .prop_filter("finite", |f| f.is_finite())
+            .prop_map(serde_json::Value::from),
+        "[a-z ]{0,12}".prop_map(serde_json::Value::from),
+        prop_oneof![
+            Just("fork"),
+            Just("dirty"),
+            Just("class"),
+            Just("colour"),
+            Just("theta")
+        ]
+        .prop_map(serde_json::Value::from),
+    ];
+    leaf.prop_recursive(3, 16, 4, |inner| {
+        prop_oneof![
+            proptest::collection::vec(inner.clone(), 0..4).prop_map(serde_json::Value::from),
+            proptest::collection::btree_map(
+                prop_oneof![
+                    Just("class".to_string()),
+                    Just("colour".to_string()),
+                    Just("theta".to_string()),
+                    Just("policy".to_string()),
+                    "[a-z]{1,6}"
+                ],
+                inner,
+                0..4
+            )
+            .prop_map(|m| serde_json::Value::Object(m.into_iter().collect())),
+        ]
+    })
+}
