@@ -284,19 +284,18 @@ pub fn fit(members: &[Arc<dyn KnowledgeModel>], rows: &[Row]) -> Result<Fit, Ens
         dists.push(all);
     }
     let score = |w: &[f64]| -> Result<(f64, f64), KnowledgeError> {
-        let (mut hit, mut nll, mut total) = (0.0, 0.0, 0.0);
+        let mut hits = clarifind_core::metrics::HitCounter::new();
+        let (mut nll, mut total) = (0.0, 0.0);
         for (r, row) in rows.iter().enumerate() {
             let ds: Vec<&Distribution> = dists.iter().map(|d| &d[r]).collect();
             let d = combine(&ds, w)?;
             total += row.weight;
-            if row.truths.iter().any(|&t| d.hit_at(t, 1)) {
-                hit += row.weight;
-            }
+            hits.add(&d, &row.truths, row.weight);
             let p: f64 = row.truths.iter().map(|t| d.probs()[t.0]).sum();
             nll -= row.weight * p.max(1e-12).ln();
         }
         let z = if total > 0.0 { total } else { 1.0 };
-        Ok((hit / z, nll / z))
+        Ok((hits.scores().hit1, nll / z))
     };
     let n = members.len();
     let mut member_hit1 = Vec::with_capacity(n);

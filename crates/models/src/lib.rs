@@ -5,8 +5,8 @@
 //! `format` field, an LLM by its spec, and what a model can do is asked of the model
 //! ([`clarifind_core::KnowledgeModel::chooses_questions`]), never read from its name.
 //!
-//! Adding a network: its file in `crates/neural`, and one line in [`ModelKind::ALL`] /
-//! [`ModelKind::network`] here (see `docs/architecture.md`).
+//! Adding a network: its file in `crates/neural` and its `NetworkKind` entry there; every
+//! network is a [`ModelKind::Network`] (see `docs/architecture.md`).
 
 pub mod train;
 
@@ -27,44 +27,40 @@ pub const DEFAULT_MODEL: &str = "models/ensemble.json";
 pub enum ModelKind {
     /// Co-occurrence counts (the paper's Co-Occur, and the naive-Bayes product).
     Cooccur,
-    /// LINK's masked role-value Transformer.
-    Transformer,
-    Nalp,
-    Tucker,
+    /// A network of `crates/neural` (the Transformer, NaLP, TuckER+): every
+    /// [`NetworkKind`](clarifind_neural::NetworkKind) is a model kind, so a new network
+    /// needs nothing here.
+    Network(clarifind_neural::NetworkKind),
     /// A weighted product of trained models, weights chosen on validation.
     Ensemble,
 }
 
 impl ModelKind {
-    pub const ALL: [ModelKind; 5] = [
-        ModelKind::Cooccur,
-        ModelKind::Transformer,
-        ModelKind::Nalp,
-        ModelKind::Tucker,
-        ModelKind::Ensemble,
-    ];
+    /// Every kind: Co-Occur, each network, the ensemble.
+    pub fn all() -> Vec<ModelKind> {
+        let mut v = vec![ModelKind::Cooccur];
+        v.extend(clarifind_neural::NetworkKind::ALL.map(ModelKind::Network));
+        v.push(ModelKind::Ensemble);
+        v
+    }
 
     pub fn name(self) -> &'static str {
         match self {
             ModelKind::Cooccur => "cooccur",
-            ModelKind::Transformer => "transformer",
-            ModelKind::Nalp => "nalp",
-            ModelKind::Tucker => "tucker",
+            ModelKind::Network(n) => n.name(),
             ModelKind::Ensemble => "ensemble",
         }
     }
 
     /// The names, for help texts and error messages.
     pub fn names() -> Vec<&'static str> {
-        Self::ALL.iter().map(|k| k.name()).collect()
+        Self::all().into_iter().map(|k| k.name()).collect()
     }
 
     /// The network behind a neural kind.
     pub fn network(self) -> Option<clarifind_neural::NetworkKind> {
         match self {
-            ModelKind::Transformer => Some(clarifind_neural::NetworkKind::Transformer),
-            ModelKind::Nalp => Some(clarifind_neural::NetworkKind::Nalp),
-            ModelKind::Tucker => Some(clarifind_neural::NetworkKind::Tucker),
+            ModelKind::Network(n) => Some(n),
             ModelKind::Cooccur | ModelKind::Ensemble => None,
         }
     }
@@ -90,9 +86,10 @@ impl ModelKind {
             clarifind_ensemble::FORMAT => Ok(ModelKind::Ensemble),
             clarifind_neural::file::FORMAT => {
                 let kind = header.kind.unwrap_or_default();
-                ModelKind::ALL
+                clarifind_neural::NetworkKind::ALL
                     .into_iter()
-                    .find(|k| k.network().is_some() && k.name() == kind)
+                    .find(|n| n.name() == kind)
+                    .map(ModelKind::Network)
                     .ok_or_else(|| LoadError::NotAModel {
                         path: path.display().to_string(),
                         reason: format!("unknown network kind '{kind}'"),
@@ -119,7 +116,7 @@ impl fmt::Display for ModelKind {
 impl FromStr for ModelKind {
     type Err = LoadError;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        ModelKind::ALL
+        ModelKind::all()
             .into_iter()
             .find(|k| k.name() == s)
             .ok_or_else(|| LoadError::UnknownKind(s.to_string(), ModelKind::names().join(", ")))
@@ -294,9 +291,7 @@ pub fn load(spec: &ModelSpec) -> Result<Arc<dyn KnowledgeModel>, LoadError> {
     }
     match found {
         ModelKind::Cooccur => Ok(Arc::new(CooccurModel::load(path).map_err(|e| backend(&e))?)),
-        ModelKind::Transformer | ModelKind::Nalp | ModelKind::Tucker => {
-            clarifind_neural::load(path).map_err(|e| backend(&e))
-        }
+        ModelKind::Network(_) => clarifind_neural::load(path).map_err(|e| backend(&e)),
         ModelKind::Ensemble => load_ensemble(path, spec),
     }
 }
@@ -423,7 +418,7 @@ mod tests {
 
     #[test]
     fn kinds_round_trip_by_name() {
-        for k in ModelKind::ALL {
+        for k in ModelKind::all() {
             assert_eq!(k.name().parse::<ModelKind>().unwrap(), k);
         }
         assert!(matches!(
@@ -443,7 +438,10 @@ mod tests {
             Err(LoadError::NotAModel { .. })
         ));
         std::fs::write(&p, r#"{"format": "clarifind-neural", "kind": "tucker"}"#).unwrap();
-        assert_eq!(ModelKind::of_file(&p).unwrap(), ModelKind::Tucker);
+        assert_eq!(
+            ModelKind::of_file(&p).unwrap(),
+            ModelKind::Network(clarifind_neural::NetworkKind::Tucker)
+        );
         std::fs::write(&p, "not json").unwrap();
         assert!(matches!(
             ModelKind::of_file(&p),

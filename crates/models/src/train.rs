@@ -186,9 +186,7 @@ pub fn train(
     match request.kind {
         ModelKind::Cooccur => train_cooccur(request, &file, &all),
         ModelKind::Ensemble => train_ensemble(request, &file, &all),
-        ModelKind::Transformer | ModelKind::Nalp | ModelKind::Tucker => {
-            train_neural(request, &file, all, observer)
-        }
+        ModelKind::Network(_) => train_neural(request, &file, all, observer),
     }
 }
 

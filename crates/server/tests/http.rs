@@ -268,33 +268,7 @@ async fn concurrent_answers_to_one_session_do_not_both_apply() {
     )
     .await;
     let id = body["session"].as_str().unwrap().to_string();
-    let tasks: Vec<_> = (0..8)
-        .map(|_| {
-            let (c, b, id) = (c.clone(), b.clone(), id.clone());
-            tokio::spawn(async move {
-                post(
-                    &c,
-                    &format!("{b}/v1/sessions/{id}/answer"),
-                    r#"{"answer": "don't know"}"#,
-                )
-                .await
-                .0
-            })
-        })
-        .collect();
-    let mut ok = 0;
-    for t in tasks {
-        match t.await.unwrap() {
-            200 => ok += 1,
-            // Lost a race, or the dialogue ended before this answer came.
-            409 => {}
-            other => panic!("status {other}"),
-        }
-    }
-    // Every applied answer is one turn of the transcript: none applied twice, none lost.
-    let (_, state) = get(&c, &format!("{b}/v1/sessions/{id}")).await;
-    assert_eq!(state["transcript"].as_array().unwrap().len(), ok, "{state}");
-    assert_eq!(state["version"], serde_json::json!(1 + ok));
+    race_answers(&c, std::slice::from_ref(&b), &id, 8).await;
 }
 
 #[test]

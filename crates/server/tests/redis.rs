@@ -153,36 +153,7 @@ async fn concurrent_answers_through_two_replicas_apply_once() {
     let (a, b) = (replica(&redis.url).await, replica(&redis.url).await);
     let (_, body) = post(&c, &format!("{}/v1/sessions", a.base), START).await;
     let id = body["session"].as_str().unwrap().to_string();
-    let tasks: Vec<_> = (0..8)
-        .map(|i| {
-            let base = if i % 2 == 0 {
-                a.base.clone()
-            } else {
-                b.base.clone()
-            };
-            let (c, id) = (c.clone(), id.clone());
-            tokio::spawn(async move {
-                post(
-                    &c,
-                    &format!("{base}/v1/sessions/{id}/answer"),
-                    r#"{"answer": "don't know"}"#,
-                )
-                .await
-                .0
-            })
-        })
-        .collect();
-    let mut ok = 0;
-    for t in tasks {
-        match t.await.unwrap() {
-            200 => ok += 1,
-            409 => {}
-            other => panic!("status {other}"),
-        }
-    }
-    let (_, state) = get(&c, &format!("{}/v1/sessions/{id}", b.base)).await;
-    assert_eq!(state["transcript"].as_array().unwrap().len(), ok, "{state}");
-    assert_eq!(state["version"], serde_json::json!(1 + ok));
+    race_answers(&c, &[a.base.clone(), b.base.clone()], &id, 8).await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

@@ -110,3 +110,35 @@ pub async fn finish(
     }
     body
 }
+
+/// Sends `n` "don't know" answers to session `id` at once, spread over `bases`, and checks
+/// that each one that got 200 applied exactly once: one transcript turn each, the version
+/// one past each. The others may only lose the race (409).
+pub async fn race_answers(c: &reqwest::Client, bases: &[String], id: &str, n: usize) {
+    let tasks: Vec<_> = (0..n)
+        .map(|i| {
+            let (c, base, id) = (c.clone(), bases[i % bases.len()].clone(), id.to_string());
+            tokio::spawn(async move {
+                post(
+                    &c,
+                    &format!("{base}/v1/sessions/{id}/answer"),
+                    r#"{"answer": "don't know"}"#,
+                )
+                .await
+                .0
+            })
+        })
+        .collect();
+    let mut ok = 0;
+    for t in tasks {
+        match t.await.unwrap() {
+            200 => ok += 1,
+            // Lost a race, or the dialogue ended before this answer came.
+            409 => {}
+            other => panic!("status {other}"),
+        }
+    }
+    let (_, state) = get(c, &format!("{}/v1/sessions/{id}", bases[0])).await;
+    assert_eq!(state["transcript"].as_array().unwrap().len(), ok, "{state}");
+    assert_eq!(state["version"], serde_json::json!(1 + ok));
+}
