@@ -160,3 +160,55 @@ pub fn choose_source_weights(
         end,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clarifind_core::corpus::Instance;
+
+    fn inst(schema: &Schema, source: &str, class: &str, room: &str, split: Split) -> Instance {
+        Instance {
+            features: vec![
+                schema.feature("class", class).unwrap(),
+                schema.feature("room", room).unwrap(),
+            ],
+            weight: 1.0,
+            source: source.into(),
+            source_id: format!("{source}/{class}/{room}"),
+            split: Some(split),
+        }
+    }
+
+    /// Source `good` agrees with `judge`'s held-out objects, `noise` contradicts them: the
+    /// search must weight `good` over `noise`, and keep the training split's total weight.
+    #[test]
+    fn sources_are_judged_by_the_others_and_stay_relative() {
+        let s = Schema::default_schema();
+        let mut v = Vec::new();
+        for (class, room, wrong) in [
+            ("fork", "kitchen", "garage"),
+            ("toothbrush", "bathroom", "office"),
+            ("pillow", "bedroom", "kitchen"),
+        ] {
+            v.push(inst(&s, "good", class, room, Split::Train));
+            v.push(inst(&s, "noise", class, wrong, Split::Train));
+            v.push(inst(&s, "noise", class, wrong, Split::Train));
+            v.push(inst(&s, "judge", class, room, Split::Validation));
+            // `noise` on its own validation agrees with itself, which must not count.
+            v.push(inst(&s, "noise", class, wrong, Split::Validation));
+        }
+        let choice = choose_source_weights(&v, &s, &|| {}).unwrap();
+        let m = &choice.multipliers;
+        assert!(m["good"] > m["noise"], "{m:?}");
+        let mass = |src: &str| {
+            v.iter()
+                .filter(|i| i.source == src && i.split == Some(Split::Train))
+                .count() as f64
+        };
+        let total: f64 = ["good", "noise"].iter().map(|s| m[*s] * mass(s)).sum();
+        assert!(
+            (total - (mass("good") + mass("noise"))).abs() < 1e-9,
+            "{m:?}"
+        );
+    }
+}

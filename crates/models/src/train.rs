@@ -505,3 +505,69 @@ fn relative_to(path: &Path, base: &Path) -> Option<String> {
                 .map(|p| format!("../{}", p.display()))
         })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ModelSpec;
+    use clarifind_core::Evidence;
+
+    /// A toothbrush seen only in the validation split: the final fit knows it, the
+    /// train-only model does not.
+    #[test]
+    fn the_final_fit_counts_the_held_out_objects() {
+        let dir = tempfile::tempdir().unwrap();
+        let corpus = dir.path().join("instances.jsonl");
+        let line = |class: &str, room: &str, split: &str| {
+            format!(
+                r#"{{"features":[["class","{class}"],["room","{room}"]],"weight":1.0,"source":"t","source_id":"{class}","split":"{split}"}}"#
+            )
+        };
+        let text = [
+            line("fork", "kitchen", "train"),
+            line("book", "office", "train"),
+            line("toothbrush", "bathroom", "validation"),
+        ]
+        .join("\n");
+        std::fs::write(&corpus, text).unwrap();
+        let room_of_toothbrush = |fit_on: FitOn| {
+            let out = dir.path().join("m.json");
+            let mut r = TrainRequest::new(ModelKind::Cooccur, &corpus, &out);
+            r.combine = Combine::Product;
+            r.fit_on = fit_on;
+            train(&r, &mut ()).unwrap();
+            let m = crate::load(&ModelSpec::File(out)).unwrap();
+            let s = m.schema().clone();
+            let e = Evidence::from_features([s.feature("class", "toothbrush").unwrap()]);
+            let d = m.distribution(&e, s.room()).unwrap();
+            s.value_name(clarifind_core::Feature::new(s.room(), d.argmax()))
+                .to_string()
+        };
+        assert_ne!(room_of_toothbrush(FitOn::Train), "bathroom");
+        assert_eq!(room_of_toothbrush(FitOn::All), "bathroom");
+    }
+
+    #[test]
+    fn neural_models_refuse_the_final_fit_and_bad_configs() {
+        let dir = tempfile::tempdir().unwrap();
+        let corpus = dir.path().join("c.jsonl");
+        std::fs::write(
+            &corpus,
+            r#"{"features":[["class","fork"],["room","kitchen"]],"weight":1.0,"source":"t","source_id":"a","split":"train"}"#,
+        )
+        .unwrap();
+        let net = ModelKind::Network(clarifind_neural::NetworkKind::Tucker);
+        let mut r = TrainRequest::new(net, &corpus, dir.path().join("t.json"));
+        r.fit_on = FitOn::All;
+        assert!(matches!(train(&r, &mut ()), Err(TrainError::Invalid(_))));
+        r.fit_on = FitOn::Train;
+        assert!(matches!(
+            train(&r, &mut ()),
+            Err(TrainError::NoValidation(..))
+        ));
+        assert!(matches!(
+            merged(clarifind_neural::NetworkKind::Tucker, Some(r#"{"nope": 1}"#)),
+            Err(TrainError::Invalid(m)) if m.contains("unknown setting 'nope'")
+        ));
+    }
+}
