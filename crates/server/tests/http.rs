@@ -238,7 +238,7 @@ async fn bad_requests_are_clear_and_never_5xx() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_full_table_is_503_and_expired_sessions_are_404() {
-    let server = start(memory_state(Duration::from_millis(300), 2)).await;
+    let server = start(memory_state(Duration::from_secs(3), 2)).await;
     let c = reqwest::Client::new();
     let b = &server.base;
     let body = r#"{"description": "the silver fork"}"#;
@@ -247,7 +247,7 @@ async fn a_full_table_is_503_and_expired_sessions_are_404() {
     let (s3, full) = post(&c, &format!("{b}/v1/sessions"), body).await;
     assert_eq!((s1, s2, s3), (201, 201, 503), "{full}");
     assert!(full["error"].as_str().unwrap().contains("full"));
-    tokio::time::sleep(Duration::from_millis(400)).await;
+    tokio::time::sleep(Duration::from_millis(3200)).await;
     let id = first["session"].as_str().unwrap();
     let (status, _) = get(&c, &format!("{b}/v1/sessions/{id}")).await;
     assert_eq!(status, 404);
