@@ -28,7 +28,8 @@ pub enum PriorArg {
 pub struct AskArgs {
     /// What to find, in your own words ("the silver fork next to the sink").
     pub description: String,
-    /// Knowledge model: a model file, or `cooccur:PATH`. Default: the shipped model.
+    /// Knowledge model: a model file (its `format` says which kind), `KIND:PATH`, `llm:http`,
+    /// `llm:gguf:PATH` or `llm:smollm2`. Default: the shipped model.
     #[arg(long)]
     pub model: Option<String>,
     /// Ask when the confidence (max probability) is at or below this. Default: the model's.
