@@ -4,8 +4,8 @@ use anyhow::{bail, Context, Result};
 use clarifind_core::corpus::read_instances;
 use clarifind_core::{AnswerPrior, KnowledgeModel, Schema};
 use clarifind_eval::expressions::{
-    evaluate_expressions, parse_expressions, Condition, ConditionResult, ExpressionDataset,
-    ExpressionOptions, FeatureMapping,
+    evaluate_expressions, Condition, ConditionResult, ExpressionDataset, ExpressionOptions,
+    FeatureMapping,
 };
 use clarifind_eval::Majority;
 use clarifind_parse::Parser;
@@ -106,7 +106,6 @@ pub fn run(a: ExpressionArgs) -> Result<()> {
     let dataset = ExpressionDataset::load(&a.data, &schema, &FeatureMapping::shipped())
         .with_context(|| "cannot read the Expression Dataset (pass --data DIR)".to_string())?;
     let parser = Arc::new(Parser::new(&schema));
-    let parsed = parse_expressions(&dataset, &parser, a.use_stated_places);
     eprintln!(
         "{} objects, {} expressions kept by the upstream filter ({} dropped)",
         dataset.objects.len(),
@@ -183,7 +182,7 @@ pub fn run(a: ExpressionArgs) -> Result<()> {
         c
     };
     let runs: usize = models.iter().map(|(_, m)| conditions_of(m).len()).sum();
-    let bar = ProgressBar::new((runs * parsed.len()) as u64);
+    let bar = ProgressBar::new((runs * dataset.kept()) as u64);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} dialogues {elapsed} {msg}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
@@ -199,20 +198,18 @@ pub fn run(a: ExpressionArgs) -> Result<()> {
         // A model trained on another schema (the paper's closed vocabulary) reads the
         // dataset and the descriptions with its own schema: ids are per schema.
         let own;
-        let (ds, ps, pa) = if model.schema().signature() == schema.signature() {
-            (&dataset, &parsed, &parser)
+        let (ds, pa) = if model.schema().signature() == schema.signature() {
+            (&dataset, &parser)
         } else {
             let sc = model.schema().clone();
             let ds = ExpressionDataset::load(&a.data, &sc, &FeatureMapping::shipped())
                 .with_context(|| format!("cannot read the Expression Dataset for {label}"))?;
-            let pa = Arc::new(Parser::new(&sc));
-            let ps = parse_expressions(&ds, &pa, a.use_stated_places);
-            own = (ds, ps, pa);
-            (&own.0, &own.1, &own.2)
+            own = (ds, Arc::new(Parser::new(&sc)));
+            (&own.0, &own.1)
         };
         for &c in &conds {
             bar.set_message(format!("{label} / {}", c.name()));
-            let r = evaluate_expressions(model, ds, ps, c, &options, pa, &mut || bar.inc(1))
+            let r = evaluate_expressions(model, ds, c, &options, pa, &mut || bar.inc(1))
                 .with_context(|| format!("evaluating {label} ({})", c.name()))?;
             if r.unscored.room + r.unscored.location > 0 {
                 bar.suspend(|| {

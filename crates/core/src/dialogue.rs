@@ -157,6 +157,29 @@ impl StageResult {
     pub fn distribution(&self) -> &Distribution {
         &self.distribution
     }
+
+    /// A stored result fits `schema` as the prediction of type `t`: its distribution has
+    /// one probability per value of `t`.
+    pub fn check(&self, schema: &Schema, t: TypeId) -> Result<(), DialogueError> {
+        let n = schema.num_values(t);
+        let got = self.distribution.probs().len();
+        if got != n {
+            return Err(DialogueError::BadState(format!(
+                "the {} distribution has {got} values, type '{}' has {n}",
+                schema.type_name(t),
+                schema.type_name(t)
+            )));
+        }
+        Ok(())
+    }
+}
+
+impl Prediction {
+    /// A stored prediction fits `schema` (see [`StageResult::check`]).
+    pub fn check(&self, schema: &Schema) -> Result<(), DialogueError> {
+        self.room.check(schema, schema.room())?;
+        self.location.check(schema, schema.location())
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -500,18 +523,6 @@ fn check_state(schema: &Schema, state: &DialogueState) -> Result<(), DialogueErr
     for &t in &state.asked {
         schema.check_type(t).map_err(bad)?;
     }
-    let check_result = |r: &StageResult, t: TypeId| -> Result<(), DialogueError> {
-        let n = schema.num_values(t);
-        if r.distribution.probs().len() != n {
-            return Err(DialogueError::BadState(format!(
-                "the {} distribution has {} values, type '{}' has {n}",
-                schema.type_name(t),
-                r.distribution.probs().len(),
-                schema.type_name(t)
-            )));
-        }
-        Ok(())
-    };
     if let Phase::Location {
         room,
         predicted_room,
@@ -523,7 +534,7 @@ fn check_state(schema: &Schema, state: &DialogueState) -> Result<(), DialogueErr
                 "the predicted room is not a room".into(),
             ));
         }
-        check_result(room, schema.room())?;
+        room.check(schema, schema.room())?;
     }
     let Some(open) = &state.open else {
         return Err(DialogueError::BadState(

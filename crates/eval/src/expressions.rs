@@ -10,8 +10,8 @@
 
 use crate::pickle::{read_object_features, ObjectFeatureTable, PickleError};
 use clarifind_core::{
-    Answer, AnswerPrior, DialogueConfig, DialogueError, Evidence, KnowledgeModel, Policy, Question,
-    Schema, Step, TypeId, ValueId,
+    Answer, AnswerPrior, DialogueConfig, DialogueError, KnowledgeModel, Policy, Question, Schema,
+    Step, TypeId, ValueId,
 };
 use clarifind_parse::Parser;
 use serde::{Deserialize, Serialize};
@@ -401,47 +401,6 @@ impl Default for ExpressionOptions {
     }
 }
 
-/// One expression, parsed once for every model and condition.
-#[derive(Debug, Clone, Serialize)]
-pub struct ParsedExpression {
-    pub object: u32,
-    pub line: usize,
-    pub text: String,
-    pub evidence: Evidence,
-    /// `type=value` as parsed (before the protocol drops places).
-    pub features: Vec<String>,
-}
-
-/// Parses every kept expression with the description parser.
-pub fn parse_expressions(
-    dataset: &ExpressionDataset,
-    parser: &Parser,
-    use_stated_places: bool,
-) -> Vec<ParsedExpression> {
-    let schema = parser.schema();
-    let targets = [schema.room(), schema.location()];
-    let mut out = Vec::new();
-    for o in &dataset.objects {
-        for e in &o.expressions {
-            let parsed = parser.parse_lenient(&e.text);
-            let full = parsed.evidence(&e.text);
-            let evidence = if use_stated_places {
-                full.clone()
-            } else {
-                full.without_types(&targets)
-            };
-            out.push(ParsedExpression {
-                object: o.id,
-                line: e.line,
-                text: e.text.clone(),
-                features: full.describe(schema),
-                evidence,
-            });
-        }
-    }
-    out
-}
-
 use clarifind_core::metrics::HitCounter;
 pub use clarifind_core::metrics::HitScores;
 
@@ -501,14 +460,6 @@ pub enum RunError {
     Dialogue(#[from] DialogueError),
     #[error(transparent)]
     Session(#[from] clarifind_session::SessionError),
-    #[error("model '{model}' uses schema '{model_schema}', the parser '{parser_schema}'")]
-    SchemaMismatch {
-        model: String,
-        model_schema: String,
-        parser_schema: String,
-    },
-    #[error("expression at line {1} is about object {0}, which the dataset does not hold")]
-    UnknownObject(u32, usize),
     #[error("the dialogue asked more than {0} questions; the budget is broken")]
     Runaway(usize),
 }
@@ -520,7 +471,7 @@ pub enum RunError {
 pub fn run_expression(
     model: &Arc<dyn KnowledgeModel>,
     parser: &Arc<Parser>,
-    expression: &ParsedExpression,
+    expression: &Expression,
     truth: &ObjectTruth,
     config: DialogueConfig,
     use_stated_places: bool,
@@ -580,33 +531,26 @@ pub fn run_expression(
     })
 }
 
-/// Evaluates one model under one condition on all parsed expressions. `progress` is called
-/// once per expression.
+/// Evaluates one model under one condition on every kept expression of `dataset`, in
+/// dataset order. `progress` is called once per expression.
 pub fn evaluate_expressions(
     model: &Arc<dyn KnowledgeModel>,
     dataset: &ExpressionDataset,
-    expressions: &[ParsedExpression],
     condition: Condition,
     options: &ExpressionOptions,
     parser: &Arc<Parser>,
     progress: &mut dyn FnMut(),
 ) -> Result<ConditionResult, RunError> {
-    let parser_schema = parser.schema();
-    if model.schema().signature() != parser_schema.signature() {
-        return Err(RunError::SchemaMismatch {
-            model: model.name(),
-            model_schema: model.schema().name().to_string(),
-            parser_schema: parser_schema.name().to_string(),
-        });
-    }
+    // A parser of another schema than the model's is the session's SchemaMismatch.
     let threshold = options
         .threshold
         .unwrap_or_else(|| model.default_threshold());
-    let mut outcomes = Vec::with_capacity(expressions.len());
-    for (i, e) in expressions.iter().enumerate() {
-        let object = dataset
-            .object(e.object)
-            .ok_or(RunError::UnknownObject(e.object, e.line))?;
+    let mut outcomes = Vec::with_capacity(dataset.kept());
+    let expressions = dataset
+        .objects
+        .iter()
+        .flat_map(|o| o.expressions.iter().map(move |e| (o, e)));
+    for (i, (object, e)) in expressions.enumerate() {
         let mut config = condition.config(options, threshold);
         // One seed per expression, so the random condition does not depend on the order.
         config.seed = options.seed.wrapping_add(i as u64);

@@ -4,8 +4,7 @@
 use clarifind_core::{Answer, Distribution, Evidence, Feature, KnowledgeError, KnowledgeModel};
 use clarifind_core::{Schema, TypeId};
 use clarifind_eval::expressions::{
-    evaluate_expressions, parse_expressions, Condition, ExpressionDataset, ExpressionOptions,
-    FeatureMapping,
+    evaluate_expressions, Condition, ExpressionDataset, ExpressionOptions, FeatureMapping,
 };
 use clarifind_eval::pickle::read_object_features;
 use clarifind_parse::Parser;
@@ -144,7 +143,6 @@ fn hit_scores_use_pessimistic_ties_and_answers_change_predictions() {
     let schema = Schema::default_schema();
     let ds = load(tmp.path());
     let parser = Arc::new(Parser::new(&schema));
-    let parsed = parse_expressions(&ds, &parser, false);
     let model: Arc<dyn KnowledgeModel> = Arc::new(Scripted {
         schema: schema.clone(),
     });
@@ -152,7 +150,6 @@ fn hit_scores_use_pessimistic_ties_and_answers_change_predictions() {
         evaluate_expressions(
             &model,
             &ds,
-            &parsed,
             c,
             &ExpressionOptions::default(),
             &parser,

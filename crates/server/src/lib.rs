@@ -340,9 +340,9 @@ fn session_error(e: SessionError) -> ApiError {
         SessionError::Dialogue(clarifind_core::DialogueError::BadThreshold(_)) => {
             ApiError::BadRequest(format!("options.theta: {e}"))
         }
-        SessionError::ModelMismatch { .. }
-        | SessionError::SchemaMismatch { .. }
-        | SessionError::BadState(_) => ApiError::Internal(e.to_string()),
+        SessionError::ModelMismatch { .. } | SessionError::SchemaMismatch { .. } => {
+            ApiError::Internal(e.to_string())
+        }
         SessionError::Dialogue(_) => ApiError::Internal(e.to_string()),
     }
 }

@@ -83,14 +83,7 @@ async fn a_whole_dialogue_over_http() {
     // Every response carries a request id.
     let r = c.get(format!("{b}/healthz")).send().await.unwrap();
     assert!(r.headers().contains_key("x-request-id"));
-    let metrics = c
-        .get(format!("{b}/metrics"))
-        .send()
-        .await
-        .unwrap()
-        .text()
-        .await
-        .unwrap();
+    let metrics = text(&c, &format!("{b}/metrics")).await;
     assert!(
         metrics.contains("clarifind_requests_total{route=\"/v1/sessions\",status=\"201\"} 1"),
         "{metrics}"

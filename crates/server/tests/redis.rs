@@ -115,14 +115,7 @@ async fn replicas_share_sessions_and_survive_each_other() {
     drop(a);
     let survived = finish(&c, &[&b.base], &id, body).await;
     assert_eq!(survived["next"], alone["next"]);
-    let metrics = c
-        .get(format!("{}/metrics", b.base))
-        .send()
-        .await
-        .unwrap()
-        .text()
-        .await
-        .unwrap();
+    let metrics = text(&c, &format!("{}/metrics", b.base)).await;
     assert!(metrics.contains("clarifind_open_sessions 2"), "{metrics}");
 
     // Redis gone: a clear 503, quickly, not a hang or a panic.

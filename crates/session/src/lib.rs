@@ -123,8 +123,6 @@ pub enum SessionError {
     },
     #[error("the stored session was started with model '{stored}', not '{given}'")]
     ModelMismatch { stored: String, given: String },
-    #[error("the stored session does not fit the model: {0}")]
-    BadState(String),
     #[error(transparent)]
     Dialogue(#[from] DialogueError),
 }
@@ -221,20 +219,7 @@ impl Session {
                 Progress::Asking(Dialogue::restore(Arc::clone(&model), dialogue)?)
             }
             Status::Done { result } => {
-                let schema = model.schema();
-                for (r, t) in [
-                    (&result.room, schema.room()),
-                    (&result.location, schema.location()),
-                ] {
-                    if r.distribution.probs().len() != schema.num_values(t) {
-                        return Err(SessionError::BadState(format!(
-                            "the {} result has {} values, the schema {}",
-                            schema.type_name(t),
-                            r.distribution.probs().len(),
-                            schema.num_values(t)
-                        )));
-                    }
-                }
+                result.check(model.schema())?;
                 Progress::Done(result)
             }
         };

@@ -85,6 +85,11 @@ pub async fn get(c: &reqwest::Client, url: &str) -> (u16, serde_json::Value) {
     )
 }
 
+/// The body of a GET as text (`/metrics`).
+pub async fn text(c: &reqwest::Client, url: &str) -> String {
+    c.get(url).send().await.unwrap().text().await.unwrap()
+}
+
 /// Answers every question with the first listed choice until the result comes; returns
 /// the final body.
 pub async fn finish(
