@@ -78,12 +78,8 @@ fn ask_with_the_embedded_engine() {
     if server::smollm2(&root()).is_none() {
         return;
     }
-    // One question, and the weights in f32 (4.5 times faster than candle's Q4_1 kernels
-    // for this model, docs/llm.md), keep this test short.
-    let v = ask(
-        &["--model", "llm:smollm2", "--max-questions", "1"],
-        &[("CANDLE_DEQUANTIZE_ALL", "1")],
-    );
+    // One question keeps this test short.
+    let v = ask(&["--model", "llm:smollm2", "--max-questions", "1"], &[]);
     check(&v);
 }
 
@@ -152,7 +148,7 @@ fn eval_with_the_embedded_engine() {
             "--condition",
             "model-chosen",
         ],
-        &[("CANDLE_DEQUANTIZE_ALL", "1")],
+        &[],
         &[
             "| llm:SmolLM2-135M-Instruct.Q4_1 | ",
             "| llm:SmolLM2-135M-Instruct.Q4_1 Clar | ",

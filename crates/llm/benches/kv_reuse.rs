@@ -3,7 +3,7 @@
 //! known, so material, reference object, fullness and cleanliness are scored: 32
 //! hypothetical prompts.
 //! Needs `scripts/fetch-smollm2.sh`; without the model it measures nothing.
-//! `CANDLE_DEQUANTIZE_ALL=1 cargo bench -p clarifind-llm` runs the weights in f32.
+//! `cargo bench -p clarifind-llm`; the weights run dequantized to f32 (`decoder.rs`).
 
 use clarifind_core::clarify::{candidate_types, information_gains};
 use clarifind_core::{AnswerPrior, Evidence, KnowledgeModel, Origin, Schema};

@@ -1,21 +1,21 @@
-//! A GGUF model run in-process with candle-transformers' quantized llama (SmolLM2, Llama,
-//! ...): no server needed.
+//! A GGUF model run in-process (SmolLM2, Llama, Mistral): no server needed. The network
+//! is [`crate::decoder`], its weights dequantized to f32 at load.
 //!
 //! The prompts of one information-gain decision differ only in their last turns (the
 //! hypothetical question and answer). Their longest common token prefix runs through the
-//! model once; its KV cache is then reused for every prompt, which only runs its own
-//! suffix of about 20 tokens. That is the difference between seconds and minutes per
-//! decision on a CPU.
+//! model once; its keys and values are then reused by every prompt, and the prompts' own
+//! suffixes (about 20 tokens each) run together as one packed batch. That is the
+//! difference between seconds and minutes per decision on a CPU.
 //!
 //! The tokenizer is rebuilt from the GGUF metadata (`tokenizer.ggml.tokens` and `.merges`)
 //! as byte-level BPE *without* a prefix space: llama.cpp tokenises this way, and a prefix
 //! space would give other token ids than the model was trained on.
 
+use crate::decoder::Decoder;
 use crate::prompt::Prompt;
 use crate::{LetterEngine, LetterScores, LlmError};
 use candle_core::quantized::gguf_file;
-use candle_core::{Device, Tensor};
-use candle_transformers::models::quantized_llama::ModelWeights;
+use candle_core::Device;
 use std::path::{Path, PathBuf};
 use tokenizers::models::bpe::BPE;
 use tokenizers::pre_tokenizers::byte_level::ByteLevel;
@@ -23,10 +23,9 @@ use tokenizers::{AddedToken, Tokenizer};
 
 pub struct GgufEngine {
     path: PathBuf,
-    base: ModelWeights,
+    decoder: Decoder,
     tokenizer: Tokenizer,
-    device: Device,
-    /// Reuse the common prefix's KV cache (turn off only to compare).
+    /// Reuse the common prefix's keys and values (turn off only to compare).
     pub reuse_prefix: bool,
 }
 
@@ -96,12 +95,11 @@ impl GgufEngine {
             .map_err(|e| err(path, format!("not a GGUF file: {e}")))?;
         let tokenizer = tokenizer_from_gguf(&ct, path)?;
         let device = Device::Cpu;
-        let base = ModelWeights::from_gguf(ct, &mut file, &device).map_err(|e| err(path, e))?;
+        let decoder = Decoder::from_gguf(&ct, &mut file, &device).map_err(|e| err(path, e))?;
         Ok(Self {
             path: path.to_path_buf(),
-            base,
+            decoder,
             tokenizer,
-            device,
             reuse_prefix: true,
         })
     }
@@ -139,24 +137,6 @@ impl GgufEngine {
             })
             .collect()
     }
-
-    /// Next-token probabilities after `tokens`, given a model whose cache holds `start`.
-    fn next_probs(
-        &self,
-        model: &mut ModelWeights,
-        tokens: &[u32],
-        start: usize,
-    ) -> candle_core::Result<Vec<f32>> {
-        let input = Tensor::new(tokens, &self.device)?.unsqueeze(0)?;
-        let logits = model.forward(&input, start)?.squeeze(0)?;
-        candle_nn_softmax(&logits)?.to_vec1::<f32>()
-    }
-}
-
-fn candle_nn_softmax(x: &Tensor) -> candle_core::Result<Tensor> {
-    let max = x.max_keepdim(0)?;
-    let e = x.broadcast_sub(&max)?.exp()?;
-    e.broadcast_div(&e.sum_keepdim(0)?)
 }
 
 fn common_prefix(seqs: &[Vec<u32>]) -> usize {
@@ -197,26 +177,31 @@ impl LetterEngine for GgufEngine {
             0
         };
         let run = || -> candle_core::Result<Vec<LetterScores>> {
-            let mut warm = self.base.clone();
-            if prefix > 0 {
-                let input = Tensor::new(&seqs[0][..prefix], &self.device)?.unsqueeze(0)?;
-                warm.forward(&input, 0)?;
-            }
-            seqs.iter()
-                .map(|s| {
-                    let mut m = warm.clone();
-                    let p = self.next_probs(&mut m, &s[prefix..], prefix)?;
-                    Ok(LetterScores {
-                        probs: ids
-                            .iter()
-                            .map(|v| Some(v.iter().map(|&i| f64::from(p[i as usize])).sum()))
-                            .collect(),
-                        // Every token's probability is known here: nothing is bounded.
-                        bound: 0.0,
-                        listed: p.len(),
-                    })
+            let shared = if prefix > 0 {
+                Some(self.decoder.prefix(&seqs[0][..prefix])?)
+            } else {
+                None
+            };
+            let own: Vec<&[u32]> = seqs.iter().map(|s| &s[prefix..]).collect();
+            let probs = self.decoder.next_token_probs(shared.as_ref(), &own)?;
+            Ok(probs
+                .iter()
+                .map(|p| LetterScores {
+                    probs: ids
+                        .iter()
+                        .map(|v| {
+                            Some(
+                                v.iter()
+                                    .map(|&i| p.get(i as usize).map_or(0.0, |&x| f64::from(x)))
+                                    .sum(),
+                            )
+                        })
+                        .collect(),
+                    // Every token's probability is known here: nothing is bounded.
+                    bound: 0.0,
+                    listed: p.len(),
                 })
-                .collect()
+                .collect())
         };
         run().map_err(|e| err(&self.path, e))
     }

@@ -7,6 +7,7 @@
 //! Engines are interchangeable behind [`LetterEngine`]; [`http`] speaks to any
 //! OpenAI-compatible server (OpenAI, vLLM, llama.cpp's `llama-server`, Ollama).
 
+pub mod decoder;
 pub mod embedded;
 pub mod http;
 pub mod prompt;

@@ -5,22 +5,35 @@ mod common;
 
 use clarifind_core::{Evidence, KnowledgeModel, Schema};
 use clarifind_llm::embedded::GgufEngine;
-use clarifind_llm::{LlmConfig, LlmModel};
-use common::{gguf, max_difference, reused_and_full};
+use clarifind_llm::{LetterEngine, LlmConfig, LlmModel};
+use common::{decision_prompts, gguf, max_difference, reused_and_full};
 
 #[test]
-fn kv_cache_reuse_stays_within_quantisation_noise() {
+fn prefix_reuse_equals_full_recomputation() {
     let Some(path) = gguf() else { return };
     let mut engine = GgufEngine::load(&path).unwrap();
     let (reused, full) = reused_and_full(&mut engine);
-    // candle's quantized CPU kernels take other code paths for one row than for many, so
-    // with Q4_1 weights the two differ by kernel numerics (seen: up to 0.034); with exact
-    // f32 weights they agree to 1e-4 (tests/embedded_f32.rs).
+    // The weights run dequantized to f32 on both paths: only summation order differs.
     let d = max_difference(&reused, &full);
-    assert!(d < 0.05, "reused and full differ by {d}");
+    assert!(d < 1e-4, "reused and full differ by {d}");
     // The option letters take real probability mass after "Answer:".
     let mass: f64 = full[0].probs.iter().map(|p| p.unwrap()).sum();
     assert!(mass > 0.2, "letters get only {mass}");
+}
+
+#[test]
+fn prompts_scored_together_equal_prompts_scored_alone() {
+    let Some(path) = gguf() else { return };
+    let engine = GgufEngine::load(&path).unwrap();
+    let (prompts, letters) = decision_prompts();
+    let together = engine.letter_scores(&prompts, &letters).unwrap();
+    for (p, t) in prompts.iter().zip(&together) {
+        let alone = engine
+            .letter_scores(std::slice::from_ref(p), &letters)
+            .unwrap();
+        let d = max_difference(&alone, std::slice::from_ref(t));
+        assert!(d < 1e-4, "alone and together differ by {d}");
+    }
 }
 
 #[test]

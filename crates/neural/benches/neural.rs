@@ -1,6 +1,11 @@
 //! (a) One information-gain decision of the Transformer over every queryable candidate,
-//!     batched (one forward pass) against one evidence set per call.
-//! (b) Training throughput (examples per second) of each network on 128-example batches.
+//!     batched (one forward pass) against one evidence set per call, by the hand-written
+//!     pass that ships and by the same network in candle's generic ops (`_candle`).
+//! (b) Training throughput (examples per second) of each network on 128-example batches;
+//!     the Transformer's hand-written backward pass beside candle's autograd.
+//!
+//! Threads: rayon's pool, `RAYON_NUM_THREADS` (both paths). `bench/compare.sh` runs this
+//! at 1 and 2 threads beside the PyTorch reference and prints the ratios.
 //!
 //! Untrained networks with the shipped default hyper-parameters and a fixed seed: the
 //! work per call does not depend on the weights. Each is measured with the paper's closed
@@ -13,10 +18,11 @@ use clarifind_core::{
     AnswerPrior, Distribution, Evidence, KnowledgeError, KnowledgeModel, Schema, TypeId,
 };
 use clarifind_neural::adam::Adam;
+use clarifind_neural::batch::{known, normalise};
 use clarifind_neural::file::AnyNetwork;
 use clarifind_neural::init::{default_rule, initialise};
 use clarifind_neural::nalp::NalpConfig;
-use clarifind_neural::transformer::TransformerConfig;
+use clarifind_neural::transformer::{Transformer, TransformerConfig};
 use clarifind_neural::tucker::TuckerConfig;
 use clarifind_neural::{Network, NetworkKind};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
@@ -41,6 +47,33 @@ impl KnowledgeModel for OneByOne<'_> {
         e.iter()
             .map(|x| Ok(self.0.distributions(std::slice::from_ref(x), q)?.remove(0)))
             .collect()
+    }
+}
+
+/// The Transformer through candle's generic ops (`Transformer::reference_scores`).
+struct CandleOps<'a>(&'a Transformer);
+
+impl KnowledgeModel for CandleOps<'_> {
+    fn name(&self) -> String {
+        self.0.name()
+    }
+    fn schema(&self) -> &Schema {
+        self.0.schema()
+    }
+    fn distributions(
+        &self,
+        e: &[Evidence],
+        q: TypeId,
+    ) -> Result<Vec<Distribution>, KnowledgeError> {
+        let rows: Vec<_> = e.iter().map(|x| (known(x, q), q)).collect();
+        let scores = self
+            .0
+            .reference_scores(&rows, q)
+            .map_err(|e| KnowledgeError::Backend {
+                model: "transformer".into(),
+                message: e.to_string(),
+            })?;
+        scores.iter().map(|s| normalise("transformer", s)).collect()
     }
 }
 
@@ -127,6 +160,37 @@ fn information_gain_decision(cr: &mut Criterion) {
                 .expect("gains")
             })
         });
+        let AnyNetwork::Transformer(t) = &net else {
+            unreachable!("built as a Transformer")
+        };
+        let candle = CandleOps(t);
+        g.bench_function(format!("transformer_batched_candle/{label}"), |b| {
+            b.iter(|| {
+                information_gains(
+                    &candle,
+                    &evidence,
+                    query,
+                    &current,
+                    &candidates,
+                    AnswerPrior::Uniform,
+                )
+                .expect("gains")
+            })
+        });
+        let candle_single = OneByOne(&candle);
+        g.bench_function(format!("transformer_one_by_one_candle/{label}"), |b| {
+            b.iter(|| {
+                information_gains(
+                    &candle_single,
+                    &evidence,
+                    query,
+                    &current,
+                    &candidates,
+                    AnswerPrior::Uniform,
+                )
+                .expect("gains")
+            })
+        });
     }
     g.finish();
 }
@@ -162,11 +226,19 @@ fn training_throughput(cr: &mut Criterion) {
                     let batch: Vec<_> = ex.iter().cycle().take(128).cloned().collect();
                     g.bench_function(format!("{}/{label}", kind.name()), |b| {
                         b.iter(|| {
-                            let loss = $n.loss(&batch, &mut rng).expect("loss");
-                            adam.step(&loss.backward().expect("backward"))
-                                .expect("step")
+                            let (_, grads) = $n.loss_and_gradients(&batch, &mut rng).expect("loss");
+                            adam.step(&grads).expect("step")
                         })
                     });
+                    if kind == NetworkKind::Transformer {
+                        g.bench_function(format!("transformer_candle/{label}"), |b| {
+                            b.iter(|| {
+                                let loss = $n.loss(&batch, &mut rng).expect("loss");
+                                adam.step(&loss.backward().expect("backward"))
+                                    .expect("step")
+                            })
+                        });
+                    }
                 }};
             }
             match &net {

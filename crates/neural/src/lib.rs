@@ -13,6 +13,8 @@
 
 pub mod adam;
 pub mod batch;
+pub mod dense;
+mod fast;
 pub mod file;
 pub mod init;
 pub mod nalp;
@@ -63,6 +65,18 @@ pub trait Network: clarifind_core::KnowledgeModel {
         batch: &[Self::Example],
         rng: &mut rand::rngs::StdRng,
     ) -> Result<candle_core::Tensor>;
+
+    /// The mean loss of a batch and its gradient for every parameter. By default candle's
+    /// autograd over [`Network::loss`]; a network may compute both by hand.
+    fn loss_and_gradients(
+        &self,
+        batch: &[Self::Example],
+        rng: &mut rand::rngs::StdRng,
+    ) -> Result<(f64, candle_core::backprop::GradStore)> {
+        let loss = self.loss(batch, rng)?;
+        let value = f64::from(loss.to_scalar::<f32>()?);
+        Ok((value, loss.backward()?))
+    }
 }
 
 /// The variables of a map, sorted by name.

@@ -14,6 +14,16 @@ pub struct LayerNorm {
     eps: f64,
 }
 
+impl LayerNorm {
+    /// γ and β, for the hand-written pass in [`crate::fast`].
+    pub fn weight(&self) -> &Tensor {
+        &self.weight
+    }
+    pub fn bias(&self) -> &Tensor {
+        &self.bias
+    }
+}
+
 pub fn layer_norm(size: usize, eps: f64, vb: VarBuilder) -> candle_core::Result<LayerNorm> {
     Ok(LayerNorm {
         weight: vb.get_with_hints(size, "weight", candle_nn::Init::Const(1.0))?,

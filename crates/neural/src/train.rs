@@ -225,15 +225,13 @@ pub fn train<N: Network>(
         let mut total = 0.0;
         for chunk in order.chunks(cfg.batch_size) {
             let batch: Vec<N::Example> = chunk.iter().map(|&i| examples[i].clone()).collect();
-            let loss = net.loss(&batch, &mut rng)?;
-            let value = f64::from(loss.to_scalar::<f32>()?);
+            let (value, grads) = net.loss_and_gradients(&batch, &mut rng)?;
             if !value.is_finite() {
                 return Err(NeuralError::Training(format!(
                     "loss became {value} in epoch {}; lower the learning rate",
                     epoch + 1
                 )));
             }
-            let grads = loss.backward()?;
             adam.step(&grads)?;
             total += value;
             observer.batch_done(value);

@@ -16,9 +16,12 @@
 //! targets) with binary cross-entropy on smoothed labels.
 
 use crate::batch::{encode, known, normalise, Encoded, Vocab};
+use crate::dense::Threads;
+use crate::fast;
 use crate::init::dropout;
 use crate::norm::{layer_norm, LayerNorm};
 use crate::{knowledge_error, Network, Result};
+use candle_core::backprop::GradStore;
 use candle_core::{DType, Device, Module, Tensor, Var, D};
 use candle_nn::{embedding, linear, Embedding, Linear, VarBuilder, VarMap};
 use clarifind_core::corpus::Instance;
@@ -213,13 +216,98 @@ impl Transformer {
         Ok(h.matmul(&values.t()?)?.broadcast_add(&self.value_bias)?)
     }
 
+    /// The sigmoid scores of the query type's values for each row, by the hand-written
+    /// forward pass ([`crate::fast`]).
     fn scores(&self, rows: &[(Vec<Feature>, TypeId)], query: TypeId) -> Result<Vec<Vec<f32>>> {
+        let packed = self.pack(rows)?;
+        let off = self.vocab.offsets[query.0];
+        let range = off..off + self.vocab.sizes[query.0];
+        fast::with_weights(
+            &self.parameter_tensors()?,
+            self.config.d_model,
+            self.config.heads,
+            |w| Ok(fast::scores(w, &packed, range, Threads::from_env())),
+        )
+    }
+
+    /// The same scores through candle's generic ops ([`Transformer::logits`]): the
+    /// readable form of the network, which the tests hold the fast path to.
+    pub fn reference_scores(
+        &self,
+        rows: &[(Vec<Feature>, TypeId)],
+        query: TypeId,
+    ) -> Result<Vec<Vec<f32>>> {
         let enc = encode(&self.vocab, rows, &self.device)?;
         let logits = self.logits(&enc, None)?;
         let off = self.vocab.offsets[query.0];
         let n = self.vocab.sizes[query.0];
         let s = candle_nn::ops::sigmoid(&logits.narrow(1, off, n)?)?;
         Ok(s.to_vec2::<f32>()?)
+    }
+
+    /// Every parameter in the order [`crate::fast`] reads them: the embeddings, the head,
+    /// the value bias, then each layer's twelve.
+    fn parameter_tensors(&self) -> Result<Vec<&Tensor>> {
+        fn bias(l: &Linear) -> Result<&Tensor> {
+            l.bias()
+                .ok_or_else(|| crate::NeuralError::Training("linear layer without bias".into()))
+        }
+        let mut t = vec![
+            self.type_emb.embeddings(),
+            self.value_emb.embeddings(),
+            self.head.weight(),
+            bias(&self.head)?,
+            &self.value_bias,
+        ];
+        for l in &self.layers {
+            t.extend([
+                l.qkv.weight(),
+                bias(&l.qkv)?,
+                l.out.weight(),
+                bias(&l.out)?,
+                l.norm1.weight(),
+                l.norm1.bias(),
+                l.ff1.weight(),
+                bias(&l.ff1)?,
+                l.ff2.weight(),
+                bias(&l.ff2)?,
+                l.norm2.weight(),
+                l.norm2.bias(),
+            ]);
+        }
+        Ok(t)
+    }
+
+    /// Rows of (known features, query) as packed token ids: the query token first.
+    fn pack(&self, rows: &[(Vec<Feature>, TypeId)]) -> Result<fast::Rows> {
+        let mut packed = fast::Rows {
+            types: Vec::new(),
+            values: Vec::new(),
+            starts: vec![0],
+        };
+        for (features, query) in rows {
+            if query.0 >= self.vocab.num_types {
+                return Err(crate::NeuralError::Training(format!(
+                    "query type {} outside the schema",
+                    query.0
+                )));
+            }
+            packed.types.push(query.0);
+            packed.values.push(self.vocab.mask_value());
+            for f in features {
+                if f.type_id.0 >= self.vocab.num_types || f.value.0 >= self.vocab.sizes[f.type_id.0]
+                {
+                    return Err(crate::NeuralError::Training(format!(
+                        "feature ({}, {}) outside the schema",
+                        f.type_id.0, f.value.0
+                    )));
+                }
+                packed.types.push(f.type_id.0);
+                packed.values.push(self.vocab.flat(*f));
+            }
+            packed.starts.push(packed.types.len());
+        }
+        Ok(packed)
     }
 }
 
@@ -319,6 +407,8 @@ impl Network for Transformer {
         out
     }
 
+    /// The loss in candle's ops, differentiated by autograd: the reference that
+    /// [`Network::loss_and_gradients`] (by hand) is tested against.
     fn loss(&self, batch: &[MaskedExample], rng: &mut StdRng) -> Result<Tensor> {
         let rows: Vec<(Vec<Feature>, TypeId)> =
             batch.iter().map(|e| (e.known.clone(), e.query)).collect();
@@ -333,6 +423,50 @@ impl Network for Transformer {
             self.config.label_smoothing,
             &self.device,
         )
+    }
+
+    fn loss_and_gradients(
+        &self,
+        batch: &[MaskedExample],
+        rng: &mut StdRng,
+    ) -> Result<(f64, GradStore)> {
+        self.fast_loss_and_gradients(batch, rng)
+    }
+}
+
+impl Transformer {
+    /// The hand-written loss and backward pass ([`crate::fast`]), as `GradStore` for Adam.
+    fn fast_loss_and_gradients(
+        &self,
+        batch: &[MaskedExample],
+        rng: &mut StdRng,
+    ) -> Result<(f64, GradStore)> {
+        let rows: Vec<(Vec<Feature>, TypeId)> =
+            batch.iter().map(|e| (e.known.clone(), e.query)).collect();
+        let packed = self.pack(&rows)?;
+        let targets: Vec<&[usize]> = batch.iter().map(|e| e.targets.as_slice()).collect();
+        let weights: Vec<f32> = batch.iter().map(|e| e.weight).collect();
+        let params = self.parameter_tensors()?;
+        let g = fast::with_weights(&params, self.config.d_model, self.config.heads, |w| {
+            let targets = fast::Targets {
+                values: &targets,
+                weights: &weights,
+                smoothing: self.config.label_smoothing,
+            };
+            Ok(fast::loss_and_gradients(
+                w,
+                &packed,
+                &targets,
+                self.config.dropout,
+                rng,
+                Threads::from_env(),
+            ))
+        })?;
+        let mut store = GradStore::default();
+        for (p, grad) in params.into_iter().zip(g.tensors) {
+            store.insert(p, Tensor::from_vec(grad, p.dims(), &self.device)?);
+        }
+        Ok((g.loss, store))
     }
 }
 
