@@ -6,7 +6,7 @@
 # (they were trained on the paper-schema corpus); rerunning this script for them trains
 # them on the open corpus (NaLP: many hours at 76 examples per second).
 #
-#   scripts/train-neural.sh [transformer|nalp|tucker ...]
+#   scripts/train-neural.sh [transformer|transformer-final|nalp|tucker ...]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release -q -p clarifind
@@ -23,6 +23,17 @@ for kind in "${kinds[@]}"; do
     # The same at lr 1e-3: as good on validation in a third of the epochs (docs/models.md).
     transformer-lr1e-3) $bin train --model transformer --corpus corpus --out target/transformer-lr1e-3.json \
         --seed 0 --fresh --checkpoint target/checkpoints/transformer-lr1e-3 --learning-rate 1e-3 --patience 5 2>&1 | tee target/train-transformer-lr1e-3.log
+      continue ;;
+    # The final fit (docs/models.md): models/transformer.json's recipe on every split for
+    # its best epoch count, with its θ, into target/ (not shipped).
+    transformer-final)
+      read -r epochs threshold lr < <(python3 -c '
+import json
+m = json.load(open("models/transformer.json"))
+print(m["report"]["best_epoch"], m["threshold"], m["train"]["learning_rate"])')
+      $bin train --model transformer --corpus corpus --out target/transformer-final.json --seed 0 \
+        --fresh --checkpoint target/checkpoints/transformer-final --fit-on all --epochs "$epochs" \
+        --threshold "$threshold" --learning-rate "$lr" 2>&1 | tee target/train-transformer-final.log
       continue ;;
     tucker) extra=(--patience 5) ;;
     nalp) extra=(--patience 5) ;;

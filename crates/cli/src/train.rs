@@ -76,10 +76,12 @@ pub struct TrainArgs {
     /// Neural models: ignore and overwrite an existing checkpoint.
     #[arg(long)]
     pub fresh: bool,
-    /// Co-Occur: which splits are counted. `train` (the default) for a model that is
-    /// scored on validation and test; `all` for the model a robot runs, once θ has been
-    /// chosen: the corpus splits by object, so a train-only model has never heard of the
-    /// objects held out for validation and test.
+    /// Which splits a model learns from. `train` (the default) for a model that is
+    /// scored on validation and test; `all` for the model a robot runs, once θ (and for
+    /// a neural model the epoch count) has been chosen on a train-only run: the corpus
+    /// splits by object, so a train-only model has never heard of the objects held out
+    /// for validation and test. Neural models then need --epochs and --threshold, train
+    /// exactly that long and keep the last epoch.
     #[arg(long, value_enum, default_value_t = FitOn::Train)]
     pub fit_on: FitOn,
     /// Ensemble: a member model (repeat; anything --model accepts). One member alone

@@ -109,9 +109,10 @@ impl Decoder {
         let embeddings = tensor("token_embd.weight")?;
         let norm = tensor("output_norm.weight")?;
         // Tied embeddings (SmolLM2) have no separate output matrix.
-        let output = match tensor("output.weight") {
-            Ok(t) => t,
-            Err(_) => embeddings.clone(),
+        let output = if ct.tensor_infos.contains_key("output.weight") {
+            tensor("output.weight")?
+        } else {
+            embeddings.clone()
         };
         let mut layers = Vec::with_capacity(blocks);
         for i in 0..blocks {

@@ -260,9 +260,13 @@ fn train_neural(
         .kind
         .network()
         .ok_or_else(|| TrainError::Invalid(format!("{} is not a neural model", request.kind)))?;
-    if request.fit_on == FitOn::All {
+    // The final fit trains on the validation split too, so nothing there can choose the
+    // epoch count or θ: both come from the train-only run.
+    if request.fit_on == FitOn::All && (request.epochs.is_none() || request.threshold.is_none()) {
         return Err(TrainError::Invalid(
-            "--fit-on all is for Co-Occur: the neural models stop early on the validation split"
+            "--fit-on all trains a neural model on every split, so the validation split cannot \
+             stop it or choose θ: give --epochs (the best epoch of the train-only run) and \
+             --threshold (its θ)"
                 .into(),
         ));
     }
@@ -283,6 +287,7 @@ fn train_neural(
         patience: request.patience.unwrap_or(d.patience),
         clip: d.clip,
         seed: request.seed,
+        all_splits: request.fit_on == FitOn::All,
     };
     // A wrongly typed setting is caught here, when the network is built from it.
     let mut net = AnyNetwork::build(kind, &request.schema, &config, 0.5)?;
@@ -548,7 +553,7 @@ mod tests {
     }
 
     #[test]
-    fn neural_models_refuse_the_final_fit_and_bad_configs() {
+    fn neural_final_fits_need_epochs_and_theta_and_bad_configs_are_refused() {
         let dir = tempfile::tempdir().unwrap();
         let corpus = dir.path().join("c.jsonl");
         std::fs::write(
@@ -559,7 +564,13 @@ mod tests {
         let net = ModelKind::Network(clarifind_neural::NetworkKind::Tucker);
         let mut r = TrainRequest::new(net, &corpus, dir.path().join("t.json"));
         r.fit_on = FitOn::All;
-        assert!(matches!(train(&r, &mut ()), Err(TrainError::Invalid(_))));
+        assert!(
+            matches!(train(&r, &mut ()), Err(TrainError::Invalid(m)) if m.contains("--epochs"))
+        );
+        r.epochs = Some(1);
+        assert!(
+            matches!(train(&r, &mut ()), Err(TrainError::Invalid(m)) if m.contains("--threshold"))
+        );
         r.fit_on = FitOn::Train;
         assert!(matches!(
             train(&r, &mut ()),
@@ -569,5 +580,54 @@ mod tests {
             merged(clarifind_neural::NetworkKind::Tucker, Some(r#"{"nope": 1}"#)),
             Err(TrainError::Invalid(m)) if m.contains("unknown setting 'nope'")
         ));
+    }
+
+    /// The Transformer's final fit learns an object seen only in the validation split;
+    /// its train-only run does not, and the final fit keeps the θ it is given.
+    #[test]
+    fn the_neural_final_fit_learns_the_held_out_objects() {
+        let dir = tempfile::tempdir().unwrap();
+        let corpus = dir.path().join("instances.jsonl");
+        let line = |class: &str, room: &str, split: &str, i: usize| {
+            format!(
+                r#"{{"features":[["class","{class}"],["room","{room}"]],"weight":1.0,"source":"t","source_id":"{class}{i}","split":"{split}"}}"#
+            )
+        };
+        let mut lines = Vec::new();
+        for i in 0..8 {
+            lines.push(line("fork", "kitchen", "train", i));
+            lines.push(line("book", "office", "train", i));
+            lines.push(line("toothbrush", "bathroom", "validation", i));
+        }
+        std::fs::write(&corpus, lines.join("\n")).unwrap();
+        let bathroom_first = |fit_on: FitOn| {
+            let out = dir.path().join(format!("t-{fit_on:?}.json"));
+            let mut r = TrainRequest::new(
+                ModelKind::Network(clarifind_neural::NetworkKind::Transformer),
+                &corpus,
+                &out,
+            );
+            r.config = Some(r#"{"d_model": 32, "heads": 4, "layers": 1, "feed_forward": 64, "dropout": 0.0, "sparse_views": 0}"#.into());
+            // The paper's 111 values: with the open 1,890 the mean BCE over values trains a
+            // toy corpus too slowly for a unit test.
+            r.schema = clarifind_core::Schema::paper();
+            r.learning_rate = Some(1e-2);
+            r.batch_size = Some(8);
+            r.epochs = Some(30);
+            r.threshold = Some(0.42);
+            r.fit_on = fit_on;
+            train(&r, &mut ()).unwrap();
+            let m = crate::load(&ModelSpec::File(out)).unwrap();
+            assert_eq!(m.default_threshold(), 0.42);
+            let s = m.schema().clone();
+            let e = Evidence::from_features([s.feature("class", "toothbrush").unwrap()]);
+            let bathroom = s.feature("room", "bathroom").unwrap().value;
+            let d = m.distribution(&e, s.room()).unwrap();
+            (d.argmax() == bathroom, d.prob(bathroom))
+        };
+        let (heldout, all) = (bathroom_first(FitOn::Train), bathroom_first(FitOn::All));
+        assert!(all.0, "the final fit gives the toothbrush's room {}", all.1);
+        assert!(!heldout.0, "the train-only model gives it {}", heldout.1);
+        assert!(all.1 > 2.0 * heldout.1, "{} against {}", all.1, heldout.1);
     }
 }

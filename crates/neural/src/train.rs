@@ -26,6 +26,11 @@ pub struct TrainConfig {
     /// Largest global gradient norm.
     pub clip: f64,
     pub seed: u64,
+    /// The final fit: train on every split for exactly `max_epochs` epochs and keep the
+    /// last epoch's weights (no early stopping: the validation split is training data
+    /// then). Files written before this option read as false.
+    #[serde(default)]
+    pub all_splits: bool,
 }
 
 impl Default for TrainConfig {
@@ -38,6 +43,7 @@ impl Default for TrainConfig {
             patience: 5,
             clip: 1.0,
             seed: 0,
+            all_splits: false,
         }
     }
 }
@@ -131,7 +137,8 @@ fn restore<N: Network>(net: &N, prefix: &str, tensors: &HashMap<String, Tensor>)
 }
 
 /// Trains `net` on the corpus instances of the training split, scoring it with
-/// `validation` after each epoch, and leaves the best epoch's weights in `net`.
+/// `validation` after each epoch, and leaves the best epoch's weights in `net` (with
+/// [`TrainConfig::all_splits`]: every split, a fixed number of epochs, the last weights).
 /// With `checkpoint`, state is written after every epoch and picked up again when the
 /// files exist (same kind and configuration required).
 // Each argument is an independent input of a run; a struct would only rename them.
@@ -151,7 +158,7 @@ pub fn train<N: Network>(
     }
     let train_set: Vec<&Instance> = instances
         .iter()
-        .filter(|i| i.split == Some(Split::Train))
+        .filter(|i| cfg.all_splits || i.split == Some(Split::Train))
         .collect();
     if train_set.is_empty() {
         return Err(NeuralError::Training(
@@ -211,7 +218,7 @@ pub fn train<N: Network>(
     }
     let mut order: Vec<usize> = (0..examples.len()).collect();
     for epoch in start..cfg.max_epochs {
-        if bad_epochs >= cfg.patience && epoch > 0 {
+        if !cfg.all_splits && bad_epochs >= cfg.patience && epoch > 0 {
             report.stopped_early = true;
             break;
         }
@@ -246,7 +253,7 @@ pub fn train<N: Network>(
             location_hit3: eval.location.hit3,
             score: (eval.room.hit1 + eval.location.hit1) / 2.0,
         };
-        if record.score > report.best_score {
+        if cfg.all_splits || record.score > report.best_score {
             report.best_score = record.score;
             report.best_epoch = record.epoch;
             best = snapshot(net)?;

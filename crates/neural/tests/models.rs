@@ -96,6 +96,7 @@ fn train_cfg(epochs: usize) -> TrainConfig {
         patience: epochs,
         clip: 1.0,
         seed: 7,
+        all_splits: false,
     }
 }
 
