@@ -208,11 +208,23 @@ pub fn run(args: TrainArgs) -> Result<()> {
                     r.location_hit3
                 );
             }
+            // A final fit keeps its last epoch and is given θ; validation was training data.
+            let kept = if args.fit_on == FitOn::All {
+                format!("last epoch {} kept (--fit-on all)", report.best_epoch)
+            } else {
+                format!(
+                    "best epoch {}{}",
+                    report.best_epoch,
+                    if report.stopped_early {
+                        ", stopped early"
+                    } else {
+                        ""
+                    }
+                )
+            };
             println!(
-                "\n{} written to {out} (weights beside it); best epoch {}{}; validation confidence room correct {confidence_correct:.2} / incorrect {confidence_incorrect:.2} -> theta {threshold:.2}",
+                "\n{} written to {out} (weights beside it); {kept}; validation confidence room correct {confidence_correct:.2} / incorrect {confidence_incorrect:.2} -> theta {threshold:.2}",
                 kind.name(),
-                report.best_epoch,
-                if report.stopped_early { ", stopped early" } else { "" },
             );
         }
         TrainOutcome::Ensemble {
