@@ -116,6 +116,9 @@ pub fn matmul(out: &mut [f32], a: Mat, b: Mat, accumulate: bool, threads: Thread
 /// `y = x · Wᵀ + b` for a linear layer stored as candle stores it (`W` is `out × in`).
 pub fn linear(x: &[f32], rows: usize, w: &[f32], b: &[f32], threads: Threads) -> Vec<f32> {
     let (outs, ins) = (b.len(), w.len() / b.len().max(1));
+    if rows <= FEW_ROWS {
+        return linear_few_rows(x, rows, w, b, ins);
+    }
     let mut y = Vec::with_capacity(rows * outs);
     for _ in 0..rows {
         y.extend_from_slice(b);
@@ -127,6 +130,23 @@ pub fn linear(x: &[f32], rows: usize, w: &[f32], b: &[f32], threads: Threads) ->
         true,
         threads,
     );
+    y
+}
+
+/// Up to this many rows, a linear layer is dot products over the weights as stored:
+/// gemm would first repack the whole weight matrix, which costs more than the product.
+const FEW_ROWS: usize = 4;
+
+/// `y = x · Wᵀ + b` row by row: each weight row is read once and met by every input row.
+fn linear_few_rows(x: &[f32], rows: usize, w: &[f32], b: &[f32], ins: usize) -> Vec<f32> {
+    let outs = b.len();
+    assert!(x.len() >= rows * ins && w.len() >= outs * ins);
+    let mut y = vec![0.0; rows * outs];
+    for (o, (wo, bo)) in w.chunks_exact(ins).zip(b).enumerate() {
+        for r in 0..rows {
+            y[r * outs + o] = bo + dot(&x[r * ins..(r + 1) * ins], wo);
+        }
+    }
     y
 }
 
@@ -278,6 +298,29 @@ mod tests {
         );
         assert_eq!(g[2], 28.0);
         assert_eq!(g[8], 1.0 + 9.0 + 36.0);
+    }
+
+    #[test]
+    fn few_row_layers_equal_the_product() {
+        // 3 rows of 9 inputs, 5 outputs: the dot-product path against gemm's.
+        let x: Vec<f32> = (0..27).map(|i| (i as f32 * 0.37).sin()).collect();
+        let w: Vec<f32> = (0..45).map(|i| (i as f32 * 0.11).cos()).collect();
+        let b = [0.1, -0.2, 0.3, 0.0, 0.5];
+        let few = linear(&x, 3, &w, &b, Threads(1));
+        let mut many = Vec::new();
+        for _ in 0..3 {
+            many.extend_from_slice(&b);
+        }
+        matmul(
+            &mut many,
+            Mat::new(&x, 3, 9),
+            Mat::new(&w, 5, 9).t(),
+            true,
+            Threads(1),
+        );
+        for (a, c) in few.iter().zip(&many) {
+            assert!((a - c).abs() < 1e-5, "{a} vs {c}");
+        }
     }
 
     #[test]
