@@ -55,15 +55,6 @@ pub struct Prefix {
     kv: Vec<(Tensor, Tensor)>,
 }
 
-impl Prefix {
-    pub fn len(&self) -> usize {
-        self.len
-    }
-    pub fn is_empty(&self) -> bool {
-        self.len == 0
-    }
-}
-
 /// `x · Wᵀ` for a weight stored as GGUF stores it (`out × in`).
 fn linear(x: &Tensor, w: &Tensor) -> Result<Tensor> {
     x.matmul(&w.t()?)

@@ -457,10 +457,6 @@ fn input_grad(dy: &[f32], w: &[f32], rows: usize, ins: usize, th: Threads) -> Ve
     dx
 }
 
-fn mask_grad(g: &mut [f32], mask: &Option<Vec<f32>>) {
-    apply(g, mask);
-}
-
 /// The backward pass of [`layer_forward`]: from the gradient at the output tokens, the
 /// gradient at every input token, accumulating the parameter gradients into `g`.
 #[allow(clippy::too_many_arguments)]
@@ -484,13 +480,13 @@ fn layer_backward(
 
     let dy2 = layer_norm_backward(dx2, &c.n2, w.norm2_w, &mut g.norm2_w, &mut g.norm2_b);
     let mut df2 = dy2.clone();
-    mask_grad(&mut df2, &c.m3);
+    apply(&mut df2, &c.m3);
     let mut f1d = c.f1.clone();
     apply(&mut f1d, &c.m2);
     weight_grad(&mut g.ff2_w, &df2, &f1d, n, th);
     add_column_sums(&mut g.ff2_b, &df2, d);
     let mut df1 = input_grad(&df2, w.ff2_w, n, ff, th);
-    mask_grad(&mut df1, &c.m2);
+    apply(&mut df1, &c.m2);
     for (gv, f) in df1.iter_mut().zip(&c.f1) {
         if *f <= 0.0 {
             *gv = 0.0;
@@ -505,7 +501,7 @@ fn layer_backward(
 
     let dy1 = layer_norm_backward(&dx1, &c.n1, w.norm1_w, &mut g.norm1_w, &mut g.norm1_b);
     let mut d_out = dy1.clone();
-    mask_grad(&mut d_out, &c.m1);
+    apply(&mut d_out, &c.m1);
     weight_grad(&mut g.out_w, &d_out, &c.attended, n, th);
     add_column_sums(&mut g.out_b, &d_out, d);
     let d_att = input_grad(&d_out, w.out_w, n, d, th);
@@ -558,7 +554,6 @@ fn layer_backward(
 
 /// The encoder's output at each row's mask token (`rows × d`), with the caches.
 struct Encoded {
-    x0: Vec<f32>,
     m0: Option<Vec<f32>>,
     inputs: Vec<Vec<f32>>,
     caches: Vec<LayerCache>,
@@ -585,7 +580,7 @@ fn encode(w: &Weights, rows: &Rows, drop: &mut Dropout, th: Threads) -> Encoded 
     let masks: Vec<(usize, usize)> = (0..rows.len()).map(|r| (rows.starts[r], r)).collect();
     let mut inputs = Vec::with_capacity(w.layers.len());
     let mut caches = Vec::with_capacity(w.layers.len());
-    let mut x = x0.clone();
+    let mut x = x0;
     let last = w.layers.len().saturating_sub(1);
     for (i, lw) in w.layers.iter().enumerate() {
         let outs = if i == last {
@@ -601,11 +596,10 @@ fn encode(w: &Weights, rows: &Rows, drop: &mut Dropout, th: Threads) -> Encoded 
     if w.layers.is_empty() {
         x = masks
             .iter()
-            .flat_map(|&(tok, _)| x0[tok * d..(tok + 1) * d].to_vec())
+            .flat_map(|&(tok, _)| x[tok * d..(tok + 1) * d].to_vec())
             .collect();
     }
     Encoded {
-        x0,
         m0,
         inputs,
         caches,
@@ -740,7 +734,7 @@ pub(crate) fn loss_and_gradients(
         );
     }
     if w.layers.is_empty() {
-        let mut full = vec![0.0; enc.x0.len()];
+        let mut full = vec![0.0; rows.tokens() * d];
         for r in 0..b {
             let tok = rows.starts[r];
             full[tok * d..(tok + 1) * d].copy_from_slice(&dx[r * d..(r + 1) * d]);

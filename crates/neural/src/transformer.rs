@@ -285,23 +285,13 @@ impl Transformer {
             values: Vec::new(),
             starts: vec![0],
         };
+        let outside = |e: clarifind_core::SchemaError| crate::NeuralError::Training(e.to_string());
         for (features, query) in rows {
-            if query.0 >= self.vocab.num_types {
-                return Err(crate::NeuralError::Training(format!(
-                    "query type {} outside the schema",
-                    query.0
-                )));
-            }
+            self.schema.check_type(*query).map_err(outside)?;
             packed.types.push(query.0);
             packed.values.push(self.vocab.mask_value());
             for f in features {
-                if f.type_id.0 >= self.vocab.num_types || f.value.0 >= self.vocab.sizes[f.type_id.0]
-                {
-                    return Err(crate::NeuralError::Training(format!(
-                        "feature ({}, {}) outside the schema",
-                        f.type_id.0, f.value.0
-                    )));
-                }
+                self.schema.check(*f).map_err(outside)?;
                 packed.types.push(f.type_id.0);
                 packed.values.push(self.vocab.flat(*f));
             }
