@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # Trains the three neural knowledge models on corpus/ and writes models/<kind>.json with
 # its safetensors weights; logs (per-epoch loss and validation HIT) go to target/train-*.log.
-# Deterministic for a seed on one machine. The Transformer takes about 45 minutes on 2 CPU
-# cores on the open corpus. The shipped TuckER and NaLP files predate the open vocabulary
+# Deterministic for a seed on one machine. The Transformer (both of its runs) takes about
+# 20 minutes on the open corpus. The shipped TuckER and NaLP files predate the open vocabulary
 # (they were trained on the paper-schema corpus); rerunning this script for them trains
 # them on the open corpus (NaLP: many hours at 76 examples per second).
 #
-#   scripts/train-neural.sh [transformer|transformer-final|nalp|tucker ...]
+#   scripts/train-neural.sh [transformer|transformer-lr1e-4|nalp|tucker ...]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release -q -p clarifind
@@ -15,25 +15,31 @@ mkdir -p target/checkpoints
 kinds=("$@"); [ ${#kinds[@]} -eq 0 ] && kinds=(transformer tucker nalp)
 for kind in "${kinds[@]}"; do
   case $kind in
-    # On the open corpus (75k instances, 180k masked examples with sparse views) an epoch
-    # takes about 10 minutes on 2 cores, so LINK's lr 1e-4 for up to 100 epochs is out of
-    # reach: lr 1e-3 (as good on the paper corpus in a third of the epochs, docs/models.md),
-    # at most 4 epochs (the best validation epoch of a first 8-epoch run was the 3rd).
-    transformer) extra=(--learning-rate 1e-3 --patience 2 --epochs 4) ;;
-    # The same at lr 1e-3: as good on validation in a third of the epochs (docs/models.md).
-    transformer-lr1e-3) $bin train --model transformer --corpus corpus --out target/transformer-lr1e-3.json \
-        --seed 0 --fresh --checkpoint target/checkpoints/transformer-lr1e-3 --learning-rate 1e-3 --patience 5 2>&1 | tee target/train-transformer-lr1e-3.log
-      continue ;;
-    # The final fit (docs/models.md): models/transformer.json's recipe on every split for
-    # its best epoch count, with its θ, into target/ (not shipped).
-    transformer-final)
+    # The Transformer ships as a pair (docs/models.md): its training-split run,
+    # models/transformer-train.json, whose validation scores choose θ and the ensemble's
+    # weights, then the final fit, models/transformer.json: the same recipe on every split
+    # for the first run's best epoch count, with its θ, which the robot runs.
+    # On the open corpus (86k instances with sparse views) an epoch takes about 1.5
+    # minutes on one core with the hand-written pass (RAYON_NUM_THREADS=1 is the faster
+    # setting on 2 cores, docs/benchmarks.md): lr 1e-3 (as good as LINK's 1e-4 on the
+    # paper corpus in a third of the epochs, docs/models.md), up to 12 epochs, patience 2.
+    transformer)
+      RAYON_NUM_THREADS=${RAYON_NUM_THREADS:-1} $bin train --model transformer --corpus corpus \
+        --out models/transformer-train.json --seed 0 --fresh \
+        --checkpoint target/checkpoints/transformer-train --learning-rate 1e-3 --patience 2 \
+        --epochs 12 2>&1 | tee target/train-transformer-train.log
       read -r epochs threshold lr < <(python3 -c '
 import json
-m = json.load(open("models/transformer.json"))
+m = json.load(open("models/transformer-train.json"))
 print(m["report"]["best_epoch"], m["threshold"], m["train"]["learning_rate"])')
-      $bin train --model transformer --corpus corpus --out target/transformer-final.json --seed 0 \
-        --fresh --checkpoint target/checkpoints/transformer-final --fit-on all --epochs "$epochs" \
+      RAYON_NUM_THREADS=${RAYON_NUM_THREADS:-1} $bin train --model transformer --corpus corpus \
+        --out models/transformer.json --seed 0 --fresh \
+        --checkpoint target/checkpoints/transformer-final --fit-on all --epochs "$epochs" \
         --threshold "$threshold" --learning-rate "$lr" 2>&1 | tee target/train-transformer-final.log
+      continue ;;
+    # The same at LINK's lr 1e-4 on the training split, for comparison (docs/models.md).
+    transformer-lr1e-4) $bin train --model transformer --corpus corpus --out target/transformer-lr1e-4.json \
+        --seed 0 --fresh --checkpoint target/checkpoints/transformer-lr1e-4 --learning-rate 1e-4 --patience 5 2>&1 | tee target/train-transformer-lr1e-4.log
       continue ;;
     tucker) extra=(--patience 5) ;;
     nalp) extra=(--patience 5) ;;

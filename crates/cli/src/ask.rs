@@ -110,14 +110,17 @@ pub fn run(args: AskArgs) -> Result<()> {
     let schema = model.schema().clone();
     let mut parser = Parser::new(&schema);
     // Word vectors are optional (scripts/fetch-glove.sh) and 80 MB: loaded only when the
-    // description names no known class and has a word no word list knows.
+    // description names no known class (a word no list knows, or a noun read only as an
+    // attribute, "the sponge", may name one), or its class was read as a typo (the
+    // vectors tell a typo from a word: "paint" is not "pants").
     let first = parser.parse_lenient(&args.description);
     let class = schema.type_id("class");
-    let no_class = !first
+    let sure_class = first
         .features
         .iter()
-        .any(|f| Some(f.feature.type_id) == class);
-    if no_class && !first.unrecognized.is_empty() {
+        .any(|f| Some(f.feature.type_id) == class && !f.corrected);
+    let typo = first.features.iter().any(|f| f.corrected);
+    if !sure_class || typo {
         if let Some(dir) = clarifind_parse::vectors::default_dir() {
             let v = clarifind_parse::vectors::WordVectors::load(&dir).with_context(|| {
                 format!(

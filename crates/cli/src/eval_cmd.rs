@@ -15,6 +15,22 @@ pub enum EvalCommand {
     Expressions(crate::eval_expressions::ExpressionArgs),
     /// Per-type precision and recall of the description parser against hand labels.
     Parser(crate::eval_expressions::ParserArgs),
+    /// Everyday objects from the class alone: understood, and put in a plausible room?
+    Everyday(EverydayArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct EverydayArgs {
+    /// Models to probe (repeatable; the misses are listed for the first); default: the
+    /// shipped model.
+    #[arg(long)]
+    pub model: Vec<String>,
+    /// The probe list: object, plausible rooms (|-separated), category; tab-separated.
+    #[arg(long, default_value = "data/probes/everyday.tsv")]
+    pub probes: PathBuf,
+    /// Also write the tables as Markdown here.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -51,7 +67,109 @@ pub fn run(cmd: EvalCommand) -> Result<()> {
         EvalCommand::Corpus(a) => run_corpus(a),
         EvalCommand::Expressions(a) => crate::eval_expressions::run(a),
         EvalCommand::Parser(a) => crate::eval_expressions::run_parser(a),
+        EvalCommand::Everyday(a) => run_everyday(a),
     }
+}
+
+/// `clarifind eval everyday`: `clarifind_eval::everyday` on each model, as two tables (by
+/// category; every miss with what the model said).
+fn run_everyday(a: EverydayArgs) -> Result<()> {
+    use clarifind_eval::everyday::{count_by_category, read_probes, run_probes};
+    let text = std::fs::read_to_string(&a.probes)
+        .with_context(|| format!("cannot read the probe list {}", a.probes.display()))?;
+    let specs: Vec<Option<&str>> = if a.model.is_empty() {
+        vec![None]
+    } else {
+        a.model.iter().map(|m| Some(m.as_str())).collect()
+    };
+    let vectors = match clarifind_parse::vectors::default_dir() {
+        Some(dir) => Some(
+            clarifind_parse::vectors::WordVectors::load(&dir).with_context(|| {
+                format!(
+                    "word vectors in {} are unreadable: fetch them again with scripts/fetch-glove.sh",
+                    dir.display()
+                )
+            })?,
+        ),
+        None => None,
+    };
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "Probe list `{}` (`clarifind eval everyday`): \"the <object>\" with the class alone as evidence; a room counts when the list calls it plausible. Word vectors {}.\n",
+        a.probes.display(),
+        if vectors.is_some() { "loaded" } else { "not fetched (scripts/fetch-glove.sh)" }
+    );
+    let mut misses = String::new();
+    let mut first = true;
+    for spec in specs {
+        let model = crate::models::load(spec)?;
+        let schema = model.schema().clone();
+        let rooms: Vec<&str> = schema
+            .feature_type(schema.room())
+            .values
+            .iter()
+            .map(|v| v.name.as_str())
+            .collect();
+        let probes = read_probes(&text, &rooms).with_context(|| a.probes.display().to_string())?;
+        let mut parser = clarifind_parse::Parser::new(&schema);
+        if let Some(v) = &vectors {
+            parser = parser.with_vectors(v.clone());
+        }
+        let results = run_probes(model.as_ref(), &parser, &probes)?;
+        if first {
+            let _ = writeln!(
+                md,
+                "| model | category | probes | understood | plausible room first | in the top 3 |\n|---|---|---:|---:|---:|---:|"
+            );
+            first = false;
+        }
+        let name = model.name();
+        for (category, c) in count_by_category(&results) {
+            let share = |k: usize| format!("{k} ({:.2})", k as f64 / c.probes.max(1) as f64);
+            let _ = writeln!(
+                md,
+                "| {name} | {category} | {} | {} | {} | {} |",
+                c.probes,
+                share(c.understood),
+                share(c.top1),
+                share(c.top3)
+            );
+        }
+        // The misses of the first model only: the table is for reading, not for counting.
+        if !misses.is_empty() {
+            continue;
+        }
+        let _ = writeln!(misses, "\n{name}: probes whose first room is not plausible\n\n| object | read as | plausible | ranked first | rank of a plausible room |\n|---|---|---|---|---:|");
+        for r in results.iter().filter(|r| r.plausible_rank() != Some(1)) {
+            let read = match &r.read_as {
+                None => "not understood".to_string(),
+                Some((c, None)) => c.clone(),
+                Some((c, Some(how))) => format!("{c} ({how})"),
+            };
+            let top = r
+                .ranked
+                .first()
+                .map(|(room, p)| format!("{room} {p:.2}"))
+                .unwrap_or_else(|| "–".into());
+            let rank = r
+                .plausible_rank()
+                .map(|k| k.to_string())
+                .unwrap_or_else(|| "–".into());
+            let _ = writeln!(
+                misses,
+                "| {} | {read} | {} | {top} | {rank} |",
+                r.probe.object,
+                r.probe.rooms.join(", ")
+            );
+        }
+    }
+    md.push_str(&misses);
+    print!("{md}");
+    if let Some(p) = &a.out {
+        std::fs::write(p, &md).with_context(|| format!("cannot write {}", p.display()))?;
+    }
+    Ok(())
 }
 
 fn run_corpus(a: CorpusArgs) -> Result<()> {
@@ -152,7 +270,7 @@ fn run_leave_out(a: &CorpusArgs) -> Result<()> {
     let mut sources: Vec<String> = instances
         .iter()
         .map(|i| i.source.clone())
-        .filter(|s| s != "near")
+        .filter(|s| !clarifind_core::corpus::DERIVED_SOURCES.contains(&s.as_str()))
         .collect();
     sources.sort();
     sources.dedup();

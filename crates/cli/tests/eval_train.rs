@@ -400,3 +400,65 @@ fn leave_out_scores_each_source_without_it() {
         text(&o)
     );
 }
+
+#[test]
+fn eval_everyday_counts_plausible_rooms_and_refuses_a_bad_list() {
+    let tmp = tempfile::tempdir().unwrap();
+    let probes = tmp.path().join("p.tsv");
+    std::fs::write(
+        &probes,
+        "# object\trooms\tcategory\nfork\tkitchen|dining room\ttableware\ntoothbrush\tbathroom\ttoiletries\nqwzxv\tgarage\ttools\n",
+    )
+    .unwrap();
+    let md = tmp.path().join("e.md");
+    let o = bin()
+        .current_dir(root())
+        .args([
+            "eval",
+            "everyday",
+            "--model",
+            "models/cooccur.json",
+            "--probes",
+        ])
+        .arg(&probes)
+        .arg("--out")
+        .arg(&md)
+        .env("CLARIFIND_GLOVE", tmp.path().join("no-vectors"))
+        .output()
+        .unwrap();
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{out}\n{err}");
+    // Two of three understood; the fork's first room is a plausible one.
+    assert!(
+        out.contains("| cooccur-product | all | 3 | 2 (0.67) |"),
+        "{out}"
+    );
+    assert!(
+        out.contains("| cooccur-product | tableware | 1 | 1 (1.00) | 1 (1.00) | 1 (1.00) |"),
+        "{out}"
+    );
+    assert!(
+        out.contains("| qwzxv | not understood | garage | – | – |"),
+        "{out}"
+    );
+    assert_eq!(std::fs::read_to_string(&md).unwrap(), out);
+    std::fs::write(&probes, "fork\tkitchn\ttableware\n").unwrap();
+    let o = bin()
+        .current_dir(root())
+        .args([
+            "eval",
+            "everyday",
+            "--model",
+            "models/cooccur.json",
+            "--probes",
+        ])
+        .arg(&probes)
+        .output()
+        .unwrap();
+    let (_, err) = text(&o);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("line 1: 'kitchn' is not a room of the schema"),
+        "{err}"
+    );
+}

@@ -30,6 +30,22 @@ impl Split {
     }
 }
 
+/// The corpus's derived sources: instances computed from other instances at build time,
+/// each with the id `<source of the original>/<id of the original>`.
+pub const NEAR_SOURCE: &str = "near";
+pub const HOP_SOURCE: &str = "hop";
+pub const DERIVED_SOURCES: [&str; 2] = [NEAR_SOURCE, HOP_SOURCE];
+
+/// The source an instance's knowledge comes from: its own, or for a derived instance the
+/// source of the instance it was derived from.
+pub fn original_source<'a>(source: &'a str, source_id: &'a str) -> &'a str {
+    if DERIVED_SOURCES.contains(&source) {
+        source_id.split('/').next().unwrap_or(source)
+    } else {
+        source
+    }
+}
+
 /// One instance as written in a corpus file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct InstanceRecord {

@@ -7,6 +7,7 @@
 
 pub mod ai2thor;
 pub mod behavior;
+pub mod behavior_scenes;
 pub mod coco;
 pub mod conceptnet;
 pub mod housekeep;
@@ -250,6 +251,20 @@ pub fn build(
         &mut report,
         &mut |p, r| scaled(behavior::read(p, &m, &parser, r, progress), scale(&m)),
     );
+    let m = map(behavior_scenes::SOURCE)?;
+    run(
+        behavior_scenes::SOURCE,
+        raw.join("behavior/bddl-3.6.0/bddl/generated_data")
+            .join(behavior_scenes::ROOMS_FILE),
+        &mut report,
+        &mut |p, r| {
+            let dir = p.parent().unwrap_or(p);
+            scaled(
+                behavior_scenes::read(dir, &m, &parser, r, progress),
+                scale(&m),
+            )
+        },
+    );
     let m = map(conceptnet::SOURCE)?;
     run(
         conceptnet::SOURCE,
@@ -277,14 +292,19 @@ pub fn build(
     let mut records = split(raw_records, opts);
     let near = map(NEAR_SOURCE)?;
     records.extend(near_rooms(&records, near.number("near_weight", 0.5)));
+    let hop = map(HOP_SOURCE)?;
+    records.extend(hop_rooms(
+        &records,
+        hop.number("hop_weight", 0.5),
+        hop.number("lift", 0.0) > 0.0,
+    ));
     for r in &records {
         *report.instances.entry(r.source.clone()).or_default() += 1;
     }
     Ok(Build { records, report })
 }
 
-/// The derived source of [`near_rooms`].
-pub const NEAR_SOURCE: &str = "near";
+pub use clarifind_core::corpus::{HOP_SOURCE, NEAR_SOURCE};
 
 /// Things next to an X are where X is: every instance placing class X in room R also
 /// gives (reference object X, room R), weighted by `near_weight` (`data/mappings/near.toml`,
@@ -312,6 +332,167 @@ pub fn near_rooms(records: &[InstanceRecord], near_weight: f64) -> Vec<InstanceR
             })
         })
         .collect()
+}
+
+/// Where a thing is kept says which room it is in: instances that put class X at a
+/// reference object Y or a location L but name no room ("stapler AtLocation desk",
+/// a fork seen beside a dining table) also say X is in the rooms that Y or L is found in.
+/// Per class, source and split, the rooms of every such instance's Y (L) are mixed,
+/// weighted by the instance's weight, into one distribution H, and derived instances
+/// (class X, room R) carry H(R) × the mean weight of those instances × `hop_weight`
+/// (`data/mappings/hop.toml`, chosen on validation): all of a source's furniture for X
+/// counts as about one instance of evidence, since ConceptNet's seven edges for a stapler
+/// (desk, desktop, cabinet, ... in two editions) are not seven sightings of its room.
+/// Most of what ConceptNet and COCO know is of this kind, and without it a class known
+/// only by its furniture has no room at all.
+///
+/// Y's and L's rooms are counted on every split of the observed (not derived) instances,
+/// but never on X's own: what a held-out desk says about offices may tell where a
+/// stapler is, while no instance of the stapler's own can tell its derived rooms (a
+/// location's rooms leave out the instances of the class being derived). Each derived
+/// instance keeps its originals' split. Shares under 5 % are dropped: they would spread a
+/// little weight over every room. An instance with both a reference object and a
+/// location splits its weight between the two.
+///
+/// With `lift` (`lift = 1` in `hop.toml`, as shipped), Y's rooms count by how
+/// characteristic they are of it: each room's share among Y's rooms divided by its share of
+/// the whole corpus, renormalised. The sources are kitchen-heavy, so by raw shares a sink
+/// or a cup points to the kitchen and everything kept by a sink (a toothbrush) follows.
+pub fn hop_rooms(records: &[InstanceRecord], hop_weight: f64, lift: bool) -> Vec<InstanceRecord> {
+    const MIN_SHARE: f64 = 0.05;
+    if hop_weight <= 0.0 {
+        return Vec::new();
+    }
+    let observed =
+        |r: &&InstanceRecord| !clarifind_core::corpus::DERIVED_SOURCES.contains(&r.source.as_str());
+    let get = |r: &InstanceRecord, t: &str| {
+        r.features
+            .iter()
+            .find(|(k, _)| k == t)
+            .map(|(_, v)| v.clone())
+    };
+    type Rooms = BTreeMap<String, f64>;
+    // Class -> rooms; location -> rooms; (location, class) -> that class's part of them.
+    let mut of_class: BTreeMap<String, Rooms> = BTreeMap::new();
+    let mut of_location: BTreeMap<String, Rooms> = BTreeMap::new();
+    let mut own: BTreeMap<(String, String), Rooms> = BTreeMap::new();
+    for r in records.iter().filter(observed) {
+        let Some(room) = get(r, "room") else { continue };
+        let class = get(r, "class");
+        if let Some(c) = &class {
+            *of_class
+                .entry(c.clone())
+                .or_default()
+                .entry(room.clone())
+                .or_default() += r.weight;
+        }
+        if let Some(l) = get(r, "location") {
+            *of_location
+                .entry(l.clone())
+                .or_default()
+                .entry(room.clone())
+                .or_default() += r.weight;
+            if let Some(c) = class {
+                *own.entry((l, c)).or_default().entry(room).or_default() += r.weight;
+            }
+        }
+    }
+    // The corpus's room shares, for `lift` (the division by the total cancels in the
+    // renormalisation below).
+    let mut prior = Rooms::new();
+    if lift {
+        for r in records.iter().filter(observed) {
+            if let Some(room) = get(r, "room") {
+                *prior.entry(room).or_default() += r.weight;
+            }
+        }
+    }
+    let lifted = |d: Rooms| -> Rooms {
+        if !lift {
+            return d;
+        }
+        d.into_iter()
+            .map(|(room, w)| {
+                let p = prior.get(&room).copied().unwrap_or(0.0);
+                (room, if p > 0.0 { w / p } else { 0.0 })
+            })
+            .collect()
+    };
+    // (class, source, split) -> (mixed rooms, total weight, instances).
+    type Key = (String, String, Option<Split>);
+    let mut mixed: BTreeMap<Key, (Rooms, f64, usize)> = BTreeMap::new();
+    for r in records.iter().filter(observed) {
+        if get(r, "room").is_some() {
+            continue;
+        }
+        let Some(class) = get(r, "class") else {
+            continue;
+        };
+        let mut via: Vec<Rooms> = Vec::new();
+        // A reference object is a class in its own right: its rooms are a class's rooms.
+        if let Some(y) = get(r, "reference object").filter(|y| *y != class) {
+            if let Some(d) = of_class.get(&y) {
+                via.push(d.clone());
+            }
+        }
+        if let Some(l) = get(r, "location") {
+            if let Some(d) = of_location.get(&l) {
+                let mut d = d.clone();
+                if let Some(mine) = own.get(&(l, class.clone())) {
+                    for (room, w) in mine {
+                        if let Some(x) = d.get_mut(room) {
+                            *x = (*x - w).max(0.0);
+                        }
+                    }
+                }
+                via.push(d);
+            }
+        }
+        let mut via: Vec<Rooms> = via.into_iter().map(lifted).collect();
+        via.retain(|d| d.values().sum::<f64>() > 1e-12);
+        if via.is_empty() {
+            continue;
+        }
+        let entry = mixed
+            .entry((class, r.source.clone(), r.split))
+            .or_insert_with(|| (Rooms::new(), 0.0, 0));
+        let n = via.len() as f64;
+        for d in via {
+            let total: f64 = d.values().sum();
+            for (room, w) in d {
+                *entry.0.entry(room).or_default() += r.weight * w / total / n;
+            }
+        }
+        entry.1 += r.weight;
+        entry.2 += 1;
+    }
+    let mut out = Vec::new();
+    for ((class, source, split), (rooms, total, count)) in mixed {
+        if total <= 0.0 {
+            continue;
+        }
+        let mass = hop_weight * total / count as f64;
+        for (room, w) in rooms {
+            let share = w / total;
+            if share < MIN_SHARE {
+                continue;
+            }
+            out.push(InstanceRecord {
+                features: vec![
+                    ("class".into(), class.clone()),
+                    ("room".into(), room.clone()),
+                ],
+                weight: mass * share,
+                source: HOP_SOURCE.into(),
+                source_id: format!(
+                    "{source}/{class}/{}/{room}",
+                    split.map_or("unsplit", Split::name)
+                ),
+                split,
+            });
+        }
+    }
+    out
 }
 
 /// Multiplies every record's weight by the source's weight.

@@ -51,9 +51,11 @@ pub fn shipped(source: &str) -> Option<&'static str> {
         "tidybot" => include_str!("../../../data/mappings/tidybot.toml"),
         "visual_genome" => include_str!("../../../data/mappings/visual_genome.toml"),
         "behavior" => include_str!("../../../data/mappings/behavior.toml"),
+        "behavior_scenes" => include_str!("../../../data/mappings/behavior_scenes.toml"),
         "conceptnet" => include_str!("../../../data/mappings/conceptnet.toml"),
         "coco" => include_str!("../../../data/mappings/coco.toml"),
         "near" => include_str!("../../../data/mappings/near.toml"),
+        "hop" => include_str!("../../../data/mappings/hop.toml"),
         _ => return None,
     })
 }
@@ -181,9 +183,11 @@ mod tests {
             "tidybot",
             "visual_genome",
             "behavior",
+            "behavior_scenes",
             "conceptnet",
             "coco",
             "near",
+            "hop",
         ] {
             Mapping::load(None, src, &s).unwrap();
         }

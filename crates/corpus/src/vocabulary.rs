@@ -13,7 +13,7 @@
 //!    -> "glove", "Kraft BBQ sauce" -> "sauce"). Free-text names (TidyBot) with no such
 //!    part (brand names) are dropped; names of the structured sources are kept as written.
 //!    A container "of" something is read as its content ("tube of toothpaste" ->
-//!    toothpaste): that is what people ask for.
+//!    toothpaste): that is what people ask for; a "toy car" is a toy.
 //! 3. A WordNet reading must be an object (under artifact, food or plant, and not a
 //!    structure such as a house or stairs): "mouse" the animal and "dust" are not classes. A reading that the closed schema already knows
 //!    ("electric toothbrush" -> toothbrush) adds the source name as a synonym of that
@@ -88,6 +88,10 @@ fn read_name(wn: &WordNet, name: &str, free_text: bool) -> Reading {
         }
     }
     let words: Vec<&str> = name.split(' ').filter(|w| !w.is_empty()).collect();
+    // "toy car", "toy hammer": a toy, kept with the toys (the parser reads them so too).
+    if words.len() > 1 && clarifind_parse::KIND_MODIFIERS.contains(&words[0]) {
+        return read_name(wn, words[0], free_text);
+    }
     for start in 0..words.len() {
         let phrase = words[start..].join(" ");
         let senses = wn.noun_senses(&phrase);

@@ -1,6 +1,6 @@
 //! How much each source weighs against the others, chosen on the validation split.
 
-use crate::NEAR_SOURCE;
+use crate::{HOP_SOURCE, NEAR_SOURCE};
 use clarifind_cooccur::{Combine, CooccurConfig, CooccurModel};
 use clarifind_core::corpus::{Instance, Split};
 use clarifind_core::Schema;
@@ -27,6 +27,8 @@ pub enum WeightError {
 pub fn weight_key(source: &str) -> &'static str {
     if source == NEAR_SOURCE {
         "near_weight"
+    } else if source == HOP_SOURCE {
+        "hop_weight"
     } else {
         "source_weight"
     }
@@ -35,95 +37,46 @@ pub fn weight_key(source: &str) -> &'static str {
 /// Multipliers tried for each source's weight, relative to the corpus as built.
 pub const WEIGHT_GRID: [f64; 5] = [0.25, 0.5, 1.0, 2.0, 4.0];
 
-/// Coordinate ascent over per-source weight multipliers: Co-Occur (product) is counted on
-/// the training split with each source's instances scaled, and scored on the validation
-/// split as built (its weights do not move, so the scores stay comparable; derived
-/// instances are left out of it): room and location HIT@1 with full evidence and from the
-/// class alone (people mostly name a class and little else), averaged over the sources
-/// with equal say.
+/// Coordinate ascent over per-source weight multipliers (two passes over the sources,
+/// each tried at every multiplier of [`WEIGHT_GRID`]), every trial scored by
+/// [`cross_source_score`]. Derived instances (`near`, `hop`) have their own multipliers:
+/// how much "things next to an X are where X is" or "X is where its furniture is" should
+/// count is a choice like a source's.
 ///
-/// A source's own multiplier is judged on the *other* sources' validation instances only:
-/// scored on itself, every source asks to be weighted up (its held-out objects follow its
-/// own conventions: TidyBot's scenario rooms, Housekeep's receptacle lists), which measures
-/// how alike a source is to itself, not how much it knows.
+/// Only the weights relative to one another move: after each trial the multipliers are
+/// rescaled to keep the training split's total weight, since the total against the
+/// smoothing count is a smoothing choice, not a source's worth. A source that places
+/// nothing (ViComTe: colours and materials of classes) cannot move a room or location
+/// score except through that rescaling, where it would act as a smoothing knob for all
+/// the others: it keeps its weight and stays out of the rescaling.
 pub fn choose_source_weights(
     instances: &[Instance],
     schema: &Schema,
     progress: &dyn Fn(),
 ) -> Result<WeightChoice, WeightError> {
-    let mut sources: Vec<String> = instances.iter().map(|i| i.source.clone()).collect();
+    let (room, location) = (schema.room(), schema.location());
+    let mut sources: Vec<String> = instances
+        .iter()
+        .filter(|i| {
+            i.features
+                .iter()
+                .any(|f| f.type_id == room || f.type_id == location)
+        })
+        .map(|i| i.source.clone())
+        .collect();
     sources.sort();
     sources.dedup();
-    let train: Vec<_> = instances
+    let mass: BTreeMap<&str, f64> = instances
         .iter()
         .filter(|i| i.split.is_none_or(|s| s == Split::Train))
-        .collect();
-    // Scored on observed instances only: the derived `near` ones would reward their own
-    // weight.
-    let validation_of = |source: &str| -> Vec<Instance> {
-        instances
-            .iter()
-            .filter(|i| i.source == source && i.split == Some(Split::Validation))
-            .cloned()
-            .collect()
-    };
-    let judged: Vec<(String, Vec<Instance>)> = sources
+        .fold(BTreeMap::new(), |mut acc, i| {
+            *acc.entry(i.source.as_str()).or_default() += i.weight;
+            acc
+        });
+    let total: f64 = sources
         .iter()
-        .filter(|s| s.as_str() != NEAR_SOURCE)
-        .map(|s| (s.clone(), validation_of(s)))
-        .filter(|(_, v)| !v.is_empty())
-        .collect();
-    let config = CooccurConfig {
-        combine: Combine::Product,
-        smoothing: 1.0,
-        threshold: 0.65,
-    };
-    // Mean over the judged sources except `without` of (full evidence, class alone), each
-    // the mean of room and location HIT@1 over the targets the source has instances of.
-    let score = |m: &BTreeMap<String, f64>,
-                 without: Option<&str>|
-     -> Result<(f64, f64), WeightError> {
-        let scaled: Vec<_> = train
-            .iter()
-            .map(|i| {
-                let mut i = (*i).clone();
-                i.weight *= m.get(&i.source).copied().unwrap_or(1.0);
-                i
-            })
-            .collect();
-        let model = CooccurModel::build(schema.clone(), &scaled, config.clone())?;
-        let (mut full, mut sparse, mut n) = (0.0, 0.0, 0.0);
-        for (_, val) in judged.iter().filter(|(s, _)| Some(s.as_str()) != without) {
-            let refs: Vec<&Instance> = val.iter().collect();
-            let f = evaluate_corpus(&model, val, Split::Validation)?;
-            let c = evaluate_class_only(&model, &refs)?;
-            let mean = |e: &clarifind_eval::CorpusEval| {
-                let targets: Vec<f64> = [&e.room, &e.location]
-                    .iter()
-                    .filter(|t| t.instances > 0)
-                    .map(|t| t.hit1)
-                    .collect();
-                (!targets.is_empty()).then(|| targets.iter().sum::<f64>() / targets.len() as f64)
-            };
-            // Sources with neither (ViComTe: colours and materials only) have no say.
-            let (Some(fm), Some(cm)) = (mean(&f), mean(&c)) else {
-                continue;
-            };
-            full += fm;
-            sparse += cm;
-            n += 1.0;
-        }
-        let n = if n > 0.0 { n } else { 1.0 };
-        Ok((full / n, sparse / n))
-    };
-    // Only the weights relative to one another move: the multipliers are rescaled to keep
-    // the training split's total weight, since the total against the smoothing count is a
-    // smoothing choice, not a source's worth.
-    let mass: BTreeMap<&str, f64> = train.iter().fold(BTreeMap::new(), |mut acc, i| {
-        *acc.entry(i.source.as_str()).or_default() += i.weight;
-        acc
-    });
-    let total: f64 = mass.values().sum();
+        .map(|s| mass.get(s.as_str()).copied().unwrap_or(0.0))
+        .sum();
     let relative = |mut m: BTreeMap<String, f64>| {
         let scaled: f64 = m
             .iter()
@@ -134,31 +87,112 @@ pub fn choose_source_weights(
         }
         m
     };
+    let score = |m: &BTreeMap<String, f64>| {
+        cross_source_score(instances, schema, m).map(|(f, c)| (f + c) / 2.0)
+    };
     let mut m: BTreeMap<String, f64> = sources.iter().map(|s| (s.clone(), 1.0)).collect();
-    let start = score(&m, None)?;
+    let start = cross_source_score(instances, schema, &m)?;
+    let mut best = (start.0 + start.1) / 2.0;
     for _pass in 0..2 {
         for s in &sources {
-            let (f, c) = score(&m, Some(s))?;
-            let mut best = (f + c) / 2.0;
             for &x in &WEIGHT_GRID {
                 progress();
+                if x == 1.0 {
+                    continue;
+                }
                 let mut trial = m.clone();
-                trial.insert(s.clone(), x);
+                trial.insert(s.clone(), x * m[s]);
                 let trial = relative(trial);
-                let (f, c) = score(&trial, Some(s))?;
-                if (f + c) / 2.0 > best + 1e-9 {
-                    best = (f + c) / 2.0;
+                let t = score(&trial)?;
+                if t > best + 1e-9 {
+                    best = t;
                     m = trial;
                 }
             }
         }
     }
-    let end = score(&m, None)?;
+    let end = cross_source_score(instances, schema, &m)?;
     Ok(WeightChoice {
         multipliers: m,
         start,
         end,
     })
+}
+
+/// How well the corpus, with each source's instances scaled by `multipliers` (absent:
+/// 1), predicts each source from the others: for every source S with validation rooms or
+/// locations, Co-Occur (product, smoothing 1) is counted on the training split plus the
+/// validation instances of every *other* source (and those derived from them), and scores
+/// S's validation instances: room and location HIT@1 from their full evidence and from
+/// the class alone (people mostly name a class and little else). Returns (full evidence,
+/// class alone), each the mean over S (equal say) of the mean over the targets S has.
+///
+/// This is how a deployed model meets an object: it has heard what other sources say
+/// about it. Judging S on S's own held-out objects with a model counted on the training
+/// split alone would measure two wrong things: how alike a source is to itself (scored on
+/// itself, every source asks to be weighted up: TidyBot's scenario rooms, Housekeep's
+/// receptacle lists), and, since the splits are by object, only the room prior for the
+/// class alone (a held-out class is unknown to a train-only model), so class-level
+/// knowledge such as where a stapler's desk stands could never earn its weight.
+pub fn cross_source_score(
+    instances: &[Instance],
+    schema: &Schema,
+    multipliers: &BTreeMap<String, f64>,
+) -> Result<(f64, f64), WeightError> {
+    use clarifind_core::corpus::{original_source, DERIVED_SOURCES};
+    let (room, location) = (schema.room(), schema.location());
+    let mut judged: BTreeMap<&str, Vec<Instance>> = BTreeMap::new();
+    for i in instances.iter().filter(|i| {
+        i.split == Some(Split::Validation)
+            && !DERIVED_SOURCES.contains(&i.source.as_str())
+            && i.features
+                .iter()
+                .any(|f| f.type_id == room || f.type_id == location)
+    }) {
+        judged.entry(i.source.as_str()).or_default().push(i.clone());
+    }
+    let config = CooccurConfig {
+        combine: Combine::Product,
+        smoothing: 1.0,
+        threshold: 0.65,
+    };
+    let (mut full, mut sparse, mut n) = (0.0, 0.0, 0.0);
+    for (source, val) in &judged {
+        let counted: Vec<Instance> = instances
+            .iter()
+            .filter(|i| match i.split {
+                None | Some(Split::Train) => true,
+                Some(Split::Validation) => original_source(&i.source, &i.source_id) != *source,
+                Some(Split::Test) => false,
+            })
+            .map(|i| {
+                let mut i = i.clone();
+                i.weight *= multipliers.get(&i.source).copied().unwrap_or(1.0);
+                i
+            })
+            .filter(|i| i.weight > 0.0)
+            .collect();
+        let model = CooccurModel::build(schema.clone(), &counted, config.clone())?;
+        let refs: Vec<&Instance> = val.iter().collect();
+        let mean = |e: &clarifind_eval::CorpusEval| {
+            let targets: Vec<f64> = [&e.room, &e.location]
+                .iter()
+                .filter(|t| t.instances > 0)
+                .map(|t| t.hit1)
+                .collect();
+            (!targets.is_empty()).then(|| targets.iter().sum::<f64>() / targets.len() as f64)
+        };
+        let f = evaluate_corpus(&model, val, Split::Validation)?;
+        let c = evaluate_class_only(&model, &refs)?;
+        let (Some(fm), Some(cm)) = (mean(&f), mean(&c)) else {
+            continue;
+        };
+        full += fm;
+        sparse += cm;
+        n += 1.0;
+    }
+    let n = if n > 0.0 { n } else { 1.0 };
+    Ok((full / n, sparse / n))
 }
 
 #[cfg(test)]
@@ -181,6 +215,7 @@ mod tests {
 
     /// Source `good` agrees with `judge`'s held-out objects, `noise` contradicts them: the
     /// search must weight `good` over `noise`, and keep the training split's total weight.
+    /// Splits are by object, as in the corpus: `noise`'s own held-out objects are others.
     #[test]
     fn sources_are_judged_by_the_others_and_stay_relative() {
         let s = Schema::default_schema();
@@ -194,8 +229,9 @@ mod tests {
             v.push(inst(&s, "noise", class, wrong, Split::Train));
             v.push(inst(&s, "noise", class, wrong, Split::Train));
             v.push(inst(&s, "judge", class, room, Split::Validation));
-            // `noise` on its own validation agrees with itself, which must not count.
-            v.push(inst(&s, "noise", class, wrong, Split::Validation));
+        }
+        for (class, room) in [("cup", "garage"), ("book", "kitchen")] {
+            v.push(inst(&s, "noise", class, room, Split::Validation));
         }
         let choice = choose_source_weights(&v, &s, &|| {}).unwrap();
         let m = &choice.multipliers;

@@ -42,6 +42,11 @@ fn raw_dir(name: &str) -> PathBuf {
         std::fs::create_dir_all(dst.parent().unwrap()).unwrap();
         std::fs::copy(f.join(from), dst).unwrap();
     }
+    for file in ["combined_room_object_list.json", "category_mapping.csv"] {
+        let dst = d.join(format!("behavior/bddl-3.6.0/bddl/generated_data/{file}"));
+        std::fs::create_dir_all(dst.parent().unwrap()).unwrap();
+        std::fs::copy(f.join(format!("behavior/{file}")), dst).unwrap();
+    }
     for task in ["tidy_bathroom", "wash_pan", "broken_task"] {
         let dst = d.join(format!(
             "behavior/bddl-3.6.0/bddl/activity_definitions/{task}/problem0.bddl"
@@ -279,6 +284,9 @@ fn group_of(r: &InstanceRecord) -> String {
             };
             format!("{}:{}", parts[0], group_of(&original))
         }
+        // One per (original source, class, split): its own group.
+        "hop" => parts[..3].join("/"),
+        "behavior_scenes" => parts[2].to_string(),
         "conceptnet" => parts[1].to_string(),
         "ai2thor" => format!("{}/{}", parts[0], parts[1]),
         "vicomte" => parts[1].to_string(),
@@ -384,13 +392,15 @@ fn real_sources_headline_counts() {
     let b = run_open(&raw);
     let c = &b.report.instances;
     assert_eq!(c["ai2thor"], 4154);
-    assert_eq!(c["housekeep"], 27419);
-    assert_eq!(c["vicomte"], 3130);
-    assert_eq!(c["tidybot"], 1132);
-    assert_eq!(c["behavior"], 5803);
-    assert_eq!(c["conceptnet"], 3457);
-    assert_eq!(c["coco"], 711);
-    assert_eq!(c["near"], 29437);
+    assert_eq!(c["housekeep"], 28931);
+    assert_eq!(c["vicomte"], 3241);
+    assert_eq!(c["tidybot"], 1135);
+    assert_eq!(c["behavior"], 5819);
+    assert_eq!(c["behavior_scenes"], 1787);
+    assert_eq!(c["conceptnet"], 3522);
+    assert_eq!(c["coco"], 745);
+    assert_eq!(c["near"], 31225);
+    assert_eq!(c["hop"], 5975);
     assert_no_leak(&b.records);
     let schema = Schema::default_schema();
     let stats = CorpusStats::from_records(&b.records);
@@ -494,6 +504,33 @@ fn new_sources_map_their_fixtures_on_the_papers_schema() {
         vec!["class=fork", "location=kitchen table"]
     );
     assert!(b.report.unmapped["coco"]["class"].contains_key("giraffe"));
+    // BEHAVIOR scenes: one instance per (scene, room, class) present; two chairs in one
+    // kitchen are one; a category missing from the table is read by its name (toaster);
+    // walls are no object, a corridor no room, a count of 0 no presence.
+    let scenes: Vec<(&str, Vec<String>)> = r
+        .iter()
+        .filter(|x| x.source == "behavior_scenes")
+        .map(|x| (x.source_id.as_str(), feats(x)))
+        .collect();
+    let want =
+        |id, class: &str, room: &str| (id, vec![format!("class={class}"), format!("room={room}")]);
+    assert_eq!(
+        scenes,
+        vec![
+            want("house_a/bathroom_0/toilet", "toilet", "bathroom"),
+            want("house_a/kitchen_0/chair", "chair", "kitchen"),
+            want("house_a/kitchen_0/microwave", "microwave", "kitchen"),
+            want("house_a/kitchen_0/toaster", "toaster", "kitchen"),
+            want("office_b/private_office_0/book", "book", "office"),
+        ]
+    );
+    let e = find(r, "behavior_scenes", "house_a/kitchen_0/chair");
+    assert!((e.weight - source_weight("behavior_scenes")).abs() < 1e-12);
+    assert_eq!(
+        b.report.unmapped_objects["behavior_scenes"]["straight chair"],
+        [1, 1]
+    );
+    assert_eq!(b.report.unmapped["behavior_scenes"]["room"]["corridor"], 1);
     // Derived: things next to a toothbrush are where toothbrushes are.
     let near = find(r, "near", "behavior/tidy_bathroom/toothbrush.n.01_1");
     assert_eq!(
@@ -545,4 +582,124 @@ fn the_open_schema_keeps_what_the_papers_drops() {
         feats(find(r, "ai2thor", "kitchens/0/Spatula|1"))[0],
         "class=spatula"
     );
+}
+
+fn record(
+    source: &str,
+    id: &str,
+    features: &[(&str, &str)],
+    weight: f64,
+    split: Split,
+) -> InstanceRecord {
+    InstanceRecord {
+        features: features
+            .iter()
+            .map(|(t, v)| (t.to_string(), v.to_string()))
+            .collect(),
+        weight,
+        source: source.into(),
+        source_id: id.into(),
+        split: Some(split),
+    }
+}
+
+/// A stapler known only by its desk is where desks are: the desk's rooms (3 office, 1
+/// bedroom) mixed over the stapler's two desk edges (weights 2 and 1) into H = (0.75,
+/// 0.25), carried by the edges' mean weight 1.5 × hop_weight 2 = 3: office 2.25, bedroom
+/// 0.75. A location's rooms leave out the class's own instances (the stapler's office
+/// shelf), an instance with a room derives nothing, and derived instances keep their
+/// originals' split.
+#[test]
+fn hop_rooms_put_a_class_where_its_furniture_is() {
+    use clarifind_corpus::hop_rooms;
+    let mut v = vec![
+        record(
+            "cn",
+            "desk/office",
+            &[("class", "desk"), ("room", "office")],
+            3.0,
+            Split::Train,
+        ),
+        record(
+            "cn",
+            "desk/bedroom",
+            &[("class", "desk"), ("room", "bedroom")],
+            1.0,
+            Split::Test,
+        ),
+        record(
+            "cn",
+            "stapler/desk/1",
+            &[("class", "stapler"), ("reference object", "desk")],
+            2.0,
+            Split::Validation,
+        ),
+        record(
+            "cn",
+            "stapler/desk/2",
+            &[("class", "stapler"), ("reference object", "desk")],
+            1.0,
+            Split::Validation,
+        ),
+    ];
+    let got = hop_rooms(&v, 2.0, false);
+    let mut rows: Vec<(String, String, f64)> = got
+        .iter()
+        .map(|r| (r.source_id.clone(), feats(r).join(" "), r.weight))
+        .collect();
+    rows.sort_by(|a, b| a.0.cmp(&b.0));
+    assert_eq!(rows.len(), 2, "{rows:?}");
+    assert_eq!(rows[0].0, "cn/stapler/validation/bedroom");
+    assert_eq!(rows[0].1, "class=stapler room=bedroom");
+    assert!((rows[0].2 - 0.75).abs() < 1e-12, "{rows:?}");
+    assert_eq!(rows[1].1, "class=stapler room=office");
+    assert!((rows[1].2 - 2.25).abs() < 1e-12, "{rows:?}");
+    assert!(got
+        .iter()
+        .all(|r| r.split == Some(Split::Validation) && r.source == "hop"));
+    // With lift, the desk's shares (0.75, 0.25) over the corpus's (the same: the desk is
+    // all the corpus has) are even: office 1.5, bedroom 1.5.
+    let lifted: Vec<f64> = hop_rooms(&v, 2.0, true).iter().map(|r| r.weight).collect();
+    assert!(
+        lifted.len() == 2 && lifted.iter().all(|w| (w - 1.5).abs() < 1e-12),
+        "{lifted:?}"
+    );
+    // The shelf's rooms without the stapler's own instance: only the book's bedroom.
+    v.push(record(
+        "hk",
+        "stapler/shelf/office",
+        &[
+            ("class", "stapler"),
+            ("location", "shelf"),
+            ("room", "office"),
+        ],
+        1.0,
+        Split::Train,
+    ));
+    v.push(record(
+        "hk",
+        "book/shelf/bedroom",
+        &[
+            ("class", "book"),
+            ("location", "shelf"),
+            ("room", "bedroom"),
+        ],
+        1.0,
+        Split::Train,
+    ));
+    v.push(record(
+        "hk",
+        "stapler/shelf",
+        &[("class", "stapler"), ("location", "shelf")],
+        1.0,
+        Split::Train,
+    ));
+    let got = hop_rooms(&v, 2.0, false);
+    let shelf: Vec<String> = got
+        .iter()
+        .filter(|r| r.source_id.starts_with("hk/"))
+        .map(|r| format!("{} {}", feats(r).join(" "), r.weight))
+        .collect();
+    assert_eq!(shelf, vec!["class=stapler room=bedroom 2"]);
+    assert!(hop_rooms(&v, 0.0, false).is_empty());
 }

@@ -8,6 +8,7 @@
 //! are weighted by instance weight (Housekeep rows carry their votes) and ties are
 //! ranked pessimistically.
 
+pub mod everyday;
 pub mod expressions;
 pub mod parser_eval;
 pub mod pickle;
@@ -322,10 +323,10 @@ pub struct LeaveOut {
 }
 
 /// Whether `inst` is of `source` or derived from one of its instances (the corpus's
-/// derived `near` instances have ids `<source>/<id of the original>`).
+/// derived `near` and `hop` instances have ids `<source>/<id of the original>`).
 pub fn from_source(inst: &Instance, source: &str) -> bool {
     inst.source == source
-        || (inst.source == "near" && inst.source_id.split('/').next() == Some(source))
+        || clarifind_core::corpus::original_source(&inst.source, &inst.source_id) == source
 }
 
 /// Room and location HIT@k from the class alone, on `instances` (all of them).

@@ -411,7 +411,7 @@ fn train_ensemble(
             )));
         }
     }
-    let rows: Vec<Row> = clarifind_eval::split_rows(all, Split::Validation, schema)
+    let mut rows: Vec<Row> = clarifind_eval::split_rows(all, Split::Validation, schema)
         .into_iter()
         .map(|(target, (evidence, truths, weight))| Row {
             target,
@@ -420,6 +420,29 @@ fn train_ensemble(
             weight,
         })
         .collect();
+    // People mostly name a class and little else ("the toothbrush"), so every row whose
+    // evidence holds more than the class (and, for the location, the room it is asked
+    // after) counts a second time from that alone: the weights must suit both.
+    if let Some(class) = schema.type_id("class") {
+        let others: Vec<_> = schema
+            .type_ids()
+            .filter(|&t| t != class && t != schema.room())
+            .collect();
+        let sparse: Vec<Row> = rows
+            .iter()
+            .filter(|r| r.evidence.has_type(class))
+            .filter_map(|r| {
+                let evidence = r.evidence.without_types(&others);
+                (evidence.features().count() < r.evidence.features().count()).then(|| Row {
+                    target: r.target,
+                    evidence,
+                    truths: r.truths.clone(),
+                    weight: r.weight,
+                })
+            })
+            .collect();
+        rows.extend(sparse);
+    }
     if rows.is_empty() {
         return Err(TrainError::NoValidation(
             file.display().to_string(),

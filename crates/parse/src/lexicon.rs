@@ -65,6 +65,8 @@ pub struct Lexicon {
     max_len: usize,
     /// Single-word keys, for typo correction.
     words: Vec<String>,
+    /// Phrases known only through WordNet (not the schema's names and synonyms).
+    derived: std::collections::HashSet<String>,
 }
 
 impl Lexicon {
@@ -166,7 +168,14 @@ impl Lexicon {
             phrases,
             max_len,
             words,
+            derived: derived_only,
         }
+    }
+
+    /// Whether a (canonical) phrase is known only through WordNet's hypernyms, not by a
+    /// schema name or synonym ("sponge" -> foam, a material).
+    pub fn is_derived(&self, canon_phrase: &str) -> bool {
+        self.derived.contains(canon_phrase)
     }
 
     pub fn max_len(&self) -> usize {

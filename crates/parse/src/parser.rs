@@ -24,6 +24,11 @@ use crate::text::{canon, is_boundary, is_stopword, tokenize};
 use clarifind_core::{Evidence, Feature, Origin, Schema, TypeId};
 use serde::Serialize;
 
+/// Nouns that, before another object's name, say what kind of thing it is: a toy car,
+/// a toy hammer and a toy spatula are toys (and are kept with the toys), not a car, a
+/// hammer or a spatula. (TidyBot's scenarios name 20 such toys.)
+pub const KIND_MODIFIERS: &[&str] = &["toy"];
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 enum SegmentKind {
@@ -242,6 +247,17 @@ impl Parser {
         if parsed.features.iter().any(|f| f.feature.type_id == class) {
             return;
         }
+        let read_as_class = |parsed: &mut Parsed, text: String, v| {
+            parsed.features.insert(
+                0,
+                Found {
+                    feature: Feature::new(class, v),
+                    text,
+                    corrected: false,
+                    backoff: Some("word vectors"),
+                },
+            );
+        };
         let found = parsed
             .unrecognized
             .iter()
@@ -250,15 +266,23 @@ impl Parser {
             .find_map(|(i, w)| n.nearest(w).map(|(v, _)| (i, v)));
         if let Some((i, v)) = found {
             let word = parsed.unrecognized.remove(i);
-            parsed.features.insert(
-                0,
-                Found {
-                    feature: Feature::new(class, v),
-                    text: word,
-                    corrected: false,
-                    backoff: Some("word vectors"),
-                },
-            );
+            read_as_class(parsed, word, v);
+            return;
+        }
+        // A noun that WordNet reads only as an attribute names a thing too: bleach is
+        // white, but "the bleach" is bleach. With no class anywhere, the last such word is
+        // also read as the class nearest to it (the attribute stays).
+        let noun = parsed.features.iter().rev().find_map(|f| {
+            let one_word = !f.text.contains(char::is_whitespace);
+            (one_word
+                && !f.corrected
+                && f.backoff.is_none()
+                && self.lexicon.is_derived(&canon(&f.text)))
+            .then(|| n.nearest(&f.text).map(|(v, _)| (f.text.clone(), v)))
+            .flatten()
+        });
+        if let Some((word, v)) = noun {
+            read_as_class(parsed, word, v);
         }
     }
 
@@ -343,7 +367,13 @@ impl Parser {
                             },
                             content_words,
                         ));
-                    } else if let Some((_, readings)) = self.lexicon.correct(&canon(tok)) {
+                    } else if let Some((_, readings)) = self
+                        .nearest
+                        .as_ref()
+                        .is_none_or(|n| !n.is_common_word(tok))
+                        .then(|| self.lexicon.correct(&canon(tok)))
+                        .flatten()
+                    {
                         pending.push((
                             Mention {
                                 readings: readings.to_vec(),
@@ -383,7 +413,8 @@ impl Parser {
             }
         };
         // The object's head noun: the last class word of the first main segment with one,
-        // else of the first relative clause with one.
+        // else of the first relative clause with one; but a toy car is a toy (a class word
+        // of KIND_MODIFIERS earlier in the segment names the kind).
         let head = [SegmentKind::Main, SegmentKind::Relative]
             .iter()
             .find_map(|&kind| {
@@ -391,10 +422,15 @@ impl Parser {
                     if s.kind != kind {
                         return None;
                     }
-                    s.mentions
+                    let last = s
+                        .mentions
                         .iter()
-                        .rposition(|m| m.readings.iter().any(is_class))
-                        .map(|mi| (si, mi))
+                        .rposition(|m| m.readings.iter().any(is_class))?;
+                    let kind_word = s.mentions[..last].iter().position(|m| {
+                        KIND_MODIFIERS.contains(&canon(&m.text).as_str())
+                            && m.readings.iter().any(is_class)
+                    });
+                    Some((si, kind_word.unwrap_or(last)))
                 })
             });
         for (si, seg) in segments.iter().enumerate() {
@@ -651,9 +687,9 @@ mod tests {
     fn unknown_words_back_off_to_a_known_class() {
         let s = Schema::default_schema();
         let p = Parser::new(&s);
-        let got = p.parse("the cleaver").unwrap();
+        let got = p.parse("the penknife").unwrap();
         assert_eq!(s.value_name(got.features[0].feature), "knife");
-        assert_eq!(got.features[0].text, "cleaver");
+        assert_eq!(got.features[0].text, "penknife");
         assert_eq!(got.features[0].backoff, None);
         // "gizmo" is in no source and not in WordNet's lexicon: no vectors, no reading.
         assert!(matches!(
@@ -681,5 +717,83 @@ mod tests {
         // A known class is never replaced by a guess.
         let got = p.parse("the gizmo fork").unwrap();
         assert!(got.features.iter().all(|f| f.backoff.is_none()));
+    }
+
+    #[test]
+    fn a_toy_car_is_a_toy() {
+        assert_eq!(parse("the toy car"), vec!["class=toy"]);
+        assert_eq!(parse("a red toy hammer"), vec!["class=toy", "colour=red"]);
+        assert_eq!(parse("the car"), vec!["class=car"]);
+    }
+
+    /// A noun that WordNet reads only as an attribute ("bleach" -> white) still names a
+    /// thing: with no class in the description it is also read as the nearest class.
+    #[test]
+    fn a_noun_read_as_an_attribute_backs_off_to_a_class() {
+        let s = Schema::default_schema();
+        let names = |p: &Parsed| {
+            let mut v: Vec<String> = p
+                .features
+                .iter()
+                .map(|f| {
+                    format!(
+                        "{}={}{}",
+                        s.type_name(f.feature.type_id),
+                        s.value_name(f.feature),
+                        f.backoff.map(|b| format!(" ({b})")).unwrap_or_default()
+                    )
+                })
+                .collect();
+            v.sort();
+            v
+        };
+        let plain = Parser::new(&s).parse("the bleach").unwrap();
+        assert_eq!(names(&plain), vec!["colour=white"]);
+        // In this toy space "bleach agent" is the word "bleach" itself ("agent" has no
+        // vector), so it is the nearest class.
+        let words = vec!["detergent".into(), "bleach".into(), "white".into()];
+        let data = vec![1.0, 0.0, 0.95, 0.3, 0.0, 1.0];
+        let v = crate::vectors::WordVectors::from_parts(words, 2, data);
+        let p = Parser::new(&s).with_vectors(v);
+        assert_eq!(
+            names(&p.parse("the bleach").unwrap()),
+            vec!["class=bleach agent (word vectors)", "colour=white"]
+        );
+        // A schema word ("white") is an attribute, not a thing; and a class stays.
+        assert_eq!(
+            names(&p.parse("the white one").unwrap()),
+            vec!["colour=white"]
+        );
+        assert_eq!(
+            names(&p.parse("the bleach cup").unwrap()),
+            vec!["class=cup", "colour=white"]
+        );
+    }
+
+    /// A common word is a word, not a typo: without vectors "paint" is one letter from
+    /// "pant(s)"; with vectors that rank it among the common words it is left to the
+    /// vector back-off, which reads it as a class named with "paint". A rare
+    /// misspelling ("spoom") is still corrected.
+    #[test]
+    fn common_words_are_not_typos() {
+        let s = Schema::default_schema();
+        let class = |p: &Parser, text: &str| {
+            let got = p.parse(text).unwrap();
+            let f = got
+                .features
+                .iter()
+                .find(|f| s.type_name(f.feature.type_id) == "class")
+                .unwrap()
+                .clone();
+            (s.value_name(f.feature).to_string(), f.corrected)
+        };
+        assert_eq!(class(&Parser::new(&s), "the paint"), ("pants".into(), true));
+        let words = vec!["paintbrush".into(), "paint".into(), "pants".into()];
+        let data = vec![1.0, 0.0, 0.9, 0.1, 0.0, 1.0];
+        let v = crate::vectors::WordVectors::from_parts(words, 2, data);
+        let p = Parser::new(&s).with_vectors(v);
+        let (read, corrected) = class(&p, "the paint");
+        assert!(read != "pants" && !corrected, "{read}");
+        assert_eq!(class(&p, "the spoom"), ("spoon".into(), true));
     }
 }

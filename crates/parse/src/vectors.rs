@@ -21,6 +21,11 @@ pub const MAX_RANK: usize = 100_000;
 /// most of the second. Set on such probe words, never on evaluation expressions.
 pub const MIN_SIMILARITY: f32 = 0.7;
 
+/// A word among GloVe's this many most frequent is a word in its own right, not a typo of
+/// a schema word: "paint" (rank 5,310) is not "pant(s)" one letter off. Misspellings do
+/// reach GloVe's vocabulary, but lower ("teh" 19,882), so they are still corrected.
+pub const COMMON_WORD_RANK: usize = 10_000;
+
 #[derive(Debug, thiserror::Error)]
 pub enum VectorError {
     #[error("cannot read word vectors {path}: {message}")]
@@ -106,6 +111,13 @@ impl WordVectors {
         Self { index, dim, data }
     }
 
+    /// Whether `word` is among the [`COMMON_WORD_RANK`] most frequent words.
+    pub fn is_common(&self, word: &str) -> bool {
+        self.index
+            .get(&word.to_lowercase())
+            .is_some_and(|&i| i < COMMON_WORD_RANK)
+    }
+
     /// The unit vector of a phrase: the mean of its known words' vectors (words ranked
     /// below [`MAX_RANK`] count as unknown).
     pub fn phrase(&self, phrase: &str) -> Option<Vec<f32>> {
@@ -153,6 +165,11 @@ impl NearestClass {
 
     pub fn type_id(&self) -> TypeId {
         self.type_id
+    }
+
+    /// Whether `word` is a common word of the vectors' corpus (see [`COMMON_WORD_RANK`]).
+    pub fn is_common_word(&self, word: &str) -> bool {
+        self.vectors.is_common(word)
     }
 
     /// The nearest value to `word` and its cosine similarity, when at least
