@@ -96,16 +96,21 @@ pub fn protocol_rows(instances: &[&Instance], target: TypeId, drop: &[TypeId]) -
     rows
 }
 
-/// The room rows, then the location rows, of the instances of `split`.
+/// Whether `inst` is scored on `split`: one of its instances, and observed. Derived
+/// instances (`near`, `hop`) are the corpus's own inferences; a model that agrees with
+/// them has learnt the inference, not where things are, so they train but never judge.
+pub fn scored(inst: &Instance, split: Split) -> bool {
+    inst.split == Some(split)
+        && !clarifind_core::corpus::DERIVED_SOURCES.contains(&inst.source.as_str())
+}
+
+/// The room rows, then the location rows, of the scored instances of `split`.
 pub fn split_rows(
     instances: &[Instance],
     split: Split,
     schema: &clarifind_core::Schema,
 ) -> Vec<(TypeId, ProtocolRow)> {
-    let chosen: Vec<&Instance> = instances
-        .iter()
-        .filter(|i| i.split == Some(split))
-        .collect();
+    let chosen: Vec<&Instance> = instances.iter().filter(|i| scored(i, split)).collect();
     let (room, loc) = (schema.room(), schema.location());
     let mut out: Vec<(TypeId, ProtocolRow)> = protocol_rows(&chosen, room, &[room, loc])
         .into_iter()
@@ -153,10 +158,7 @@ pub fn evaluate_corpus(
     split: Split,
 ) -> Result<CorpusEval, KnowledgeError> {
     let s = model.schema();
-    let chosen: Vec<&Instance> = instances
-        .iter()
-        .filter(|i| i.split == Some(split))
-        .collect();
+    let chosen: Vec<&Instance> = instances.iter().filter(|i| scored(i, split)).collect();
     Ok(CorpusEval {
         model: model.name(),
         split: split.name().to_string(),
@@ -301,12 +303,21 @@ mod tests {
         assert!((e.room.confidence_correct.mean - 1.0).abs() < 1e-12);
         // Location: fork+kitchen -> counter (sink misses), book+bedroom -> shelf (hit).
         assert!((e.location.hit1 - 0.5).abs() < 1e-12);
-        let maj = Majority::new(s, &all);
+        let maj = Majority::new(s.clone(), &all);
         let b = evaluate_corpus(&maj, &all, Split::Test).unwrap();
         assert!(
             (b.room.hit1 - 0.5).abs() < 1e-12,
             "kitchen is the majority room"
         );
+        // A derived instance in the test split is never scored: the same numbers, and
+        // no validation row for the ensemble fit either.
+        let mut derived = inst(&s, &[("class", "fork"), ("room", "garage")], Split::Test);
+        derived.source = clarifind_core::corpus::HOP_SOURCE.into();
+        let mut with_derived = all.clone();
+        with_derived.push(derived.clone());
+        assert_eq!(evaluate_corpus(&m, &with_derived, Split::Test).unwrap(), e);
+        derived.split = Some(Split::Validation);
+        assert!(split_rows(&[derived], Split::Validation, &s).is_empty());
     }
 }
 
