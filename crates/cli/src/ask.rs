@@ -111,8 +111,8 @@ pub fn run(args: AskArgs) -> Result<()> {
     let mut parser = Parser::new(&schema);
     // Word vectors are optional (scripts/fetch-glove.sh) and 80 MB: loaded only when the
     // description names no known class (a word no list knows, or a noun read only as an
-    // attribute, "the sponge", may name one), or its class was read as a typo (the
-    // vectors tell a typo from a word: "paint" is not "pants").
+    // attribute, "the bleach", may name one), or a word was read as a typo (the vectors
+    // tell a typo from a word: "paint" is not "pants").
     let first = parser.parse_lenient(&args.description);
     let class = schema.type_id("class");
     let sure_class = first
@@ -121,13 +121,7 @@ pub fn run(args: AskArgs) -> Result<()> {
         .any(|f| Some(f.feature.type_id) == class && !f.corrected);
     let typo = first.features.iter().any(|f| f.corrected);
     if !sure_class || typo {
-        if let Some(dir) = clarifind_parse::vectors::default_dir() {
-            let v = clarifind_parse::vectors::WordVectors::load(&dir).with_context(|| {
-                format!(
-                    "word vectors in {} are unreadable: fetch them again with scripts/fetch-glove.sh",
-                    dir.display()
-                )
-            })?;
+        if let Some(v) = crate::models::word_vectors()? {
             parser = parser.with_vectors(v);
         }
     }

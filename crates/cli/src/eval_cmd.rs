@@ -82,17 +82,7 @@ fn run_everyday(a: EverydayArgs) -> Result<()> {
     } else {
         a.model.iter().map(|m| Some(m.as_str())).collect()
     };
-    let vectors = match clarifind_parse::vectors::default_dir() {
-        Some(dir) => Some(
-            clarifind_parse::vectors::WordVectors::load(&dir).with_context(|| {
-                format!(
-                    "word vectors in {} are unreadable: fetch them again with scripts/fetch-glove.sh",
-                    dir.display()
-                )
-            })?,
-        ),
-        None => None,
-    };
+    let vectors = crate::models::word_vectors()?;
     let mut md = String::new();
     let _ = writeln!(
         md,
@@ -100,9 +90,12 @@ fn run_everyday(a: EverydayArgs) -> Result<()> {
         a.probes.display(),
         if vectors.is_some() { "loaded" } else { "not fetched (scripts/fetch-glove.sh)" }
     );
+    let _ = writeln!(
+        md,
+        "| model | category | probes | understood | plausible room first | in the top 3 |\n|---|---|---:|---:|---:|---:|"
+    );
     let mut misses = String::new();
-    let mut first = true;
-    for spec in specs {
+    for (i, spec) in specs.into_iter().enumerate() {
         let model = crate::models::load(spec)?;
         let schema = model.schema().clone();
         let rooms: Vec<&str> = schema
@@ -117,13 +110,6 @@ fn run_everyday(a: EverydayArgs) -> Result<()> {
             parser = parser.with_vectors(v.clone());
         }
         let results = run_probes(model.as_ref(), &parser, &probes)?;
-        if first {
-            let _ = writeln!(
-                md,
-                "| model | category | probes | understood | plausible room first | in the top 3 |\n|---|---|---:|---:|---:|---:|"
-            );
-            first = false;
-        }
         let name = model.name();
         for (category, c) in count_by_category(&results) {
             let share = |k: usize| format!("{k} ({:.2})", k as f64 / c.probes.max(1) as f64);
@@ -137,7 +123,7 @@ fn run_everyday(a: EverydayArgs) -> Result<()> {
             );
         }
         // The misses of the first model only: the table is for reading, not for counting.
-        if !misses.is_empty() {
+        if i > 0 {
             continue;
         }
         let _ = writeln!(misses, "\n{name}: probes whose first room is not plausible\n\n| object | read as | plausible | ranked first | rank of a plausible room |\n|---|---|---|---|---:|");

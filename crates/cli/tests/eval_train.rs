@@ -410,22 +410,23 @@ fn eval_everyday_counts_plausible_rooms_and_refuses_a_bad_list() {
         "# object\trooms\tcategory\nfork\tkitchen|dining room\ttableware\ntoothbrush\tbathroom\ttoiletries\nqwzxv\tgarage\ttools\n",
     )
     .unwrap();
+    let everyday = |extra: &[&Path]| {
+        bin()
+            .current_dir(root())
+            .args([
+                "eval",
+                "everyday",
+                "--model",
+                "models/cooccur.json",
+                "--probes",
+            ])
+            .arg(&probes)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
     let md = tmp.path().join("e.md");
-    let o = bin()
-        .current_dir(root())
-        .args([
-            "eval",
-            "everyday",
-            "--model",
-            "models/cooccur.json",
-            "--probes",
-        ])
-        .arg(&probes)
-        .arg("--out")
-        .arg(&md)
-        .env("CLARIFIND_GLOVE", tmp.path().join("no-vectors"))
-        .output()
-        .unwrap();
+    let o = everyday(&[Path::new("--out"), &md]);
     let (out, err) = text(&o);
     assert!(o.status.success(), "{out}\n{err}");
     // Two of three understood; the fork's first room is a plausible one.
@@ -443,18 +444,7 @@ fn eval_everyday_counts_plausible_rooms_and_refuses_a_bad_list() {
     );
     assert_eq!(std::fs::read_to_string(&md).unwrap(), out);
     std::fs::write(&probes, "fork\tkitchn\ttableware\n").unwrap();
-    let o = bin()
-        .current_dir(root())
-        .args([
-            "eval",
-            "everyday",
-            "--model",
-            "models/cooccur.json",
-            "--probes",
-        ])
-        .arg(&probes)
-        .output()
-        .unwrap();
+    let o = everyday(&[]);
     let (_, err) = text(&o);
     assert!(!o.status.success());
     assert!(

@@ -139,12 +139,11 @@ pub fn cross_source_score(
     schema: &Schema,
     multipliers: &BTreeMap<String, f64>,
 ) -> Result<(f64, f64), WeightError> {
-    use clarifind_core::corpus::{original_source, DERIVED_SOURCES};
+    use clarifind_core::corpus::original_source;
     let (room, location) = (schema.room(), schema.location());
     let mut judged: BTreeMap<&str, Vec<Instance>> = BTreeMap::new();
     for i in instances.iter().filter(|i| {
-        i.split == Some(Split::Validation)
-            && !DERIVED_SOURCES.contains(&i.source.as_str())
+        clarifind_eval::scored(i, Split::Validation)
             && i.features
                 .iter()
                 .any(|f| f.type_id == room || f.type_id == location)

@@ -173,7 +173,7 @@ impl Lexicon {
     }
 
     /// Whether a (canonical) phrase is known only through WordNet's hypernyms, not by a
-    /// schema name or synonym ("sponge" -> foam, a material).
+    /// schema name or synonym ("bleach" -> white, a colour).
     pub fn is_derived(&self, canon_phrase: &str) -> bool {
         self.derived.contains(canon_phrase)
     }
