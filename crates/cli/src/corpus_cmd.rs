@@ -45,6 +45,10 @@ pub struct VocabularyArgs {
     pub wordnet: PathBuf,
     #[arg(long, default_value = "data/schema.toml")]
     pub out: PathBuf,
+    /// Where the kinds (WordNet hypernyms) of every class of the new schema are written,
+    /// for the corpus build's derived kin instances.
+    #[arg(long, default_value = "data/mappings/taxonomy.tsv")]
+    pub taxonomy: PathBuf,
     /// Also write the list of added classes, with their sources, as Markdown.
     #[arg(long)]
     pub report: Option<PathBuf>,
@@ -134,6 +138,11 @@ fn run_vocabulary(a: VocabularyArgs) -> Result<()> {
     );
     std::fs::write(&a.out, format!("{header}{}", schema.to_toml()))
         .with_context(|| format!("cannot write {}", a.out.display()))?;
+    // The kinds of every class, for the corpus build's kin instances (WordNet is at hand
+    // here, and need not be at build time).
+    let taxonomy = clarifind_corpus::taxonomy::Taxonomy::derive(&wn, &schema);
+    std::fs::write(&a.taxonomy, taxonomy.to_tsv())
+        .with_context(|| format!("cannot write {}", a.taxonomy.display()))?;
     let per_source = |src: &str| {
         vocab
             .classes

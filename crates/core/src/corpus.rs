@@ -31,13 +31,16 @@ impl Split {
 }
 
 /// The corpus's derived sources: instances computed from other instances at build time,
-/// each with the id `<source of the original>/<id of the original>`.
+/// each with the id `<source of the original>/<id of the original>`, except `kin`, whose
+/// instances mix every source's (id `wordnet/<kind>/<class>/<room>`).
 pub const NEAR_SOURCE: &str = "near";
 pub const HOP_SOURCE: &str = "hop";
-pub const DERIVED_SOURCES: [&str; 2] = [NEAR_SOURCE, HOP_SOURCE];
+pub const KIN_SOURCE: &str = "kin";
+pub const DERIVED_SOURCES: [&str; 3] = [NEAR_SOURCE, HOP_SOURCE, KIN_SOURCE];
 
 /// The source an instance's knowledge comes from: its own, or for a derived instance the
-/// source of the instance it was derived from.
+/// source of the instance it was derived from (for `kin`, "wordnet": it draws on every
+/// source at once).
 pub fn original_source<'a>(source: &'a str, source_id: &'a str) -> &'a str {
     if DERIVED_SOURCES.contains(&source) {
         source_id.split('/').next().unwrap_or(source)

@@ -18,6 +18,9 @@ use std::io::{BufRead, Read};
 use std::path::Path;
 
 pub const SOURCE: &str = "conceptnet";
+/// Where the concepts outside the household excerpt's objects are reported as unmapped
+/// objects: the vocabulary reads them more strictly than the excerpt's objects.
+pub const CONCEPTS: &str = "conceptnet concepts";
 
 /// One assertion, in plain words.
 #[derive(Debug, Clone, PartialEq)]
@@ -99,6 +102,9 @@ struct Reader<'a> {
     per_edge: f64,
     out: Vec<RawRecord>,
     unknown_ends: usize,
+    /// The household excerpt's objects (its first column): the names that may become
+    /// classes, from either file's edges.
+    household: std::collections::HashSet<String>,
 }
 
 impl Reader<'_> {
@@ -126,10 +132,20 @@ impl Reader<'_> {
             };
             let class = crate::class_of(a, self.mapping, self.parser);
             let Some(class) = class else {
-                // ConceptNet 4 names every concept; only the household excerpt's objects
-                // may become classes of an open vocabulary.
-                if edge.household && a == edge.start.as_str() {
+                // ConceptNet 4 names every concept, most of them no object (a "computer
+                // hacker" is "AtLocation build"): a concept may become a class of the
+                // open vocabulary when it is one of the household excerpt's objects, or
+                // when an edge puts it in a room or at a location of the schema ("rake
+                // AtLocation garage"; the vocabulary then keeps only WordNet objects).
+                // ConceptNet 4's edges may place the excerpt's objects too ("comb
+                // AtLocation bathroom" is there, not in the excerpt).
+                let household =
+                    (edge.household && a == edge.start.as_str()) || self.household.contains(a);
+                let at_place = !near && matches!(place, Some((ty, _)) if ty != "reference object");
+                if household {
                     report.unmapped_object(SOURCE, a, place.is_some());
+                } else if at_place {
+                    report.unmapped_object(CONCEPTS, a, true);
                 }
                 continue;
             };
@@ -171,9 +187,16 @@ pub fn read(
         per_edge: mapping.number("per_edge", 1.0),
         out: Vec::new(),
         unknown_ends: 0,
+        household: Default::default(),
     };
     if cn5.exists() {
         let text = std::fs::read_to_string(&cn5).map_err(|e| format!("{}: {e}", cn5.display()))?;
+        r.household = text
+            .lines()
+            .filter_map(parse_cn5_line)
+            .filter(|e| e.household)
+            .map(|e| e.start)
+            .collect();
         let bar = progress.bar(text.lines().count() as u64, "conceptnet 5 edges");
         for (i, line) in text.lines().enumerate() {
             bar.inc(1);

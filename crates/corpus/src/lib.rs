@@ -15,6 +15,7 @@ pub mod mapping;
 pub mod names;
 pub mod report;
 pub mod stats;
+pub mod taxonomy;
 pub mod tidybot;
 pub mod vicomte;
 pub mod visual_genome;
@@ -298,13 +299,124 @@ pub fn build(
         hop.number("hop_weight", 0.5),
         hop.number("lift", 0.0) > 0.0,
     ));
+    let kin = map(KIN_SOURCE)?;
+    let taxonomy = taxonomy::Taxonomy::load(opts.mappings.as_deref()).map_err(Box::new)?;
+    records.extend(kin_rooms(
+        &records,
+        &taxonomy,
+        kin.number("kin_weight", 0.0),
+        kin.number("min_kin", 3.0) as usize,
+        kin.number("max_kin", 40.0) as usize,
+    ));
     for r in &records {
         *report.instances.entry(r.source.clone()).or_default() += 1;
     }
     Ok(Build { records, report })
 }
 
-pub use clarifind_core::corpus::{HOP_SOURCE, NEAR_SOURCE};
+pub use clarifind_core::corpus::{HOP_SOURCE, KIN_SOURCE, NEAR_SOURCE};
+
+/// A class is where the other classes of its kind are: lotion, where the other
+/// toiletries are. For every class X of `taxonomy`, its nearest kind (one to three WordNet
+/// hypernym steps up; the kinds at one distance taken together) under which at least
+/// `min_kin` and at most `max_kin` other classes have observed rooms; the room
+/// distributions of those kin, each normalised, are averaged into H, and derived instances
+/// (class X, room R) carry H(R) × `kin_weight` (`data/mappings/kin.toml`, chosen on
+/// validation): one instance's worth, a prior that X's own evidence outweighs when it has
+/// any. It is what a class no source places, or places once, can be known by.
+///
+/// The kin's rooms are counted on every split of the observed (not derived) instances,
+/// never X's own, as with [`hop_rooms`]; the derived instances are training instances:
+/// they hold nothing of X's, so a held-out X may be known by them as an unseen object is.
+/// Shares under 5 % are dropped. A kind with more than `max_kin` kin stops the search:
+/// above it the kinds only get broader.
+pub fn kin_rooms(
+    records: &[InstanceRecord],
+    taxonomy: &taxonomy::Taxonomy,
+    kin_weight: f64,
+    min_kin: usize,
+    max_kin: usize,
+) -> Vec<InstanceRecord> {
+    const MIN_SHARE: f64 = 0.05;
+    if kin_weight <= 0.0 {
+        return Vec::new();
+    }
+    type Rooms = BTreeMap<String, f64>;
+    let mut of_class: BTreeMap<&str, Rooms> = BTreeMap::new();
+    for r in records
+        .iter()
+        .filter(|r| !clarifind_core::corpus::DERIVED_SOURCES.contains(&r.source.as_str()))
+    {
+        let get = |t: &str| r.features.iter().find(|(k, _)| k == t).map(|(_, v)| v);
+        if let (Some(class), Some(room)) = (get("class"), get("room")) {
+            *of_class
+                .entry(class.as_str())
+                .or_default()
+                .entry(room.clone())
+                .or_default() += r.weight;
+        }
+    }
+    // Kind -> the classes below it, with observed rooms.
+    let mut below: BTreeMap<&str, BTreeSet<&str>> = BTreeMap::new();
+    for class in taxonomy.classes() {
+        if !of_class
+            .get(class)
+            .is_some_and(|r| r.values().sum::<f64>() > 0.0)
+        {
+            continue;
+        }
+        for kinds in taxonomy.kinds(class) {
+            for k in kinds {
+                below.entry(k.as_str()).or_default().insert(class);
+            }
+        }
+    }
+    let mut out = Vec::new();
+    for class in taxonomy.classes() {
+        let mut found: Option<(String, BTreeSet<&str>)> = None;
+        for kinds in taxonomy.kinds(class) {
+            let kin: BTreeSet<&str> = kinds
+                .iter()
+                .filter_map(|k| below.get(k.as_str()))
+                .flatten()
+                .copied()
+                .filter(|c| *c != class)
+                .collect();
+            if kin.len() > max_kin {
+                break;
+            }
+            if kin.len() >= min_kin {
+                found = Some((kinds.join("+"), kin));
+                break;
+            }
+        }
+        let Some((kind, kin)) = found else { continue };
+        let mut mixed = Rooms::new();
+        for c in &kin {
+            let rooms = &of_class[c];
+            let total: f64 = rooms.values().sum();
+            for (room, w) in rooms {
+                *mixed.entry(room.clone()).or_default() += w / total / kin.len() as f64;
+            }
+        }
+        for (room, share) in mixed {
+            if share < MIN_SHARE {
+                continue;
+            }
+            out.push(InstanceRecord {
+                features: vec![
+                    ("class".into(), class.to_string()),
+                    ("room".into(), room.clone()),
+                ],
+                weight: kin_weight * share,
+                source: KIN_SOURCE.into(),
+                source_id: format!("wordnet/{kind}/{class}/{room}"),
+                split: Some(Split::Train),
+            });
+        }
+    }
+    out
+}
 
 /// Things next to an X are where X is: every instance placing class X in room R also
 /// gives (reference object X, room R), weighted by `near_weight` (`data/mappings/near.toml`,

@@ -56,6 +56,7 @@ pub fn shipped(source: &str) -> Option<&'static str> {
         "coco" => include_str!("../../../data/mappings/coco.toml"),
         "near" => include_str!("../../../data/mappings/near.toml"),
         "hop" => include_str!("../../../data/mappings/hop.toml"),
+        "kin" => include_str!("../../../data/mappings/kin.toml"),
         _ => return None,
     })
 }
@@ -188,6 +189,7 @@ mod tests {
             "coco",
             "near",
             "hop",
+            "kin",
         ] {
             Mapping::load(None, src, &s).unwrap();
         }

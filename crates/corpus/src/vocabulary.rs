@@ -23,8 +23,15 @@
 //!    other lemmas whose most frequent sense it is become its synonyms ("skillet":
 //!    frying pan, frypan; but not "top" for the spinning top).
 //!
+//! 5. ConceptNet names any concept, so its names are read warily: a place, surface or
+//!    building material is no class (a road, the ceiling, concrete); a concept outside
+//!    the household excerpt's objects ([`crate::conceptnet::CONCEPTS`]) needs WordNet's
+//!    first sense to be an object, two assertions placing it, and must not be a category
+//!    above three or more classes ("equipment").
+//!
 //! Reference objects are every class (a thing next to the object is a thing), plus the
-//! closed schema's own reference objects (car).
+//! closed schema's own reference objects (car). The classes' WordNet kinds, for the
+//! corpus's `kin` instances, are written beside by [`crate::taxonomy::Taxonomy::derive`].
 
 use crate::report::BuildReport;
 use crate::{build, BuildError, BuildOptions, Progress};
@@ -35,7 +42,36 @@ use clarifind_parse::{LexiconSources, Parser};
 use std::collections::{BTreeMap, BTreeSet};
 
 /// Sources whose names are free text (brands, adjectives), read only through WordNet.
-const FREE_TEXT: &[&str] = &["tidybot", "visual_genome", "conceptnet"];
+const FREE_TEXT: &[&str] = &[
+    "tidybot",
+    "visual_genome",
+    "conceptnet",
+    crate::conceptnet::CONCEPTS,
+];
+
+/// Sources whose names are any concept of a crowd-sourced graph, not objects some
+/// dataset lists ("work", "call" and "copy" are placed in offices): a name becomes a
+/// class only when WordNet's first sense of it is an object and two assertions place it.
+const STRICT: &[&str] = &[crate::conceptnet::CONCEPTS];
+const STRICT_MIN_PLACED: usize = 2;
+/// WordNet regions that a graph's object may not be a class from: places, surfaces and
+/// building materials are artifacts a robot does not fetch (a road, a ceiling, concrete).
+const GRAPH_NOT_OBJECTS: &[&str] = &[
+    "way#6",
+    "surface#1",
+    "building_material#1",
+    "facility#1",
+    "excavation#3",
+    "opening#10",
+];
+/// A graph concept (`STRICT`) at most `CATEGORY_STEPS` hypernym steps above
+/// `CATEGORY_MEMBERS` other classes is a category of classes ("receptacle", "equipment"),
+/// not a thing to fetch; one or two kinds below it ("drill": electric drill) leave it a
+/// thing. (The household excerpt's categories stay: people do ask for the cutlery.)
+const CATEGORY_STEPS: usize = 3;
+const CATEGORY_MEMBERS: usize = 3;
+/// Graph sources, whose objects are any artifact: `GRAPH_NOT_OBJECTS` applies to them.
+const GRAPH: &[&str] = &[crate::conceptnet::SOURCE, crate::conceptnet::CONCEPTS];
 
 /// WordNet regions that are artifacts but not things a robot fetches: buildings, rooms,
 /// stairs (structure#1).
@@ -80,17 +116,17 @@ enum Reading {
     Dropped(&'static str),
 }
 
-fn read_name(wn: &WordNet, name: &str, free_text: bool) -> Reading {
+fn read_name(wn: &WordNet, name: &str, free_text: bool, strict: bool) -> Reading {
     // "bottle of shampoo", "tube of toothpaste": people ask for the content.
     if let Some((_, content)) = name.split_once(" of ") {
         if !content.contains(" of ") {
-            return read_name(wn, content, free_text);
+            return read_name(wn, content, free_text, strict);
         }
     }
     let words: Vec<&str> = name.split(' ').filter(|w| !w.is_empty()).collect();
     // "toy car", "toy hammer": a toy, kept with the toys (the parser reads them so too).
     if words.len() > 1 && clarifind_parse::KIND_MODIFIERS.contains(&words[0]) {
-        return read_name(wn, words[0], free_text);
+        return read_name(wn, words[0], free_text, strict);
     }
     for start in 0..words.len() {
         let phrase = words[start..].join(" ");
@@ -98,10 +134,12 @@ fn read_name(wn: &WordNet, name: &str, free_text: bool) -> Reading {
         if senses.is_empty() {
             continue;
         }
-        // The first two senses, as the lexicon does; the first object sense wins.
+        // The first two senses, as the lexicon does (the first only when strict); the
+        // first object sense wins.
         let object =
             |s: u64| wn.in_region(s, "class") && !NOT_OBJECTS.iter().any(|k| wn.is_below(s, k));
-        return match senses.iter().take(2).find(|&&s| object(s)) {
+        let tried = if strict { 1 } else { 2 };
+        return match senses.iter().take(tried).find(|&&s| object(s)) {
             Some(&s) => Reading::Sense(phrase, s),
             None if start == 0 => Reading::Dropped("not an object in WordNet"),
             // A trailing word that is no object ("... set", "... mix"): keep the whole
@@ -150,12 +188,17 @@ pub fn propose(
     let mut groups: BTreeMap<String, (Option<u64>, Spellings)> = BTreeMap::new();
     for (source, names) in &b.report.unmapped_objects {
         let free = FREE_TEXT.contains(&source.as_str());
+        let strict = STRICT.contains(&source.as_str());
         for (name, &[_, placed]) in names {
             if placed == 0 {
                 vocab.drop("never placed in a room or at a location", name);
                 continue;
             }
-            let (phrase, sense) = match read_name(wn, name, free) {
+            if strict && placed < STRICT_MIN_PLACED {
+                vocab.drop("a graph concept placed once", name);
+                continue;
+            }
+            let (phrase, sense) = match read_name(wn, name, free, strict) {
                 Reading::Sense(p, s) => (p, Some(s)),
                 Reading::Verbatim(p) => (p, None),
                 Reading::Dropped(why) => {
@@ -205,8 +248,48 @@ pub fn propose(
             .iter()
             .any(|t| !parser.values_named(w, t).is_empty())
     };
+    // Every class's sense, to tell a category from a thing.
+    let class_senses: Vec<u64> = groups
+        .values()
+        .filter_map(|(s, _)| *s)
+        .chain(base.type_id("class").into_iter().flat_map(|c| {
+            base.feature_type(c)
+                .values
+                .iter()
+                .filter_map(|v| wn.noun_senses(&v.name).first().copied())
+                .collect::<Vec<_>>()
+        }))
+        .collect();
     for (_, (sense, spellings)) in groups {
         let total = |m: &BTreeMap<String, usize>| m.values().sum::<usize>();
+        let only = |of: &[&str]| {
+            spellings
+                .values()
+                .flat_map(|m| m.iter())
+                .filter(|(_, n)| **n > 0)
+                .all(|(src, _)| of.contains(&src.as_str()))
+        };
+        if let (true, Some(s)) = (only(GRAPH), sense) {
+            let why = if GRAPH_NOT_OBJECTS.iter().any(|k| wn.is_below(s, k)) {
+                Some("a graph concept that is a place or surface")
+            } else if only(STRICT)
+                && class_senses
+                    .iter()
+                    .filter(|&&c| c != s && wn.is_within(c, s, CATEGORY_STEPS))
+                    .count()
+                    >= CATEGORY_MEMBERS
+            {
+                Some("a graph concept that is a category of classes")
+            } else {
+                None
+            };
+            if let Some(why) = why {
+                for n in spellings.keys() {
+                    vocab.drop(why, n);
+                }
+                continue;
+            }
+        }
         // The most placed spelling names the class; ties go to the shorter, then a-z.
         let Some(name) = spellings
             .iter()

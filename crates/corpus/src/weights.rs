@@ -1,6 +1,6 @@
 //! How much each source weighs against the others, chosen on the validation split.
 
-use crate::{HOP_SOURCE, NEAR_SOURCE};
+use crate::{HOP_SOURCE, KIN_SOURCE, NEAR_SOURCE};
 use clarifind_cooccur::{Combine, CooccurConfig, CooccurModel};
 use clarifind_core::corpus::{Instance, Split};
 use clarifind_core::Schema;
@@ -29,6 +29,8 @@ pub fn weight_key(source: &str) -> &'static str {
         "near_weight"
     } else if source == HOP_SOURCE {
         "hop_weight"
+    } else if source == KIN_SOURCE {
+        "kin_weight"
     } else {
         "source_weight"
     }
@@ -39,9 +41,9 @@ pub const WEIGHT_GRID: [f64; 5] = [0.25, 0.5, 1.0, 2.0, 4.0];
 
 /// Coordinate ascent over per-source weight multipliers (two passes over the sources,
 /// each tried at every multiplier of [`WEIGHT_GRID`]), every trial scored by
-/// [`cross_source_score`]. Derived instances (`near`, `hop`) have their own multipliers:
-/// how much "things next to an X are where X is" or "X is where its furniture is" should
-/// count is a choice like a source's.
+/// [`cross_source_score`]. Derived instances (`near`, `hop`, `kin`) have their own
+/// multipliers: how much "things next to an X are where X is", "X is where its furniture
+/// is" or "X is where its kind is" should count is a choice like a source's.
 ///
 /// Only the weights relative to one another move: after each trial the multipliers are
 /// rescaled to keep the training split's total weight, since the total against the

@@ -286,6 +286,8 @@ fn group_of(r: &InstanceRecord) -> String {
         }
         // One per (original source, class, split): its own group.
         "hop" => parts[..3].join("/"),
+        // One per (kind, class), all training instances.
+        "kin" => parts[1..3].join("/"),
         "behavior_scenes" => parts[2].to_string(),
         "conceptnet" => parts[1].to_string(),
         "ai2thor" => format!("{}/{}", parts[0], parts[1]),
@@ -393,14 +395,15 @@ fn real_sources_headline_counts() {
     let c = &b.report.instances;
     assert_eq!(c["ai2thor"], 4154);
     assert_eq!(c["housekeep"], 28931);
-    assert_eq!(c["vicomte"], 3241);
-    assert_eq!(c["tidybot"], 1135);
-    assert_eq!(c["behavior"], 5819);
+    assert_eq!(c["vicomte"], 3382);
+    assert_eq!(c["tidybot"], 1138);
+    assert_eq!(c["behavior"], 5821);
     assert_eq!(c["behavior_scenes"], 1787);
-    assert_eq!(c["conceptnet"], 3522);
-    assert_eq!(c["coco"], 745);
-    assert_eq!(c["near"], 31225);
-    assert_eq!(c["hop"], 5975);
+    assert_eq!(c["conceptnet"], 4013);
+    assert_eq!(c["coco"], 752);
+    assert_eq!(c["near"], 31353);
+    assert_eq!(c["hop"], 6225);
+    assert_eq!(c["kin"], 2489);
     assert_no_leak(&b.records);
     let schema = Schema::default_schema();
     let stats = CorpusStats::from_records(&b.records);
@@ -491,6 +494,19 @@ fn new_sources_map_their_fixtures_on_the_papers_schema() {
         .any(|x| x.source_id == "cn4/fork/AtLocation/kitchen"));
     assert!(!r.iter().any(|x| x.source_id.contains("/cat/")));
     assert_eq!(b.report.unmapped_objects["conceptnet"]["towel"], [1, 1]);
+    // The excerpt lists the comb (an IsA edge only); ConceptNet 4 places it.
+    assert_eq!(b.report.unmapped_objects["conceptnet"]["comb"], [1, 1]);
+    // ConceptNet 4's other concepts count only where an edge puts them in a room or at a
+    // location of the schema, and apart from the excerpt's objects.
+    let concepts = &b.report.unmapped_objects[clarifind_corpus::conceptnet::CONCEPTS];
+    assert_eq!(
+        concepts["rake"],
+        [1, 1],
+        "the tree is no place of the schema"
+    );
+    assert_eq!(concepts["typewriter"], [2, 2]);
+    assert!(!concepts.contains_key("computer hacker"));
+    assert!(!concepts.contains_key("comb"));
     assert!(
         !b.report.unmapped_objects["conceptnet"].contains_key("bath towel"),
         "only the excerpt's own object may become a class"
@@ -702,4 +718,131 @@ fn hop_rooms_put_a_class_where_its_furniture_is() {
         .collect();
     assert_eq!(shelf, vec!["class=stapler room=bedroom 2"]);
     assert!(hop_rooms(&v, 0.0, false).is_empty());
+}
+
+/// The vocabulary on the fixtures, read through the installed WordNet: which ConceptNet
+/// names become classes.
+#[test]
+fn graph_concepts_become_classes_only_when_placed_twice_as_objects() {
+    let dir = Path::new("/usr/share/wordnet");
+    if !dir.join("data.noun").exists() {
+        eprintln!("skipped: WordNet is not installed (apt-get install wordnet-base)");
+        assert!(std::env::var("CI").is_err(), "CI must install wordnet-base");
+        return;
+    }
+    let wn = clarifind_parse::wordnet::WordNet::load(dir).unwrap();
+    let raw = raw_dir("vocabulary");
+    let (vocab, _) = clarifind_corpus::vocabulary::propose(
+        &Schema::paper(),
+        &BuildOptions::new(&raw),
+        &wn,
+        &Progress::hidden(),
+    )
+    .unwrap();
+    let added: Vec<&str> = vocab.classes.iter().map(|c| c.name.as_str()).collect();
+    let dropped = |why: &str, name: &str| vocab.dropped.get(why).is_some_and(|s| s.contains(name));
+    // The excerpt's comb, placed by one ConceptNet 4 edge; a typewriter placed twice.
+    assert!(added.contains(&"comb"), "{added:?}");
+    assert!(added.contains(&"typewriter"), "{added:?}");
+    // One assertion is not enough for a concept outside the excerpt.
+    assert!(
+        dropped("a graph concept placed once", "rake"),
+        "{:?}",
+        vocab.dropped
+    );
+    // Placed twice, but a surface, and a category of the schema's chairs, beds and tables.
+    assert!(dropped(
+        "a graph concept that is a place or surface",
+        "pavement"
+    ));
+    assert!(dropped(
+        "a graph concept that is a category of classes",
+        "furniture"
+    ));
+    for name in ["rake", "pavement", "furniture", "computer hacker"] {
+        assert!(!added.contains(&name), "{name}");
+    }
+}
+
+/// Lotion, placed by no source, is where the other toiletries are: its kind one step up
+/// (toiletry) has three kin with rooms: toothpaste all bathroom (weights 3), deodorant 1
+/// bathroom + 1 bedroom, perfume all bedroom, normalised each and averaged: bathroom
+/// (1 + 0.5) / 3 = 0.5, bedroom 0.5, times kin_weight 2: 1.0 each. The lotion's own
+/// instances never count (none here); the comb has only two kin under its first kind
+/// (fewer than min_kin 3), so its second, device, with the three toiletries and the
+/// hammer, is used; a kind with more than max_kin kin stops the search.
+#[test]
+fn kin_rooms_put_a_class_where_its_kind_is() {
+    use clarifind_corpus::kin_rooms;
+    use clarifind_corpus::taxonomy::Taxonomy;
+    let taxonomy = Taxonomy::parse(
+        "lotion\ttoiletry.1\tdevice.2\n\
+         toothpaste\ttoiletry.1\tdevice.2\n\
+         deodorant\ttoiletry.1\tdevice.2\n\
+         perfume\ttoiletry.1\tdevice.2\n\
+         comb\thair_care.3\tdevice.2\n\
+         brush\thair_care.3\tdevice.2\n\
+         hammer\ttool.4\tdevice.2\n",
+        "test.tsv",
+    )
+    .unwrap();
+    let at = |class: &str, room: &str, w: f64, split: Split| {
+        record(
+            "src",
+            &format!("{class}/{room}"),
+            &[("class", class), ("room", room)],
+            w,
+            split,
+        )
+    };
+    let v = vec![
+        at("toothpaste", "bathroom", 3.0, Split::Train),
+        at("deodorant", "bathroom", 1.0, Split::Test),
+        at("deodorant", "bedroom", 1.0, Split::Validation),
+        at("perfume", "bedroom", 2.0, Split::Train),
+        at("hammer", "garage", 1.0, Split::Train),
+        // Derived instances are not knowledge of a class's rooms.
+        record(
+            "hop",
+            "src/hammer/x",
+            &[("class", "brush"), ("room", "kitchen")],
+            5.0,
+            Split::Train,
+        ),
+    ];
+    let got = kin_rooms(&v, &taxonomy, 2.0, 3, 40);
+    let of = |class: &str| -> Vec<(String, f64)> {
+        let mut rows: Vec<(String, f64)> = got
+            .iter()
+            .filter(|r| r.features[0].1 == class)
+            .map(|r| (r.features[1].1.clone(), r.weight))
+            .collect();
+        rows.sort_by(|a, b| a.0.cmp(&b.0));
+        rows
+    };
+    let lotion = of("lotion");
+    assert_eq!(lotion.len(), 2, "{lotion:?}");
+    assert_eq!(lotion[0].0, "bathroom");
+    assert!((lotion[0].1 - 1.0).abs() < 1e-12 && (lotion[1].1 - 1.0).abs() < 1e-12);
+    // The comb: device's kin are toothpaste, deodorant, perfume and the hammer (the brush
+    // has no observed room): bathroom (1 + 0.5) / 4, bedroom (0.5 + 1) / 4, garage 1/4,
+    // each × 2.
+    let comb = of("comb");
+    let expect = [("bathroom", 0.75), ("bedroom", 0.75), ("garage", 0.5)];
+    assert_eq!(comb.len(), 3, "{comb:?}");
+    for ((room, w), (er, ew)) in comb.iter().zip(expect) {
+        assert_eq!(room, er);
+        assert!((w - ew).abs() < 1e-12, "{comb:?}");
+    }
+    assert!(got
+        .iter()
+        .all(|r| r.source == "kin" && r.split == Some(Split::Train)));
+    assert!(got
+        .iter()
+        .any(|r| r.source_id == "wordnet/toiletry.1/lotion/bathroom"));
+    // max_kin 3: device (4 kin) is too broad, so the comb gets nothing; weight 0: nothing.
+    assert!(kin_rooms(&v, &taxonomy, 2.0, 3, 3)
+        .iter()
+        .all(|r| r.features[0].1 != "comb"));
+    assert!(kin_rooms(&v, &taxonomy, 0.0, 3, 40).is_empty());
 }

@@ -97,7 +97,7 @@ pub fn protocol_rows(instances: &[&Instance], target: TypeId, drop: &[TypeId]) -
 }
 
 /// Whether `inst` is scored on `split`: one of its instances, and observed. Derived
-/// instances (`near`, `hop`) are the corpus's own inferences; a model that agrees with
+/// instances (`near`, `hop`, `kin`) are the corpus's own inferences; a model that agrees with
 /// them has learnt the inference, not where things are, so they train but never judge.
 pub fn scored(inst: &Instance, split: Split) -> bool {
     inst.split == Some(split)
@@ -317,7 +317,14 @@ mod tests {
         with_derived.push(derived.clone());
         assert_eq!(evaluate_corpus(&m, &with_derived, Split::Test).unwrap(), e);
         derived.split = Some(Split::Validation);
-        assert!(split_rows(&[derived], Split::Validation, &s).is_empty());
+        assert!(split_rows(&[derived.clone()], Split::Validation, &s).is_empty());
+        // Left out with its source: a hop instance by its id, a kin instance (it mixes
+        // every source's rooms) with any source.
+        derived.source_id = "tidybot/fork/train/garage".into();
+        assert!(from_source(&derived, "tidybot") && !from_source(&derived, "coco"));
+        derived.source = clarifind_core::corpus::KIN_SOURCE.into();
+        derived.source_id = "wordnet/cutlery.03154073/fork/garage".into();
+        assert!(from_source(&derived, "tidybot") && from_source(&derived, "coco"));
     }
 }
 
@@ -334,9 +341,12 @@ pub struct LeaveOut {
 }
 
 /// Whether `inst` is of `source` or derived from one of its instances (the corpus's
-/// derived `near` and `hop` instances have ids `<source>/<id of the original>`).
+/// derived `near` and `hop` instances have ids `<source>/<id of the original>`; a `kin`
+/// instance mixes every source's, so it counts as every source's).
 pub fn from_source(inst: &Instance, source: &str) -> bool {
+    // A kin instance mixes the rooms of a class's kinds from every source, this one too.
     inst.source == source
+        || inst.source == clarifind_core::corpus::KIN_SOURCE
         || clarifind_core::corpus::original_source(&inst.source, &inst.source_id) == source
 }
 

@@ -691,17 +691,17 @@ mod tests {
         assert_eq!(s.value_name(got.features[0].feature), "knife");
         assert_eq!(got.features[0].text, "penknife");
         assert_eq!(got.features[0].backoff, None);
-        // "gizmo" is in no source and not in WordNet's lexicon: no vectors, no reading.
+        // "blorft" (made up) is in no source and not in WordNet: no vectors, no reading.
         assert!(matches!(
-            p.parse("the gizmo"),
+            p.parse("the blorft"),
             Err(ParseError::NothingKnown { .. })
         ));
-        // A toy vector space where "gizmo" points at "remote" and "zzz" at nothing.
-        let words = vec!["remote".into(), "gizmo".into(), "zzz".into(), "bed".into()];
+        // A toy vector space where "blorft" points at "remote" and "zzz" at nothing.
+        let words = vec!["remote".into(), "blorft".into(), "zzz".into(), "bed".into()];
         let data = vec![1.0, 0.0, 0.95, 0.3, -1.0, 0.0, 0.0, 1.0];
         let v = crate::vectors::WordVectors::from_parts(words, 2, data);
         let p = Parser::new(&s).with_vectors(v);
-        let got = p.parse("the gizmo next to the bed").unwrap();
+        let got = p.parse("the blorft next to the bed").unwrap();
         let class = got
             .features
             .iter()
@@ -715,7 +715,7 @@ mod tests {
             Err(ParseError::NothingKnown { .. })
         ));
         // A known class is never replaced by a guess.
-        let got = p.parse("the gizmo fork").unwrap();
+        let got = p.parse("the blorft fork").unwrap();
         assert!(got.features.iter().all(|f| f.backoff.is_none()));
     }
 

@@ -191,6 +191,12 @@ impl WordNet {
         self.ancestors(s, steps).iter().any(|(a, _)| *a == ancestor)
     }
 
+    /// The hypernyms of `s` at most `steps` above it, each with its distance, nearest
+    /// first (breadth first; `s` itself is not among them).
+    pub fn hypernyms_within(&self, s: u64, steps: usize) -> Vec<(u64, usize)> {
+        self.ancestors(s, steps).into_iter().skip(1).collect()
+    }
+
     /// The lemmas of a synset, as words ("frying pan", "frypan", "skillet").
     pub fn lemmas(&self, s: u64) -> Vec<String> {
         self.synsets
