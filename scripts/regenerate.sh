@@ -10,8 +10,10 @@ cargo build --release -q -p clarifind
 bin=target/release/clarifind
 raw=${1:-../shared/data/raw}
 
-# The vocabulary reads the sources through the paper's schema; the lexicons are derived
-# for both schemas; the binary embeds data/schema.toml, so it is rebuilt after.
+# The vocabulary reads the sources through the paper's schema and writes data/schema.toml
+# and the classes' WordNet kinds (data/mappings/taxonomy.tsv, for the corpus's kin
+# instances); the lexicons are derived for both schemas; the binary embeds the schema and
+# the mappings, so it is rebuilt after.
 $bin corpus vocabulary --raw "$raw" --base data/schema-paper.toml --out data/schema.toml \
   --report docs/vocabulary.md --quiet
 $bin lexicon wordnet --schema data/schema.toml --out data/lexicon/wordnet.tsv >/dev/null

@@ -301,13 +301,21 @@ pub fn build(
     ));
     let kin = map(KIN_SOURCE)?;
     let taxonomy = taxonomy::Taxonomy::load(opts.mappings.as_deref()).map_err(Box::new)?;
-    records.extend(kin_rooms(
+    let derived = kin_rooms(
         &records,
         &taxonomy,
         kin.number("kin_weight", 0.0),
         kin.number("min_kin", 3.0) as usize,
         kin.number("max_kin", 40.0) as usize,
-    ));
+    );
+    // The taxonomy lists the open schema's classes; a build on a narrower schema (the
+    // paper's) keeps the kin of the classes it has.
+    let class_type = schema.type_id("class");
+    records.extend(
+        derived
+            .into_iter()
+            .filter(|r| class_type.is_some_and(|t| schema.value_id(t, &r.features[0].1).is_some())),
+    );
     for r in &records {
         *report.instances.entry(r.source.clone()).or_default() += 1;
     }

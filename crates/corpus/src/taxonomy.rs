@@ -166,8 +166,22 @@ mod tests {
     }
 
     #[test]
-    fn shipped_taxonomy_parses() {
+    fn shipped_taxonomy_parses_and_is_current() {
         let t = Taxonomy::load(None).unwrap();
         assert!(t.classes().count() > 0);
+        let dir = Path::new("/usr/share/wordnet");
+        if !dir.join("data.noun").exists() {
+            eprintln!("skipped the freshness check: WordNet is not installed (wordnet-base)");
+            assert!(std::env::var("CI").is_err(), "CI must install wordnet-base");
+            return;
+        }
+        let wn = WordNet::load(dir).unwrap();
+        let fresh = Taxonomy::derive(&wn, &Schema::default_schema());
+        assert!(
+            fresh.to_tsv() == SHIPPED,
+            "data/mappings/taxonomy.tsv is stale: run `clarifind corpus vocabulary` (scripts/regenerate.sh)"
+        );
+        // The kinds read as WordNet has them: lotion is a toiletry.
+        assert_eq!(t.kinds("lotion")[0], vec!["toiletry.04447443".to_string()]);
     }
 }
