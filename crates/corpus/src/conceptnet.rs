@@ -191,17 +191,20 @@ pub fn read(
     };
     if cn5.exists() {
         let text = std::fs::read_to_string(&cn5).map_err(|e| format!("{}: {e}", cn5.display()))?;
-        r.household = text
-            .lines()
-            .filter_map(parse_cn5_line)
-            .filter(|e| e.household)
-            .map(|e| e.start)
+        let edges: Vec<(&str, Option<Edge>)> =
+            text.lines().map(|l| (l, parse_cn5_line(l))).collect();
+        // Every object of the excerpt is known before any edge is read: an edge may name
+        // one whose own lines come later.
+        r.household = edges
+            .iter()
+            .filter_map(|(_, e)| e.as_ref().filter(|e| e.household))
+            .map(|e| e.start.clone())
             .collect();
-        let bar = progress.bar(text.lines().count() as u64, "conceptnet 5 edges");
-        for (i, line) in text.lines().enumerate() {
+        let bar = progress.bar(edges.len() as u64, "conceptnet 5 edges");
+        for (i, (line, edge)) in edges.iter().enumerate() {
             bar.inc(1);
-            match parse_cn5_line(line) {
-                Some(e) => r.add("cn5", &e, report),
+            match edge {
+                Some(e) => r.add("cn5", e, report),
                 None if line.split('\t').count() < 7 => {
                     report.skip(format!("{}:{}: not an edge line", cn5.display(), i + 1))
                 }

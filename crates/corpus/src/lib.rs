@@ -345,25 +345,10 @@ pub fn kin_rooms(
     min_kin: usize,
     max_kin: usize,
 ) -> Vec<InstanceRecord> {
-    const MIN_SHARE: f64 = 0.05;
     if kin_weight <= 0.0 {
         return Vec::new();
     }
-    type Rooms = BTreeMap<String, f64>;
-    let mut of_class: BTreeMap<&str, Rooms> = BTreeMap::new();
-    for r in records
-        .iter()
-        .filter(|r| !clarifind_core::corpus::DERIVED_SOURCES.contains(&r.source.as_str()))
-    {
-        let get = |t: &str| r.features.iter().find(|(k, _)| k == t).map(|(_, v)| v);
-        if let (Some(class), Some(room)) = (get("class"), get("room")) {
-            *of_class
-                .entry(class.as_str())
-                .or_default()
-                .entry(room.clone())
-                .or_default() += r.weight;
-        }
-    }
+    let of_class = observed_class_rooms(records);
     // Kind -> the classes below it, with observed rooms.
     let mut below: BTreeMap<&str, BTreeSet<&str>> = BTreeMap::new();
     for class in taxonomy.classes() {
@@ -401,7 +386,7 @@ pub fn kin_rooms(
         let Some((kind, kin)) = found else { continue };
         let mut mixed = Rooms::new();
         for c in &kin {
-            let rooms = &of_class[c];
+            let rooms = &of_class[*c];
             let total: f64 = rooms.values().sum();
             for (room, w) in rooms {
                 *mixed.entry(room.clone()).or_default() += w / total / kin.len() as f64;
@@ -411,19 +396,61 @@ pub fn kin_rooms(
             if share < MIN_SHARE {
                 continue;
             }
-            out.push(InstanceRecord {
-                features: vec![
-                    ("class".into(), class.to_string()),
-                    ("room".into(), room.clone()),
-                ],
-                weight: kin_weight * share,
-                source: KIN_SOURCE.into(),
-                source_id: format!("wordnet/{kind}/{class}/{room}"),
-                split: Some(Split::Train),
-            });
+            out.push(class_in_room(
+                class,
+                &room,
+                kin_weight * share,
+                KIN_SOURCE,
+                format!("wordnet/{kind}/{class}/{room}"),
+                Some(Split::Train),
+            ));
         }
     }
     out
+}
+
+/// Room -> weight.
+type Rooms = BTreeMap<String, f64>;
+
+/// A derived room share under this is dropped: it would spread a little weight over every
+/// room.
+const MIN_SHARE: f64 = 0.05;
+
+/// Class -> the weight of the observed (not derived) instances that put it in each room.
+fn observed_class_rooms(records: &[InstanceRecord]) -> BTreeMap<String, Rooms> {
+    let mut of_class: BTreeMap<String, Rooms> = BTreeMap::new();
+    for r in records
+        .iter()
+        .filter(|r| !clarifind_core::corpus::DERIVED_SOURCES.contains(&r.source.as_str()))
+    {
+        let get = |t: &str| r.features.iter().find(|(k, _)| k == t).map(|(_, v)| v);
+        if let (Some(class), Some(room)) = (get("class"), get("room")) {
+            *of_class
+                .entry(class.clone())
+                .or_default()
+                .entry(room.clone())
+                .or_default() += r.weight;
+        }
+    }
+    of_class
+}
+
+/// A derived (class, room) instance.
+fn class_in_room(
+    class: &str,
+    room: &str,
+    weight: f64,
+    source: &str,
+    source_id: String,
+    split: Option<Split>,
+) -> InstanceRecord {
+    InstanceRecord {
+        features: vec![("class".into(), class.into()), ("room".into(), room.into())],
+        weight,
+        source: source.into(),
+        source_id,
+        split,
+    }
 }
 
 /// Things next to an X are where X is: every instance placing class X in room R also
@@ -470,8 +497,7 @@ pub fn near_rooms(records: &[InstanceRecord], near_weight: f64) -> Vec<InstanceR
 /// but never on X's own: what a held-out desk says about offices may tell where a
 /// stapler is, while no instance of the stapler's own can tell its derived rooms (a
 /// location's rooms leave out the instances of the class being derived). Each derived
-/// instance keeps its originals' split. Shares under 5 % are dropped: they would spread a
-/// little weight over every room. An instance with both a reference object and a
+/// instance keeps its originals' split. Shares under 5 % are dropped ([`MIN_SHARE`]). An instance with both a reference object and a
 /// location splits its weight between the two.
 ///
 /// With `lift` (`lift = 1` in `hop.toml`, as shipped), Y's rooms count by how
@@ -479,7 +505,6 @@ pub fn near_rooms(records: &[InstanceRecord], near_weight: f64) -> Vec<InstanceR
 /// the whole corpus, renormalised. The sources are kitchen-heavy, so by raw shares a sink
 /// or a cup points to the kitchen and everything kept by a sink (a toothbrush) follows.
 pub fn hop_rooms(records: &[InstanceRecord], hop_weight: f64, lift: bool) -> Vec<InstanceRecord> {
-    const MIN_SHARE: f64 = 0.05;
     if hop_weight <= 0.0 {
         return Vec::new();
     }
@@ -491,21 +516,13 @@ pub fn hop_rooms(records: &[InstanceRecord], hop_weight: f64, lift: bool) -> Vec
             .find(|(k, _)| k == t)
             .map(|(_, v)| v.clone())
     };
-    type Rooms = BTreeMap<String, f64>;
     // Class -> rooms; location -> rooms; (location, class) -> that class's part of them.
-    let mut of_class: BTreeMap<String, Rooms> = BTreeMap::new();
+    let of_class = observed_class_rooms(records);
     let mut of_location: BTreeMap<String, Rooms> = BTreeMap::new();
     let mut own: BTreeMap<(String, String), Rooms> = BTreeMap::new();
     for r in records.iter().filter(observed) {
         let Some(room) = get(r, "room") else { continue };
         let class = get(r, "class");
-        if let Some(c) = &class {
-            *of_class
-                .entry(c.clone())
-                .or_default()
-                .entry(room.clone())
-                .or_default() += r.weight;
-        }
         if let Some(l) = get(r, "location") {
             *of_location
                 .entry(l.clone())
@@ -597,19 +614,17 @@ pub fn hop_rooms(records: &[InstanceRecord], hop_weight: f64, lift: bool) -> Vec
             if share < MIN_SHARE {
                 continue;
             }
-            out.push(InstanceRecord {
-                features: vec![
-                    ("class".into(), class.clone()),
-                    ("room".into(), room.clone()),
-                ],
-                weight: mass * share,
-                source: HOP_SOURCE.into(),
-                source_id: format!(
+            out.push(class_in_room(
+                &class,
+                &room,
+                mass * share,
+                HOP_SOURCE,
+                format!(
                     "{source}/{class}/{}/{room}",
                     split.map_or("unsplit", Split::name)
                 ),
                 split,
-            });
+            ));
         }
     }
     out

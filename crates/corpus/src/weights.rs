@@ -25,14 +25,11 @@ pub enum WeightError {
 
 /// The mapping key that holds a source's weight.
 pub fn weight_key(source: &str) -> &'static str {
-    if source == NEAR_SOURCE {
-        "near_weight"
-    } else if source == HOP_SOURCE {
-        "hop_weight"
-    } else if source == KIN_SOURCE {
-        "kin_weight"
-    } else {
-        "source_weight"
+    match source {
+        NEAR_SOURCE => "near_weight",
+        HOP_SOURCE => "hop_weight",
+        KIN_SOURCE => "kin_weight",
+        _ => "source_weight",
     }
 }
 
