@@ -1,8 +1,13 @@
-//! `clarifind lexicon wordnet`: regenerate the WordNet-derived lexicon.
+//! `clarifind lexicon wordnet`: regenerate the WordNet-derived lexicon, the kin back-off and
+//! the words never guessed as objects.
 
 use anyhow::{Context, Result};
 use clarifind_core::Schema;
-use clarifind_parse::wordnet::{derive_lexicon, to_tsv, SenseOverrides, WordNet};
+use clarifind_parse::lexicon::PAPER_SCHEMA_NAME;
+use clarifind_parse::wordnet::{
+    derive_kin, derive_lexicon, derive_not_objects, kin_to_tsv, not_objects_to_text, to_tsv,
+    SenseOverrides, WordNet,
+};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
@@ -20,6 +25,11 @@ pub struct WordNetArgs {
     pub wordnet_dir: PathBuf,
     #[arg(long, default_value = "data/lexicon/wordnet.tsv")]
     pub out: PathBuf,
+    /// Where the kin back-off goes (words read as a class of the same WordNet kind; not
+    /// written for the paper's schema). Default: beside --out, its name with "-kin"
+    /// ("wordnet-kin.tsv").
+    #[arg(long)]
+    pub kin_out: Option<PathBuf>,
     /// Schema to derive for (default: the shipped open schema; the paper's closed one,
     /// data/schema-paper.toml, has its own lexicon, data/lexicon/wordnet-paper.tsv).
     #[arg(long)]
@@ -51,5 +61,45 @@ pub fn run(cmd: LexiconCommand) -> Result<()> {
         println!("| {t} | {n} |");
     }
     println!("\n{} entries written to {}", entries.len(), a.out.display());
+    // Schema-independent: the same file whichever schema is derived for.
+    let not_objects = derive_not_objects(&wn);
+    let not_objects_out = a.out.with_file_name("wordnet-not-objects.txt");
+    std::fs::write(
+        &not_objects_out,
+        not_objects_to_text(&not_objects, &a.wordnet_dir.display().to_string()),
+    )
+    .with_context(|| format!("cannot write {}", not_objects_out.display()))?;
+    println!(
+        "{} words never guessed as objects written to {}",
+        not_objects.len(),
+        not_objects_out.display()
+    );
+    // The paper's schema has no kin back-off (clarifind_parse::lexicon::shipped_kin).
+    if schema.name() != PAPER_SCHEMA_NAME {
+        let kin = derive_kin(&wn, &schema, &senses, &entries)?;
+        let kin_out = a.kin_out.clone().unwrap_or_else(|| kin_path(&a.out));
+        std::fs::write(
+            &kin_out,
+            kin_to_tsv(&kin, &a.wordnet_dir.display().to_string()),
+        )
+        .with_context(|| format!("cannot write {}", kin_out.display()))?;
+        let words: std::collections::BTreeSet<&str> =
+            kin.iter().map(|e| e.phrase.as_str()).collect();
+        println!(
+            "{} kin readings of {} words written to {}",
+            kin.len(),
+            words.len(),
+            kin_out.display()
+        );
+    }
     Ok(())
+}
+
+/// "data/lexicon/wordnet.tsv" -> "data/lexicon/wordnet-kin.tsv".
+pub fn kin_path(lexicon: &std::path::Path) -> PathBuf {
+    let stem = lexicon
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "wordnet".into());
+    lexicon.with_file_name(format!("{stem}-kin.tsv"))
 }

@@ -2,7 +2,9 @@
 //!
 //! One instance per (object, room, receptacle) row with any `correct` or `misplaced`
 //! votes, weighted by (w_c * correct + w_m * misplaced) / annotators (weights in the
-//! mapping file), divided by the number of receptacles the source lists for that room.
+//! mapping file), divided by the number of receptacles the source lists for that room (for
+//! source rooms that map to one schema room, the living and the television room, all of
+//! their receptacles together).
 //! Without that division every object inherits the source's layout as room knowledge: the
 //! annotators judged 16 kitchen and 14 living-room receptacles but 2 in the garage, so a
 //! hammer accepted almost everywhere came out a living-room object. Divided, an object's
@@ -80,8 +82,12 @@ pub fn read(
             }
         };
         let (obj, room, recep) = (field(c_obj), field(c_room), field(c_recep));
+        // Counted per schema room: the living room's receptacles and the television
+        // room's are one room's, so an object's mass there is their mean plausibility,
+        // not the sum of two rooms' means.
+        let schema_room = mapping.get("rooms", room).unwrap_or(room).to_string();
         *receptacles
-            .entry((obj.to_string(), room.to_string()))
+            .entry((obj.to_string(), schema_room.clone()))
             .or_default() += 1.0;
         let weight = (w_c * ok as f64 + w_m * mis as f64) / annotators;
         if weight <= 0.0 {
@@ -123,7 +129,7 @@ pub fn read(
             only_class += 1;
             continue;
         }
-        rooms_of.push((obj.to_string(), room.to_string()));
+        rooms_of.push((obj.to_string(), schema_room));
         out.push(RawRecord {
             source: SOURCE,
             source_id: format!("{obj}/{room}/{recep}"),

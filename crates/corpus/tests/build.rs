@@ -95,7 +95,7 @@ fn every_source_maps_its_fixture() {
     let r = &b.records;
     let counts = &b.report.instances;
     assert_eq!(counts["ai2thor"], 9, "{counts:?}");
-    assert_eq!(counts["housekeep"], 6);
+    assert_eq!(counts["housekeep"], 7);
     assert_eq!(counts["vicomte"], 7);
     assert_eq!(counts["tidybot"], 4);
     assert_eq!(counts["visual_genome"], 4);
@@ -182,6 +182,17 @@ fn every_source_maps_its_fixture() {
         (find(r, "housekeep", "laptop/bedroom/bed").weight - 0.7 * source_weight("housekeep"))
             .abs()
             < 1e-12
+    );
+    // The living room and the television room are one schema room: the vase's two
+    // receptacles there share its mass (without that, the source's two living rooms made
+    // every object twice as likely there).
+    let vase = find(r, "housekeep", "vase/living_room/coffee_table");
+    assert!((vase.weight - 0.75 / 2.0 * source_weight("housekeep")).abs() < 1e-12);
+    let vase_tv = find(r, "housekeep", "vase/television_room/shelf");
+    assert!((vase_tv.weight - 0.3 / 2.0 * source_weight("housekeep")).abs() < 1e-12);
+    assert_eq!(
+        feats(vase_tv),
+        vec!["class=vase", "location=shelf", "room=living room"]
     );
     assert!(b.report.unmapped["housekeep"]["object"].contains_key("action figure"));
     assert!(b.report.unmapped["housekeep"]["room"].contains_key("closet"));
@@ -372,7 +383,7 @@ fn bad_input_is_reported_and_the_build_goes_on() {
     assert!(msg.contains("ai2thor-object-metadata.json:1:"), "{msg}");
     assert!(!b.report.instances.contains_key("ai2thor"));
     assert_eq!(
-        b.report.instances["housekeep"], 6,
+        b.report.instances["housekeep"], 7,
         "the other sources still build"
     );
     std::fs::remove_dir_all(raw.join("visual_genome")).unwrap();
@@ -402,8 +413,8 @@ fn real_sources_headline_counts() {
     assert_eq!(c["conceptnet"], 4013);
     assert_eq!(c["coco"], 752);
     assert_eq!(c["near"], 31353);
-    assert_eq!(c["hop"], 6225);
-    assert_eq!(c["kin"], 2489);
+    assert_eq!(c["hop"], 6315);
+    assert_eq!(c["kin"], 2544);
     assert_no_leak(&b.records);
     let schema = Schema::default_schema();
     let stats = CorpusStats::from_records(&b.records);

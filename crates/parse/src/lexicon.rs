@@ -15,6 +15,25 @@ pub const SHIPPED_WORDNET: &str = include_str!("../../../data/lexicon/wordnet.ts
 /// towel has no class of its own, so WordNet carries words to the 49 COCO classes.
 pub const SHIPPED_WORDNET_PAPER: &str = include_str!("../../../data/lexicon/wordnet-paper.tsv");
 
+/// The parser's kin back-off, derived for the open schema (`clarifind lexicon wordnet`,
+/// see [`crate::wordnet::derive_kin`]). The paper's schema has none: among its 49 COCO
+/// classes a word's nearest kin is a stranger (a pot a bottle, a radio a TV), and the
+/// paper's own parser read no word it did not know.
+pub const SHIPPED_KIN: &str = include_str!("../../../data/lexicon/wordnet-kin.tsv");
+
+/// Words never guessed as objects (animals and body parts first; see
+/// [`crate::wordnet::derive_not_objects`]), for every schema.
+pub const SHIPPED_NOT_OBJECTS: &str = include_str!("../../../data/lexicon/wordnet-not-objects.txt");
+
+/// The shipped kin back-off for `schema` (empty for the paper's).
+pub fn shipped_kin(schema: &Schema) -> &'static str {
+    if schema.name() == PAPER_SCHEMA_NAME {
+        ""
+    } else {
+        SHIPPED_KIN
+    }
+}
+
 /// The shipped WordNet lexicon derived for `schema`: the paper's schema has its own.
 pub fn shipped_wordnet(schema: &Schema) -> &'static str {
     if schema.name() == PAPER_SCHEMA_NAME {

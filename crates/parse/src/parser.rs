@@ -21,7 +21,7 @@
 
 use crate::lexicon::{Lexicon, LexiconSources};
 use crate::text::{canon, is_boundary, is_stopword, tokenize};
-use clarifind_core::{Evidence, Feature, Origin, Schema, TypeId};
+use clarifind_core::{Evidence, Feature, Origin, Schema, TypeId, ValueId};
 use serde::Serialize;
 
 /// Nouns that, before another object's name, say what kind of thing it is: a toy car,
@@ -89,7 +89,7 @@ pub struct Found {
     pub text: String,
     /// Matched after correcting a typo.
     pub corrected: bool,
-    /// Read through a back-off ("word vectors") because no word list names it.
+    /// Read through a back-off ("WordNet kin", "word vectors") because no word list names it.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub backoff: Option<&'static str>,
 }
@@ -147,6 +147,12 @@ pub struct Parser {
     attributes: Vec<TypeId>,
     /// The word-vector back-off for object words no word list names.
     nearest: Option<std::sync::Arc<crate::vectors::NearestClass>>,
+    /// The kin back-off: a word no word list names, read as a class of its WordNet kind
+    /// (`data/lexicon/wordnet-kin.tsv`), nearest first.
+    kin: std::sync::Arc<std::collections::HashMap<String, Vec<(ValueId, usize)>>>,
+    /// Words never guessed as objects, by typo or vectors: animals and body parts
+    /// (`data/lexicon/wordnet-not-objects.txt`).
+    not_objects: std::sync::Arc<std::collections::HashSet<String>>,
 }
 
 impl Parser {
@@ -170,6 +176,16 @@ impl Parser {
             colour,
             attributes,
             nearest: None,
+            kin: std::sync::Arc::new(if sources.wordnet {
+                crate::wordnet::parse_kin_tsv(crate::lexicon::shipped_kin(schema), schema)
+            } else {
+                Default::default()
+            }),
+            not_objects: std::sync::Arc::new(if sources.wordnet {
+                crate::wordnet::parse_not_objects(crate::lexicon::SHIPPED_NOT_OBJECTS)
+            } else {
+                Default::default()
+            }),
         }
     }
 
@@ -238,35 +254,52 @@ impl Parser {
         parsed
     }
 
-    /// With no class found, the last unknown word that lies near a class in the vector
-    /// space is read as that class: in "the airpods on the desk" it is the object.
+    /// With no class found, the last unknown word that WordNet places beside a class (its
+    /// kin) is read as that class: "the mop" is a broom's kin, a cleaning implement. Else
+    /// the last unknown word that lies near a class in the vector space is read as that
+    /// class: in "the airpods on the desk" it is the object.
     fn back_off(&self, parsed: &mut Parsed) {
-        let (Some(n), Some(class)) = (&self.nearest, self.class) else {
+        let Some(class) = self.class else {
             return;
         };
         if parsed.features.iter().any(|f| f.feature.type_id == class) {
             return;
         }
-        let read_as_class = |parsed: &mut Parsed, text: String, v| {
+        let read_as_class = |parsed: &mut Parsed, text: String, v, how| {
             parsed.features.insert(
                 0,
                 Found {
                     feature: Feature::new(class, v),
                     text,
                     corrected: false,
-                    backoff: Some("word vectors"),
+                    backoff: Some(how),
                 },
             );
+        };
+        let kin = parsed
+            .unrecognized
+            .iter()
+            .enumerate()
+            .rev()
+            .find_map(|(i, w)| self.kin_of(w).map(|v| (i, v)));
+        if let Some((i, v)) = kin {
+            let word = parsed.unrecognized.remove(i);
+            read_as_class(parsed, word, v, "WordNet kin");
+            return;
+        }
+        let Some(n) = &self.nearest else {
+            return;
         };
         let found = parsed
             .unrecognized
             .iter()
             .enumerate()
             .rev()
+            .filter(|(_, w)| !self.is_no_object(w))
             .find_map(|(i, w)| n.nearest(w).map(|(v, _)| (i, v)));
         if let Some((i, v)) = found {
             let word = parsed.unrecognized.remove(i);
-            read_as_class(parsed, word, v);
+            read_as_class(parsed, word, v, "word vectors");
             return;
         }
         // A noun that WordNet reads only as an attribute names a thing too: bleach is
@@ -282,8 +315,30 @@ impl Parser {
             .flatten()
         });
         if let Some((word, v)) = noun {
-            read_as_class(parsed, word, v);
+            read_as_class(parsed, word, v, "word vectors");
         }
+    }
+
+    /// Whether WordNet names an animal or a body part first by this word: then it is
+    /// never guessed as an object ("the cat" is no mouse, "parrot" no typo of carrot).
+    fn is_no_object(&self, word: &str) -> bool {
+        self.not_objects.contains(&canon(word))
+    }
+
+    /// The class a word is read as through its WordNet kin: the nearest kin, and among
+    /// equally near ones the nearest in word vectors (without vectors, the first).
+    fn kin_of(&self, word: &str) -> Option<ValueId> {
+        let kin = self.kin.get(&canon(word))?;
+        let nearest = kin.first()?.1;
+        let tied: Vec<ValueId> = kin
+            .iter()
+            .take_while(|(_, steps)| *steps == nearest)
+            .map(|(v, _)| *v)
+            .collect();
+        self.nearest
+            .as_ref()
+            .and_then(|n| n.nearest_among(word, &tied))
+            .or_else(|| tied.first().copied())
     }
 
     fn segments(&self, tokens: &[String], unrecognized: &mut Vec<String>) -> Vec<Segment> {
@@ -367,10 +422,9 @@ impl Parser {
                             },
                             content_words,
                         ));
-                    } else if let Some((_, readings)) = self
-                        .nearest
-                        .as_ref()
-                        .is_none_or(|n| !n.is_common_word(tok))
+                    } else if let Some((_, readings)) =
+                        (self.nearest.as_ref().is_none_or(|n| !n.is_common_word(tok))
+                            && !self.is_no_object(tok))
                         .then(|| self.lexicon.correct(&canon(tok)))
                         .flatten()
                     {
@@ -728,6 +782,47 @@ mod tests {
 
     /// A noun that WordNet reads only as an attribute ("bleach" -> white) still names a
     /// thing: with no class in the description it is also read as the nearest class.
+    #[test]
+    fn words_beside_a_class_in_wordnet_are_read_as_their_kin() {
+        let s = Schema::default_schema();
+        let p = Parser::new(&s);
+        // The shipped kin back-off (data/lexicon/wordnet-kin.tsv): a mop, a broom and a
+        // squeegee are cleaning implements; without word vectors the first is taken.
+        let got = p.parse("a dirty mop next to the sink").unwrap();
+        let class = &got.features[0];
+        assert_eq!(s.value_name(class.feature), "broom");
+        assert_eq!(class.backoff, Some("WordNet kin"));
+        assert_eq!(class.text, "mop");
+        let rest: Vec<String> = got.features[1..]
+            .iter()
+            .map(|f| s.value_name(f.feature).to_string())
+            .collect();
+        assert_eq!(rest, vec!["dirty", "sink"]);
+        assert!(got.unrecognized.is_empty());
+        // A known class leaves the unknown word alone.
+        let got = p.parse("the cup by the mop").unwrap();
+        assert_eq!(s.value_name(got.features[0].feature), "cup");
+        assert_eq!(got.unrecognized, vec!["mop"]);
+        // An animal is no object ("cat" has artifact senses too), nor a typo of one
+        // ("parrot" is one letter from "carrot").
+        for animal in ["the cat", "the parrot"] {
+            assert!(
+                matches!(p.parse(animal), Err(ParseError::NothingKnown { .. })),
+                "{animal}"
+            );
+        }
+        assert_eq!(
+            s.value_name(p.parse("the laptopp").unwrap().features[0].feature),
+            "laptop"
+        );
+        // The paper's schema has no kin back-off.
+        let paper = Parser::new(&Schema::paper());
+        assert!(matches!(
+            paper.parse("the mop"),
+            Err(ParseError::NothingKnown { .. })
+        ));
+    }
+
     #[test]
     fn a_noun_read_as_an_attribute_backs_off_to_a_class() {
         let s = Schema::default_schema();

@@ -185,6 +185,23 @@ impl NearestClass {
         }
         best.filter(|b| b.1 >= MIN_SIMILARITY)
     }
+
+    /// Of `candidates`, the value nearest to `word` (no floor: WordNet already vouches for
+    /// each); none when the word has no vector. Ties go to the earlier candidate.
+    pub fn nearest_among(&self, word: &str, candidates: &[ValueId]) -> Option<ValueId> {
+        let q = self.vectors.phrase(word)?;
+        let mut best: Option<(ValueId, f32)> = None;
+        for &v in candidates {
+            let Some((_, x)) = self.names.iter().find(|(n, _)| *n == v) else {
+                continue;
+            };
+            let c: f32 = q.iter().zip(x).map(|(a, b)| a * b).sum();
+            if best.is_none_or(|b| c > b.1) {
+                best = Some((v, c));
+            }
+        }
+        best.map(|b| b.0)
+    }
 }
 
 #[cfg(test)]

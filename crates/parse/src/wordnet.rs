@@ -37,6 +37,8 @@ pub enum WordNetError {
 #[derive(Debug, Clone)]
 pub struct Synset {
     pub lemmas: Vec<String>,
+    /// The lexicographer file (wndb(5)): 5 animals, 6 artifacts, 8 body parts, 18 people, ...
+    pub lexfile: u8,
     /// An instance (a named person or place), never a kind of object.
     pub instance: bool,
     pub hypernyms: Vec<u64>,
@@ -81,6 +83,7 @@ impl WordNet {
                 return Err(bad("too few fields"));
             }
             let offset: u64 = f[0].parse().map_err(|_| bad("bad offset"))?;
+            let lexfile: u8 = f[1].parse().map_err(|_| bad("bad lexicographer file"))?;
             let w_cnt = usize::from_str_radix(f[3], 16).map_err(|_| bad("bad word count"))?;
             let mut k = 4;
             let mut lemmas = Vec::with_capacity(w_cnt);
@@ -115,6 +118,7 @@ impl WordNet {
                 offset,
                 Synset {
                     lemmas,
+                    lexfile,
                     instance,
                     hypernyms,
                     gloss: gloss.trim().to_string(),
@@ -334,43 +338,7 @@ pub fn derive_lexicon(
             wordnet: false,
         },
     );
-    // Root synsets: synset -> (type, value).
-    let mut roots: HashMap<u64, Vec<Feature>> = HashMap::new();
-    for t in schema.type_ids() {
-        let ft = schema.feature_type(t);
-        let anchor_sets: Vec<u64> = anchors(&ft.name)
-            .iter()
-            .flat_map(|a| wn.senses_of(a).iter().copied())
-            .collect();
-        if anchor_sets.is_empty() {
-            continue;
-        }
-        for (j, v) in ft.values.iter().enumerate() {
-            let f = Feature::new(t, ValueId(j));
-            let mut chosen = Vec::new();
-            if let Some(keys) = senses.get(&ft.name, &v.name) {
-                for key in keys {
-                    chosen.push(wn.sense_key(key)?);
-                }
-            } else {
-                let lemma = v.name.to_lowercase().replace(' ', "_");
-                // The most frequent sense inside the type's region: "glass" the drinking
-                // vessel for a class, "glass" the substance for a material.
-                let first = wn.senses_of(&lemma).iter().copied().find(|&s| {
-                    wn.ancestors(s, 16)
-                        .iter()
-                        .any(|(a, _)| anchor_sets.contains(a))
-                });
-                chosen.extend(first);
-            }
-            for s in chosen {
-                let e = roots.entry(s).or_default();
-                if !e.contains(&f) {
-                    e.push(f);
-                }
-            }
-        }
-    }
+    let roots = value_roots(wn, schema, senses)?;
     let mut out = Vec::new();
     for (lemma, senses) in &wn.senses {
         let phrase_tokens: Vec<String> = tokenize(&lemma.replace('_', " "))
@@ -435,6 +403,293 @@ pub fn derive_lexicon(
     }
     out.sort();
     Ok(out)
+}
+
+/// How many hypernym steps above a word its kin's shared kind may lie ("mop" and "broom"
+/// are both cleaning implements, one step above each).
+pub const KIN_UP: usize = 2;
+/// How many hypernym steps below the shared kind a kin class may lie.
+pub const KIN_DOWN: usize = 2;
+/// At most this many steps in all from a word to its kin: further kin are strangers
+/// ("hotel > building < house < dollhouse").
+pub const KIN_STEPS: usize = 3;
+/// A kind with more classes than this below it is too broad to read a word by: "device"
+/// holds half the appliances, so "charger" (a device) is no kin of any one of them.
+pub const KIN_MAX: usize = 6;
+/// The object sense a word is read by must be among its first this many senses ("rake"
+/// the garden tool is the third, after two kinds of person).
+pub const KIN_SENSES: usize = 3;
+/// Lexicographer files (wndb(5)) whose senses, coming first, make a word no object: a
+/// robot asked for "the cat" means the animal, not the cat-o'-nine-tails.
+const NOT_OBJECT_LEXFILES: &[u8] = &[5, 8]; // noun.animal, noun.body
+
+/// One kin reading: a word no class name, synonym or hyponym rule reaches, read as a class
+/// of the same WordNet kind.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord)]
+pub struct KinEntry {
+    pub phrase: String,
+    /// Hypernym steps up from the word to the shared kind plus down to the class.
+    pub steps: usize,
+    pub value: String,
+    /// "mop > cleaning implement < broom", for the reader of the file.
+    pub path: String,
+}
+
+/// The kin back-off of the parser (`data/lexicon/wordnet-kin.tsv`): for a one-word noun
+/// that neither the schema nor the derived lexicon (`lexicon`, from [`derive_lexicon`])
+/// knows, the classes that share its nearest WordNet kind. The word's sense is its first
+/// object sense (artifact, food, plant, ...) among its first [`KIN_SENSES`], unless an
+/// animal or body-part sense comes before it; the kind is the nearest hypernym, at most
+/// [`KIN_UP`] steps up (the word itself first), with at least one and at most [`KIN_MAX`]
+/// classes at most [`KIN_DOWN`] steps below it. Every such class at most [`KIN_STEPS`]
+/// away is an entry, fewest steps first: the parser takes the nearest, and among equally
+/// near ones the nearest in word vectors when it has them.
+pub fn derive_kin(
+    wn: &WordNet,
+    schema: &Schema,
+    senses: &SenseOverrides,
+    lexicon: &[DerivedEntry],
+) -> Result<Vec<KinEntry>, WordNetError> {
+    let Some(class) = schema.type_id("class") else {
+        return Ok(Vec::new());
+    };
+    let known =
+        crate::lexicon::Lexicon::with_sources(schema, crate::lexicon::LexiconSources::SCHEMA);
+    let derived: HashSet<&str> = lexicon.iter().map(|e| e.phrase.as_str()).collect();
+    // Kind synset -> the classes at most KIN_DOWN steps below it, with their distance and
+    // the class's own synset (for the path).
+    let mut below: HashMap<u64, Vec<(ValueId, usize, u64)>> = HashMap::new();
+    for (root, features) in value_roots(wn, schema, senses)? {
+        for f in features.iter().filter(|f| f.type_id == class) {
+            for (kind, down) in wn.ancestors(root, KIN_DOWN) {
+                below.entry(kind).or_default().push((f.value, down, root));
+            }
+        }
+    }
+    let mut out = Vec::new();
+    for (lemma, word_senses) in &wn.senses {
+        if !lemma.chars().all(char::is_alphabetic) {
+            continue; // one-word nouns only: the parser backs off word by word
+        }
+        let phrase = canon(lemma);
+        if phrase.is_empty()
+            || crate::text::is_stopword(&phrase)
+            || known.lookup(&phrase).is_some()
+            || derived.contains(phrase.as_str())
+        {
+            continue;
+        }
+        let mut sense = None;
+        for &s in word_senses.iter().take(KIN_SENSES) {
+            let Some(syn) = wn.synsets.get(&s) else {
+                continue;
+            };
+            if syn.instance {
+                continue;
+            }
+            if NOT_OBJECT_LEXFILES.contains(&syn.lexfile) {
+                break;
+            }
+            if wn.in_region(s, "class") {
+                sense = Some(s);
+                break;
+            }
+        }
+        let Some(s) = sense else { continue };
+        let ancestors = wn.ancestors(s, KIN_UP);
+        for up in 0..=KIN_UP {
+            // Class -> (steps, kind, class synset), the nearest way to it at this height.
+            let mut kin: BTreeMap<ValueId, (usize, u64, u64)> = BTreeMap::new();
+            for &(kind, _) in ancestors.iter().filter(|(_, d)| *d == up) {
+                for &(v, down, root) in below.get(&kind).map(Vec::as_slice).unwrap_or(&[]) {
+                    let steps = up + down;
+                    if steps == 0 {
+                        continue;
+                    }
+                    let e = kin.entry(v).or_insert((steps, kind, root));
+                    if steps < e.0 {
+                        *e = (steps, kind, root);
+                    }
+                }
+            }
+            if kin.is_empty() {
+                continue;
+            }
+            if kin.len() <= KIN_MAX {
+                for (v, (steps, kind, root)) in kin.into_iter().filter(|(_, k)| k.0 <= KIN_STEPS) {
+                    let up_path = path_between(wn, s, kind);
+                    let down_path = path_between(wn, root, kind);
+                    // "broom > cleaning implement" read downwards, without the kind.
+                    let mut down_rev: Vec<&str> = down_path.split(" > ").collect();
+                    down_rev.pop();
+                    down_rev.reverse();
+                    let path = if down_rev.is_empty() {
+                        up_path
+                    } else {
+                        format!("{up_path} < {}", down_rev.join(" < "))
+                    };
+                    out.push(KinEntry {
+                        phrase: phrase.clone(),
+                        steps,
+                        value: schema.value_name(Feature::new(class, v)).to_string(),
+                        path,
+                    });
+                }
+            }
+            break;
+        }
+    }
+    out.sort();
+    Ok(out)
+}
+
+/// One-word nouns whose first WordNet sense is an animal or a body part
+/// (`data/lexicon/wordnet-not-objects.txt`): the parser never guesses an object for them,
+/// neither as a typo of a schema word ("parrot" is not "carrot") nor by word vectors ("the
+/// cat" is no mouse). A word the schema or the derived lexicon knows is read as they say
+/// ("mouse", "chicken"); this list only stops the guesses.
+pub fn derive_not_objects(wn: &WordNet) -> Vec<String> {
+    let mut out: Vec<String> = wn
+        .senses
+        .iter()
+        .filter(|(lemma, _)| lemma.chars().all(char::is_alphabetic))
+        .filter(|(_, senses)| {
+            senses
+                .iter()
+                .filter_map(|s| wn.synsets.get(s))
+                .find(|x| !x.instance)
+                .is_some_and(|x| NOT_OBJECT_LEXFILES.contains(&x.lexfile))
+        })
+        .map(|(lemma, _)| lemma.clone())
+        .collect();
+    out.sort();
+    out.dedup();
+    out
+}
+
+/// The not-objects list as shipped: one word a line.
+pub fn not_objects_to_text(words: &[String], wordnet_dir: &str) -> String {
+    let mut s = String::new();
+    s.push_str(
+        "# One-word nouns whose first WordNet sense is an animal or a body part: the parser\n",
+    );
+    s.push_str("# never reads them as a typo of an object's name or by word vectors.\n");
+    s.push_str(&format!(
+        "# Generated by `clarifind lexicon wordnet` from {wordnet_dir}; do not edit by hand.\n"
+    ));
+    for w in words {
+        s.push_str(w);
+        s.push('\n');
+    }
+    s
+}
+
+/// The words of a not-objects list.
+pub fn parse_not_objects(text: &str) -> HashSet<String> {
+    text.lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty() && !l.starts_with('#'))
+        .map(str::to_string)
+        .collect()
+}
+
+/// The kin TSV: one line per (word, class), fewest steps first within a word.
+pub fn kin_to_tsv(entries: &[KinEntry], wordnet_dir: &str) -> String {
+    let mut s = String::new();
+    s.push_str(
+        "# Words no class name, synonym or hyponym rule reaches, read as a class of the same\n",
+    );
+    s.push_str(
+        "# WordNet kind (the parser's kin back-off; the first line of a word is used without\n",
+    );
+    s.push_str("# word vectors, else the class nearest to the word among its lines).\n");
+    s.push_str(&format!(
+        "# Generated by `clarifind lexicon wordnet` from {wordnet_dir}; do not edit by hand.\n"
+    ));
+    s.push_str("# word\tclass\tsteps\tpath (up to the shared kind, down to the class)\n");
+    for e in entries {
+        s.push_str(&format!(
+            "{}\t{}\t{}\t{}\n",
+            e.phrase, e.value, e.steps, e.path
+        ));
+    }
+    s
+}
+
+/// Word -> its kin classes with their steps, fewest first; lines naming no class of
+/// `schema`, or malformed, are skipped (the file is generated, and checked by a test).
+pub fn parse_kin_tsv(text: &str, schema: &Schema) -> HashMap<String, Vec<(ValueId, usize)>> {
+    let mut out: HashMap<String, Vec<(ValueId, usize)>> = HashMap::new();
+    let Some(class) = schema.type_id("class") else {
+        return out;
+    };
+    let class_name = schema.type_name(class);
+    for l in text
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+    {
+        let mut c = l.split('\t');
+        let (Some(p), Some(v), Some(steps)) = (c.next(), c.next(), c.next()) else {
+            continue;
+        };
+        let (Some(f), Ok(steps)) = (schema.feature(class_name, v), steps.parse::<usize>()) else {
+            continue;
+        };
+        let e = out.entry(p.to_string()).or_default();
+        if !e.iter().any(|(x, _)| *x == f.value) {
+            e.push((f.value, steps));
+        }
+    }
+    for v in out.values_mut() {
+        v.sort_by_key(|(_, steps)| *steps);
+    }
+    out
+}
+
+/// The synsets that stand for schema values (a value's chosen sense, or the most frequent
+/// sense of its name inside the type's region): synset -> the values it stands for.
+fn value_roots(
+    wn: &WordNet,
+    schema: &Schema,
+    senses: &SenseOverrides,
+) -> Result<HashMap<u64, Vec<Feature>>, WordNetError> {
+    let mut roots: HashMap<u64, Vec<Feature>> = HashMap::new();
+    for t in schema.type_ids() {
+        let ft = schema.feature_type(t);
+        let anchor_sets: Vec<u64> = anchors(&ft.name)
+            .iter()
+            .flat_map(|a| wn.senses_of(a).iter().copied())
+            .collect();
+        if anchor_sets.is_empty() {
+            continue;
+        }
+        for (j, v) in ft.values.iter().enumerate() {
+            let f = Feature::new(t, ValueId(j));
+            let mut chosen = Vec::new();
+            if let Some(keys) = senses.get(&ft.name, &v.name) {
+                for key in keys {
+                    chosen.push(wn.sense_key(key)?);
+                }
+            } else {
+                let lemma = v.name.to_lowercase().replace(' ', "_");
+                // The most frequent sense inside the type's region: "glass" the drinking
+                // vessel for a class, "glass" the substance for a material.
+                let first = wn.senses_of(&lemma).iter().copied().find(|&s| {
+                    wn.ancestors(s, 16)
+                        .iter()
+                        .any(|(a, _)| anchor_sets.contains(a))
+                });
+                chosen.extend(first);
+            }
+            for s in chosen {
+                let e = roots.entry(s).or_default();
+                if !e.contains(&f) {
+                    e.push(f);
+                }
+            }
+        }
+    }
+    Ok(roots)
 }
 
 fn path_between(wn: &WordNet, from: u64, to: u64) -> String {
@@ -558,6 +813,97 @@ mod tests {
             .any(|(p, f)| p == "recliner" && schema.value_name(*f) == "chair"));
     }
 
+    /// A WordNet for the kin back-off: seats (chair a class), a kind of ware with seven
+    /// classes under it, and made-up words placed among them.
+    fn kin_wordnet() -> WordNet {
+        let syn = |off: u32, lexfile: u32, lemma: &str, hyper: Option<u32>| match hyper {
+            Some(h) => format!("{off:08} {lexfile:02} n 01 {lemma} 0 001 @ {h:08} n 0000 | x"),
+            None => format!("{off:08} {lexfile:02} n 01 {lemma} 0 000 | x"),
+        };
+        let ware = ["cup", "bowl", "fork", "knife", "spoon", "bottle", "vase"];
+        let mut data = vec![
+            syn(1, 6, "artifact", None),
+            syn(2, 6, "seat", Some(1)),
+            syn(3, 6, "chair", Some(2)),
+            syn(4, 6, "blorftseat", Some(2)),
+            syn(5, 6, "ware", Some(1)),
+            syn(6, 6, "zorbware", Some(5)),
+            syn(7, 5, "glimmet", None),
+            syn(8, 6, "glimmet", Some(2)),
+            syn(9, 18, "plonk", None),
+            syn(10, 6, "plonk", Some(2)),
+        ];
+        for (i, w) in ware.iter().enumerate() {
+            data.push(syn(20 + i as u32, 6, w, Some(5)));
+        }
+        let idx = |lemma: &str, offs: &[u32]| {
+            let o: Vec<String> = offs.iter().map(|o| format!("{o:08}")).collect();
+            format!(
+                "{lemma} n {} 1 @ {} 0 {}",
+                offs.len(),
+                offs.len(),
+                o.join(" ")
+            )
+        };
+        let mut index = vec![
+            idx("artifact", &[1]),
+            idx("seat", &[2]),
+            idx("chair", &[3]),
+            idx("blorftseat", &[4]),
+            idx("ware", &[5]),
+            idx("zorbware", &[6]),
+            idx("glimmet", &[7, 8]),
+            idx("plonk", &[9, 10]),
+        ];
+        for (i, w) in ware.iter().enumerate() {
+            index.push(idx(w, &[20 + i as u32]));
+        }
+        index.sort();
+        let mut wn = WordNet::default();
+        wn.parse_data(&data.join("\n")).unwrap();
+        wn.parse_index(&index.join("\n")).unwrap();
+        wn
+    }
+
+    #[test]
+    fn kin_are_classes_of_the_nearest_narrow_kind() {
+        let schema = Schema::default_schema();
+        let wn = kin_wordnet();
+        let senses = SenseOverrides::default();
+        let lexicon = derive_lexicon(&wn, &schema, &senses).unwrap();
+        let kin = derive_kin(&wn, &schema, &senses, &lexicon).unwrap();
+        let of = |w: &str| -> Vec<(String, usize)> {
+            kin.iter()
+                .filter(|e| e.phrase == w)
+                .map(|e| (e.value.clone(), e.steps))
+                .collect()
+        };
+        // A seat beside the chair: one step up to "seat", one down to the chair.
+        assert_eq!(of("blorftseat"), vec![("chair".to_string(), 2)]);
+        let e = kin.iter().find(|e| e.phrase == "blorftseat").unwrap();
+        assert_eq!(e.path, "blorftseat > seat < chair");
+        // Its first sense a person, its second a seat: read as the seat.
+        assert_eq!(of("plonk"), vec![("chair".to_string(), 2)]);
+        // An animal first: no object, whatever its later senses.
+        assert!(of("glimmet").is_empty());
+        // Seven classes share "ware": too broad a kind to read a word by.
+        assert!(of("zorbware").is_empty());
+        // Words the schema knows need no kin.
+        assert!(of("chair").is_empty() && of("cup").is_empty());
+        // The animal is on the list of words never guessed as objects; the person-first
+        // word is not (its object sense is read).
+        let not_objects = derive_not_objects(&wn);
+        assert_eq!(not_objects, vec!["glimmet".to_string()]);
+        let back = parse_not_objects(&not_objects_to_text(&not_objects, "test"));
+        assert!(back.contains("glimmet") && back.len() == 1);
+
+        let text = kin_to_tsv(&kin, "test");
+        let back = parse_kin_tsv(&text, &schema);
+        let chair = schema.feature("class", "chair").unwrap().value;
+        assert_eq!(back.get("blorftseat"), Some(&vec![(chair, 2)]));
+        assert!(!back.contains_key("zorbware"));
+    }
+
     #[test]
     fn malformed_files_are_errors() {
         let mut wn = WordNet::default();
@@ -596,5 +942,17 @@ mod shipped {
                 "{file} is stale: run `clarifind lexicon wordnet --schema ... --out {file}` (scripts/regenerate.sh)"
             );
         }
+        let schema = Schema::default_schema();
+        let entries = derive_lexicon(&wn, &schema, &senses).unwrap();
+        let kin = derive_kin(&wn, &schema, &senses, &entries).unwrap();
+        assert!(
+            not_objects_to_text(&derive_not_objects(&wn), "/usr/share/wordnet")
+                == crate::lexicon::SHIPPED_NOT_OBJECTS,
+            "data/lexicon/wordnet-not-objects.txt is stale: run `clarifind lexicon wordnet` (scripts/regenerate.sh)"
+        );
+        assert!(
+            kin_to_tsv(&kin, "/usr/share/wordnet") == crate::lexicon::SHIPPED_KIN,
+            "data/lexicon/wordnet-kin.tsv is stale: run `clarifind lexicon wordnet` (scripts/regenerate.sh)"
+        );
     }
 }

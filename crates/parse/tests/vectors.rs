@@ -27,9 +27,19 @@ fn brand_names_back_off_to_their_kind() {
         assert_eq!(s.value_name(f.feature), class, "{word}");
         assert_eq!(f.backoff, Some("word vectors"));
     }
+    // A word WordNet places beside several classes is read as the one nearest in the
+    // vector space. (A spork lies nowhere near a fork in the vectors, 0.6 from an arepa,
+    // but WordNet files it under cutlery.)
+    for (word, class) in [("mop", "broom"), ("makeup", "lipstick"), ("spork", "fork")] {
+        let got = p.parse(&format!("the {word}")).unwrap();
+        let f = &got.features[0];
+        assert_eq!(s.value_name(f.feature), class, "{word}");
+        assert_eq!(f.backoff, Some("WordNet kin"));
+    }
     // Too rare for a trustworthy vector, or nothing near enough: still not understood,
     // never a wild guess.
-    for word in ["roomba", "thingamajig", "spork"] {
+    // Nor are animals and body parts, whatever lies near them ("cat" 0.7 from mouse).
+    for word in ["roomba", "thingamajig", "cat", "rabbit", "finger"] {
         assert!(
             matches!(
                 p.parse(&format!("the {word}")),

@@ -60,7 +60,7 @@ pub struct Understood {
     pub text: String,
     /// Matched after correcting a typo.
     pub corrected: bool,
-    /// Read through a back-off ("word vectors") because no word list names it.
+    /// Read through a back-off ("WordNet kin" or "word vectors") because no word list names it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub backoff: Option<String>,
 }
