@@ -211,6 +211,37 @@ fn bad_input_gives_clear_errors() {
 }
 
 #[test]
+fn unknown_words_are_read_through_wordnet_and_the_output_says_so() {
+    let m = fixture_model("kin");
+    let m = m.to_str().unwrap();
+    // No source names a mop; WordNet files it beside the broom (cleaning implements).
+    let o = bin()
+        .args([
+            "ask",
+            "a dirty mop by the sink",
+            "--policy",
+            "none",
+            "--model",
+            m,
+        ])
+        .output()
+        .unwrap();
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{out}\n{err}");
+    assert!(
+        out.contains(r#"class=broom (read "mop" as broom by WordNet kin)"#),
+        "{out}"
+    );
+    assert!(out.contains("Room: "), "{out}");
+    // An animal is never guessed as an object.
+    fails_with(
+        &["ask", "the cat", "--model", m],
+        "",
+        "no word of the description is known (not understood: cat)",
+    );
+}
+
+#[test]
 fn shipped_default_model_answers() {
     // A fresh clone has a default model: `clarifind ask` needs no --model.
     let o = bin()
