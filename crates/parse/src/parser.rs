@@ -780,8 +780,6 @@ mod tests {
         assert_eq!(parse("the car"), vec!["class=car"]);
     }
 
-    /// A noun that WordNet reads only as an attribute ("bleach" -> white) still names a
-    /// thing: with no class in the description it is also read as the nearest class.
     #[test]
     fn words_beside_a_class_in_wordnet_are_read_as_their_kin() {
         let s = Schema::default_schema();
@@ -823,6 +821,8 @@ mod tests {
         ));
     }
 
+    /// A noun that WordNet reads only as an attribute ("bleach" -> white) still names a
+    /// thing: with no class in the description it is also read as the nearest class.
     #[test]
     fn a_noun_read_as_an_attribute_backs_off_to_a_class() {
         let s = Schema::default_schema();

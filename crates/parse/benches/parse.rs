@@ -1,0 +1,51 @@
+//! What the WordNet word lists cost the parser, as ratios within one run: building a
+//! parser for the open household schema with every list (schema synonyms, the derived
+//! lexicon, the kin back-off, the words never guessed as objects) against one with the
+//! schema's own words only (`LexiconSources::SCHEMA`, what the corpus readers use), and
+//! parsing a description that needs the kin back-off ("a dirty mop next to the sink")
+//! against one every list reads alike ("the silver fork next to the sink"); the kin and
+//! not-objects lists are also read on their own.
+//! `cargo bench -p clarifind-parse`.
+
+use clarifind_core::Schema;
+use clarifind_parse::lexicon::{LexiconSources, SHIPPED_KIN, SHIPPED_NOT_OBJECTS};
+use clarifind_parse::wordnet::{parse_kin_tsv, parse_not_objects};
+use clarifind_parse::Parser;
+use criterion::{criterion_group, criterion_main, Criterion};
+use std::hint::black_box;
+
+fn construction(c: &mut Criterion) {
+    let schema = Schema::default_schema();
+    let mut g = c.benchmark_group("parser_new");
+    g.sample_size(20);
+    g.bench_function("schema_words_only", |b| {
+        b.iter(|| Parser::with_sources(black_box(&schema), LexiconSources::SCHEMA))
+    });
+    g.bench_function("every_word_list", |b| {
+        b.iter(|| Parser::with_sources(black_box(&schema), LexiconSources::ALL))
+    });
+    // The two lists this build added, read on their own.
+    g.bench_function("kin_list_alone", |b| {
+        b.iter(|| parse_kin_tsv(black_box(SHIPPED_KIN), &schema))
+    });
+    g.bench_function("not_objects_list_alone", |b| {
+        b.iter(|| parse_not_objects(black_box(SHIPPED_NOT_OBJECTS)))
+    });
+    g.finish();
+}
+
+fn parsing(c: &mut Criterion) {
+    let schema = Schema::default_schema();
+    let parser = Parser::new(&schema);
+    let mut g = c.benchmark_group("parse");
+    g.bench_function("known_words", |b| {
+        b.iter(|| parser.parse(black_box("the silver fork next to the sink")))
+    });
+    g.bench_function("kin_back_off", |b| {
+        b.iter(|| parser.parse(black_box("a dirty mop next to the sink")))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, construction, parsing);
+criterion_main!(benches);
