@@ -23,6 +23,8 @@ pub struct WordNetArgs {
     /// Folder with WordNet 3.0's index.noun and data.noun (Debian: wordnet-base).
     #[arg(long, default_value = "/usr/share/wordnet")]
     pub wordnet_dir: PathBuf,
+    /// The derived lexicon. The words never guessed as objects (animals and body parts
+    /// first) are written beside it, as wordnet-not-objects.txt.
     #[arg(long, default_value = "data/lexicon/wordnet.tsv")]
     pub out: PathBuf,
     /// Where the kin back-off goes (words read as a class of the same WordNet kind; not

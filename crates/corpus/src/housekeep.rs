@@ -85,7 +85,10 @@ pub fn read(
         // Counted per schema room: the living room's receptacles and the television
         // room's are one room's, so an object's mass there is their mean plausibility,
         // not the sum of two rooms' means.
-        let schema_room = mapping.get("rooms", room).unwrap_or(room).to_string();
+        let schema_room = match mapping.get("rooms", room) {
+            Some(r) => format!("schema:{r}"),
+            None => format!("source:{room}"),
+        };
         *receptacles
             .entry((obj.to_string(), schema_room.clone()))
             .or_default() += 1.0;
