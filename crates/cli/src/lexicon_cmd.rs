@@ -98,7 +98,7 @@ pub fn run(cmd: LexiconCommand) -> Result<()> {
 }
 
 /// "data/lexicon/wordnet.tsv" -> "data/lexicon/wordnet-kin.tsv".
-pub fn kin_path(lexicon: &std::path::Path) -> PathBuf {
+fn kin_path(lexicon: &std::path::Path) -> PathBuf {
     let stem = lexicon
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())

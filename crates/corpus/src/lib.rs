@@ -497,8 +497,9 @@ pub fn near_rooms(records: &[InstanceRecord], near_weight: f64) -> Vec<InstanceR
 /// but never on X's own: what a held-out desk says about offices may tell where a
 /// stapler is, while no instance of the stapler's own can tell its derived rooms (a
 /// location's rooms leave out the instances of the class being derived). Each derived
-/// instance keeps its originals' split. Shares under 5 % are dropped ([`MIN_SHARE`]). An instance with both a reference object and a
-/// location splits its weight between the two.
+/// instance keeps its originals' split. Shares under 5 % are dropped ([`MIN_SHARE`]). An
+/// instance with both a reference object and a location splits its weight between the
+/// two.
 ///
 /// With `lift` (`lift = 1` in `hop.toml`, as shipped), Y's rooms count by how
 /// characteristic they are of it: each room's share among Y's rooms divided by its share of

@@ -344,7 +344,6 @@ pub struct LeaveOut {
 /// derived `near` and `hop` instances have ids `<source>/<id of the original>`; a `kin`
 /// instance mixes every source's, so it counts as every source's).
 pub fn from_source(inst: &Instance, source: &str) -> bool {
-    // A kin instance mixes the rooms of a class's kinds from every source, this one too.
     inst.source == source
         || inst.source == clarifind_core::corpus::KIN_SOURCE
         || clarifind_core::corpus::original_source(&inst.source, &inst.source_id) == source
