@@ -2,9 +2,9 @@
 # Trains the three neural knowledge models on corpus/ and writes models/<kind>.json with
 # its safetensors weights; logs (per-epoch loss and validation HIT) go to target/train-*.log.
 # Deterministic for a seed on one machine. The Transformer (both of its runs) takes about
-# 20 minutes on the open corpus. The shipped TuckER and NaLP files predate the open vocabulary
-# (they were trained on the paper-schema corpus); rerunning this script for them trains
-# them on the open corpus (NaLP: many hours at 76 examples per second).
+# 30 minutes on the open corpus (one core). The shipped TuckER and NaLP files predate the
+# open vocabulary (they were trained on the paper-schema corpus); rerunning this script for
+# them trains them on the open corpus (NaLP: many hours at 76 examples per second).
 #
 #   scripts/train-neural.sh [transformer|transformer-lr1e-4|nalp|tucker ...]
 set -euo pipefail
@@ -23,19 +23,22 @@ for kind in "${kinds[@]}"; do
     # minutes on one core with the hand-written pass (RAYON_NUM_THREADS=1 is the faster
     # setting on 2 cores, docs/benchmarks.md): lr 1e-3 (as good as LINK's 1e-4 on the
     # paper corpus in a third of the epochs, docs/models.md), up to 12 epochs, patience 2.
+    # Both runs validate and keep a moving average of the weights (decay 0.9995 per step,
+    # about the last 2,000 of an epoch's 1,635 steps): the weights themselves wander from
+    # epoch to epoch, and the final fit keeps its last epoch unvalidated (docs/models.md).
     transformer)
       RAYON_NUM_THREADS=${RAYON_NUM_THREADS:-1} $bin train --model transformer --corpus corpus \
         --out models/transformer-train.json --seed 0 --fresh \
         --checkpoint target/checkpoints/transformer-train --learning-rate 1e-3 --patience 2 \
-        --epochs 12 2>&1 | tee target/train-transformer-train.log
-      read -r epochs threshold lr < <(python3 -c '
+        --epochs 12 --average-decay 0.9995 2>&1 | tee target/train-transformer-train.log
+      read -r epochs threshold lr decay < <(python3 -c '
 import json
 m = json.load(open("models/transformer-train.json"))
-print(m["report"]["best_epoch"], m["threshold"], m["train"]["learning_rate"])')
+print(m["report"]["best_epoch"], m["threshold"], m["train"]["learning_rate"], m["train"]["average_decay"])')
       RAYON_NUM_THREADS=${RAYON_NUM_THREADS:-1} $bin train --model transformer --corpus corpus \
         --out models/transformer.json --seed 0 --fresh \
         --checkpoint target/checkpoints/transformer-final --fit-on all --epochs "$epochs" \
-        --threshold "$threshold" --learning-rate "$lr" 2>&1 | tee target/train-transformer-final.log
+        --threshold "$threshold" --learning-rate "$lr" --average-decay "$decay" 2>&1 | tee target/train-transformer-final.log
       continue ;;
     # The same at LINK's lr 1e-4 on the training split, for comparison (docs/models.md).
     transformer-lr1e-4) $bin train --model transformer --corpus corpus --out target/transformer-lr1e-4.json \

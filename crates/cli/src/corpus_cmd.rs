@@ -30,6 +30,10 @@ pub struct WeightsArgs {
     /// Write the chosen weights into the mapping files (then rebuild the corpus).
     #[arg(long)]
     pub write: bool,
+    /// Search nothing: judge the build at its own weights, source by source (how two
+    /// builds whose readers of one source differ compare: on the other sources).
+    #[arg(long, conflicts_with = "write")]
+    pub judge: bool,
 }
 
 #[derive(Debug, clap::Args)]
@@ -306,6 +310,9 @@ fn run_weights(a: WeightsArgs) -> Result<()> {
     let schema = Schema::default_schema();
     let file = crate::train::corpus_file(&a.corpus)?;
     let instances = read_instances(&file, &schema)?;
+    if a.judge {
+        return judge(&instances, &schema);
+    }
     let mut sources: Vec<String> = instances.iter().map(|i| i.source.clone()).collect();
     sources.sort();
     sources.dedup();
@@ -339,6 +346,22 @@ fn run_weights(a: WeightsArgs) -> Result<()> {
             a.mappings.display()
         );
     }
+    Ok(())
+}
+
+/// `corpus weights --judge`: the judge's score of each source, at the build's weights.
+fn judge(instances: &[clarifind_core::corpus::Instance], schema: &Schema) -> Result<()> {
+    let scores =
+        clarifind_corpus::weights::cross_source_scores(instances, schema, &Default::default())?;
+    println!("| judged source | every feature | class alone |\n|---|---:|---:|");
+    for (source, (full, class_alone)) in &scores {
+        println!("| {source} | {full:.4} | {class_alone:.4} |");
+    }
+    let n = scores.len().max(1) as f64;
+    let (f, c) = scores
+        .values()
+        .fold((0.0, 0.0), |(f, c), (x, y)| (f + x, c + y));
+    println!("| mean | {:.4} | {:.4} |", f / n, c / n);
     Ok(())
 }
 

@@ -62,6 +62,11 @@ pub struct TrainArgs {
     /// Neural models: epochs without a better validation score before stopping.
     #[arg(long)]
     pub patience: Option<usize>,
+    /// Neural models: validate and keep an exponential moving average of the weights with
+    /// this decay per step (Polyak averaging; 0.9995 averages over about the last 2,000
+    /// steps) rather than the last step's weights, which wander with the minibatches.
+    #[arg(long, value_name = "DECAY")]
+    pub average_decay: Option<f64>,
     /// Neural models: seed of initialisation, shuffling, dropout and negatives.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -161,6 +166,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
         learning_rate: args.learning_rate,
         batch_size: args.batch_size,
         patience: args.patience,
+        average_decay: args.average_decay,
         seed: args.seed,
         config: args.config.clone(),
         checkpoint: args.checkpoint.clone(),

@@ -452,3 +452,29 @@ fn eval_everyday_counts_plausible_rooms_and_refuses_a_bad_list() {
         "{err}"
     );
 }
+
+#[test]
+fn corpus_weights_judge_scores_each_source_and_writes_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let corpus = three_way_corpus(tmp.path());
+    let o = bin()
+        .args(["corpus", "weights", "--judge", "--corpus"])
+        .arg(&corpus)
+        .output()
+        .unwrap();
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{out}\n{err}");
+    assert!(
+        out.contains("| judged source | every feature | class alone |"),
+        "{out}"
+    );
+    assert!(out.contains("| even |") && out.contains("| odd |") && out.contains("| mean |"));
+    // Judging and writing are two different jobs.
+    let o = bin()
+        .args(["corpus", "weights", "--judge", "--write", "--corpus"])
+        .arg(&corpus)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(text(&o).1.contains("cannot be used with"), "{:?}", text(&o));
+}

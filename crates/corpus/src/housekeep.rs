@@ -1,17 +1,27 @@
 //! Housekeep human judgements (`raw/housekeep/housekeep-votes.csv`).
 //!
 //! One instance per (object, room, receptacle) row with any `correct` or `misplaced`
-//! votes, weighted by (w_c * correct + w_m * misplaced) / annotators (weights in the
-//! mapping file), divided by the number of receptacles the source lists for that room (for
-//! source rooms that map to one schema room, the living and the television room, all of
-//! their receptacles together).
+//! votes, weighted by v / annotators with v = w_c * correct + w_m * misplaced (weights in
+//! the mapping file), divided by the number of receptacles the source lists for that room
+//! (for source rooms that map to one schema room, the living and the television room, all
+//! of their receptacles together).
 //! Without that division every object inherits the source's layout as room knowledge: the
 //! annotators judged 16 kitchen and 14 living-room receptacles but 2 in the garage, so a
 //! hammer accepted almost everywhere came out a living-room object. Divided, an object's
-//! mass in a room is the mean plausibility of its receptacles there. Receptacles map to a location, and those that are themselves reference
-//! objects (bed, sofa, sink, ...) also give a reference object. Rooms outside the schema
-//! (closet, lobby, ...) leave the room out but keep the location. Rows that give no
-//! feature besides the class are dropped, and counted as such.
+//! mass in a room is the mean plausibility of its receptacles there.
+//!
+//! With `receptacle_baseline` b > 0 in the mapping file, a vote counts only by how far it
+//! stands above b times the receptacle's mean vote over every object of the source (the
+//! positive part of a pointwise association, as co-occurrence counts become PPMI): the
+//! annotators judged each pair alone and accepted most things nearly everywhere (a hat in
+//! a kitchen's top cabinet for 7 of 10; garage receptacles average 6.8 votes, kitchen ones
+//! 4.1). Measured on validation it predicted the other sources no better, so the shipped
+//! mapping reads the raw votes (b = 0; docs/corpus-sources.md).
+//!
+//! Receptacles map to a location, and those that are themselves reference objects (bed,
+//! sofa, sink, ...) also give a reference object. Rooms outside the schema (closet,
+//! lobby, ...) leave the room out but keep the location. Rows that give no feature
+//! besides the class are dropped, and counted as such.
 
 use crate::mapping::Mapping;
 use crate::report::BuildReport;
@@ -51,12 +61,13 @@ pub fn read(
     let w_c = mapping.number("correct", 1.0);
     let w_m = mapping.number("misplaced", 0.5);
     let annotators = mapping.number("annotators", 10.0).max(1.0);
+    let baseline_share = mapping.number("receptacle_baseline", 0.0);
     let bar = progress.spinner("housekeep rows");
-    let mut out = Vec::new();
-    let mut receptacles: std::collections::HashMap<(String, String), f64> =
+    // First pass: every readable row, and each (room, receptacle)'s mean vote over all
+    // of the source's objects (mapped to a class or not: the mean is the receptacle's).
+    let mut rows = Vec::new();
+    let mut votes_at: std::collections::HashMap<(String, String), (f64, f64)> =
         std::collections::HashMap::new();
-    let mut rooms_of: Vec<(String, String)> = Vec::new();
-    let mut only_class = 0usize;
     for (i, row) in reader.records().enumerate() {
         bar.inc(1);
         let line = i + 2;
@@ -81,7 +92,22 @@ pub fn read(
                 continue;
             }
         };
+        let vote = w_c * ok as f64 + w_m * mis as f64;
         let (obj, room, recep) = (field(c_obj), field(c_room), field(c_recep));
+        let at = votes_at
+            .entry((room.to_string(), recep.to_string()))
+            .or_default();
+        at.0 += vote;
+        at.1 += 1.0;
+        rows.push((obj.to_string(), room.to_string(), recep.to_string(), vote));
+    }
+    let mut receptacles: std::collections::HashMap<(String, String), f64> =
+        std::collections::HashMap::new();
+    let mut rooms_of: Vec<(String, String)> = Vec::new();
+    let mut only_class = 0usize;
+    let mut out = Vec::new();
+    for (obj, room, recep, vote) in &rows {
+        let (obj, room, recep) = (obj.as_str(), room.as_str(), recep.as_str());
         // Counted per schema room: the living room's receptacles and the television
         // room's are one room's, so an object's mass there is their mean plausibility,
         // not the sum of two rooms' means.
@@ -92,7 +118,10 @@ pub fn read(
         *receptacles
             .entry((obj.to_string(), schema_room.clone()))
             .or_default() += 1.0;
-        let weight = (w_c * ok as f64 + w_m * mis as f64) / annotators;
+        let mean = votes_at
+            .get(&(room.to_string(), recep.to_string()))
+            .map_or(0.0, |(sum, n)| sum / n);
+        let weight = (vote - baseline_share * mean) / annotators;
         if weight <= 0.0 {
             continue;
         }

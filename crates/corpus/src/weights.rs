@@ -138,6 +138,22 @@ pub fn cross_source_score(
     schema: &Schema,
     multipliers: &BTreeMap<String, f64>,
 ) -> Result<(f64, f64), WeightError> {
+    let per_source = cross_source_scores(instances, schema, multipliers)?;
+    let n = per_source.len().max(1) as f64;
+    let (full, sparse) = per_source
+        .values()
+        .fold((0.0, 0.0), |(f, c), (x, y)| (f + x, c + y));
+    Ok((full / n, sparse / n))
+}
+
+/// [`cross_source_score`] source by source: each judged source's (every feature, class
+/// alone) score, the mean of its room and location HIT@1. Two builds whose readers of one
+/// source differ compare on the other sources, whose validation instances they share.
+pub fn cross_source_scores(
+    instances: &[Instance],
+    schema: &Schema,
+    multipliers: &BTreeMap<String, f64>,
+) -> Result<BTreeMap<String, (f64, f64)>, WeightError> {
     use clarifind_core::corpus::original_source;
     let (room, location) = (schema.room(), schema.location());
     let mut judged: BTreeMap<&str, Vec<Instance>> = BTreeMap::new();
@@ -154,7 +170,7 @@ pub fn cross_source_score(
         smoothing: 1.0,
         threshold: 0.65,
     };
-    let (mut full, mut sparse, mut n) = (0.0, 0.0, 0.0);
+    let mut scores = BTreeMap::new();
     for (source, val) in &judged {
         let counted: Vec<Instance> = instances
             .iter()
@@ -185,12 +201,9 @@ pub fn cross_source_score(
         let (Some(fm), Some(cm)) = (mean(&f), mean(&c)) else {
             continue;
         };
-        full += fm;
-        sparse += cm;
-        n += 1.0;
+        scores.insert(source.to_string(), (fm, cm));
     }
-    let n = if n > 0.0 { n } else { 1.0 };
-    Ok((full / n, sparse / n))
+    Ok(scores)
 }
 
 #[cfg(test)]
@@ -231,6 +244,22 @@ mod tests {
         for (class, room) in [("cup", "garage"), ("book", "kitchen")] {
             v.push(inst(&s, "noise", class, room, Split::Validation));
         }
+        // Source by source: every source with validation rooms is judged, the mean is the
+        // score, and weighting the noise down helps the judged source it contradicts.
+        let at = |noise: f64| {
+            let m: BTreeMap<String, f64> = [("noise".to_string(), noise)].into();
+            (
+                cross_source_scores(&v, &s, &m).unwrap(),
+                cross_source_score(&v, &s, &m).unwrap(),
+            )
+        };
+        let (plain, mean) = at(1.0);
+        assert_eq!(plain.keys().collect::<Vec<_>>(), ["judge", "noise"]);
+        let n = plain.len() as f64;
+        assert!((plain.values().map(|x| x.0).sum::<f64>() / n - mean.0).abs() < 1e-12);
+        assert!((plain.values().map(|x| x.1).sum::<f64>() / n - mean.1).abs() < 1e-12);
+        let (down, _) = at(0.25);
+        assert!(down["judge"].0 > plain["judge"].0, "{plain:?} {down:?}");
         let choice = choose_source_weights(&v, &s, &|| {}).unwrap();
         let m = &choice.multipliers;
         assert!(m["good"] > m["noise"], "{m:?}");

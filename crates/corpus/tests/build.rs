@@ -395,6 +395,56 @@ fn bad_input_is_reported_and_the_build_goes_on() {
         .any(|m| m.starts_with("visual_genome")));
 }
 
+/// With `receptacle_baseline = 1` a Housekeep vote counts by how far it stands above the
+/// receptacle's mean over every object of the source (the plate's rows set the means in the
+/// fixture), then is shared among the object's receptacles in that room as before.
+#[test]
+fn housekeep_votes_can_count_above_the_receptacle_mean() {
+    let raw = raw_dir("baseline");
+    let shipped = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../data/mappings");
+    let mappings = raw.join("mappings");
+    std::fs::create_dir_all(&mappings).unwrap();
+    for entry in std::fs::read_dir(&shipped).unwrap() {
+        let path = entry.unwrap().path();
+        let name = path.file_name().unwrap().to_owned();
+        std::fs::copy(&path, mappings.join(name)).unwrap();
+    }
+    let hk = mappings.join("housekeep.toml");
+    let text = std::fs::read_to_string(&hk).unwrap();
+    assert!(
+        text.contains("receptacle_baseline = 0.0"),
+        "shipped: raw votes"
+    );
+    std::fs::write(
+        &hk,
+        text.replace("receptacle_baseline = 0.0", "receptacle_baseline = 1.0"),
+    )
+    .unwrap();
+    let mut options = BuildOptions::new(&raw);
+    options.mappings = Some(mappings);
+    let b = build(&Schema::paper(), &options, &Progress::hidden()).unwrap();
+    let r = &b.records;
+    let w = source_weight("housekeep");
+    // Kitchen counter: fork 9, plate 1, mean 5: (9 - 5) / 10 = 0.4, halved over the fork's
+    // two readable kitchen receptacles; kitchen table: fork 5, plate 1, mean 3.
+    assert!((find(r, "housekeep", "fork/kitchen/counter").weight - 0.4 / 2.0 * w).abs() < 1e-12);
+    assert!((find(r, "housekeep", "fork/kitchen/table").weight - 0.2 / 2.0 * w).abs() < 1e-12);
+    // Bedroom table: the fork's 0.5 is below the mean of 1.75, so no instance.
+    assert!(!r
+        .iter()
+        .any(|x| x.source == "housekeep" && x.source_id == "fork/bedroom/table"));
+    // Office shelf: mug 6, plate 0; bed: laptop 7, plate 1.
+    assert!((find(r, "housekeep", "mug/home_office/shelf").weight - 0.3 * w).abs() < 1e-12);
+    assert!((find(r, "housekeep", "laptop/bedroom/bed").weight - 0.3 * w).abs() < 1e-12);
+    // One living room: coffee table 7.5 against 5.5, television-room shelf 3 against 2.
+    let vase = find(r, "housekeep", "vase/living_room/coffee_table");
+    assert!((vase.weight - 0.2 / 2.0 * w).abs() < 1e-12);
+    let vase_tv = find(r, "housekeep", "vase/television_room/shelf");
+    assert!((vase_tv.weight - 0.1 / 2.0 * w).abs() < 1e-12);
+    assert_eq!(b.report.instances["housekeep"], 6);
+    let _ = std::fs::remove_dir_all(&raw);
+}
+
 #[test]
 fn real_sources_headline_counts() {
     let raw = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/raw");

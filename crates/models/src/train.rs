@@ -46,6 +46,8 @@ pub struct TrainRequest {
     pub learning_rate: Option<f64>,
     pub batch_size: Option<usize>,
     pub patience: Option<usize>,
+    /// Neural: Polyak averaging of the weights with this decay per step (none: off).
+    pub average_decay: Option<f64>,
     pub seed: u64,
     /// Neural: hyper-parameters as a JSON object merged over the network's defaults.
     pub config: Option<String>,
@@ -72,6 +74,7 @@ impl TrainRequest {
             learning_rate: None,
             batch_size: None,
             patience: None,
+            average_decay: None,
             seed: 0,
             config: None,
             checkpoint: None,
@@ -288,6 +291,7 @@ fn train_neural(
         clip: d.clip,
         seed: request.seed,
         all_splits: request.fit_on == FitOn::All,
+        average_decay: request.average_decay,
     };
     // A wrongly typed setting is caught here, when the network is built from it.
     let mut net = AnyNetwork::build(kind, &request.schema, &config, 0.5)?;

@@ -18,6 +18,7 @@ use clarifind_core::{
     AnswerPrior, Distribution, Evidence, KnowledgeError, KnowledgeModel, Schema, TypeId,
 };
 use clarifind_neural::adam::Adam;
+use clarifind_neural::average::WeightAverage;
 use clarifind_neural::batch::{known, normalise};
 use clarifind_neural::file::AnyNetwork;
 use clarifind_neural::init::{default_rule, initialise};
@@ -231,6 +232,18 @@ fn training_throughput(cr: &mut Criterion) {
                         })
                     });
                     if kind == NetworkKind::Transformer {
+                        // The same step with Polyak averaging: the moving average's update
+                        // after every Adam step is what `--average-decay` adds.
+                        let mut average =
+                            WeightAverage::new(net.parameters(), 0.9995).expect("average");
+                        g.bench_function(format!("transformer_averaged/{label}"), |b| {
+                            b.iter(|| {
+                                let (_, grads) =
+                                    $n.loss_and_gradients(&batch, &mut rng).expect("loss");
+                                adam.step(&grads).expect("step");
+                                average.update().expect("average")
+                            })
+                        });
                         g.bench_function(format!("transformer_candle/{label}"), |b| {
                             b.iter(|| {
                                 let loss = $n.loss(&batch, &mut rng).expect("loss");

@@ -12,6 +12,7 @@
 //! inference: the evidence sets of one information-gain decision are one forward pass.
 
 pub mod adam;
+pub mod average;
 pub mod batch;
 pub mod dense;
 mod fast;

@@ -1,9 +1,10 @@
 //! The training loop shared by every network: seeded shuffling, Adam with clipping,
-//! per-epoch validation HIT@1/@3 (scored by the caller's [`Validation`], so that this
-//! crate needs the engine only), early stopping, and checkpoints that resume exactly where
-//! training stopped.
+//! optional Polyak averaging of the weights ([`crate::average`]), per-epoch validation
+//! HIT@1/@3 (scored by the caller's [`Validation`], so that this crate needs the engine
+//! only), early stopping, and checkpoints that resume exactly where training stopped.
 
 use crate::adam::Adam;
+use crate::average::WeightAverage;
 use crate::{Network, NeuralError, Result};
 use candle_core::Tensor;
 use clarifind_core::corpus::{Instance, Split};
@@ -31,6 +32,12 @@ pub struct TrainConfig {
     /// then). Files written before this option read as false.
     #[serde(default)]
     pub all_splits: bool,
+    /// Polyak averaging: validate, keep and save an exponential moving average of the
+    /// weights with this decay per step ([`crate::average`]; 0.9995 averages over about
+    /// the last 2,000 steps) instead of the last step's weights. `None`: the weights
+    /// themselves. Files written before this option read as none.
+    #[serde(default)]
+    pub average_decay: Option<f64>,
 }
 
 impl Default for TrainConfig {
@@ -44,6 +51,7 @@ impl Default for TrainConfig {
             clip: 1.0,
             seed: 0,
             all_splits: false,
+            average_decay: None,
         }
     }
 }
@@ -138,7 +146,8 @@ fn restore<N: Network>(net: &N, prefix: &str, tensors: &HashMap<String, Tensor>)
 
 /// Trains `net` on the corpus instances of the training split, scoring it with
 /// `validation` after each epoch, and leaves the best epoch's weights in `net` (with
-/// [`TrainConfig::all_splits`]: every split, a fixed number of epochs, the last weights).
+/// [`TrainConfig::all_splits`]: every split, a fixed number of epochs, the last weights;
+/// with [`TrainConfig::average_decay`], the averaged weights are scored and kept).
 /// With `checkpoint`, state is written after every epoch and picked up again when the
 /// files exist (same kind and configuration required).
 // Each argument is an independent input of a run; a struct would only rename them.
@@ -167,6 +176,10 @@ pub fn train<N: Network>(
     }
     let examples = net.examples(&train_set);
     let mut adam = Adam::new(net.parameters(), cfg.learning_rate, cfg.clip)?;
+    let mut average = cfg
+        .average_decay
+        .map(|decay| WeightAverage::new(net.parameters(), decay))
+        .transpose()?;
     let mut report = TrainReport {
         examples: examples.len(),
         best_score: f64::NEG_INFINITY,
@@ -207,6 +220,10 @@ pub fn train<N: Network>(
                 })?;
             restore(net, "param.", &tensors)?;
             adam.restore(&tensors, meta.adam_steps)?;
+            // The average is updated after every Adam step, so it has taken as many.
+            if let Some(avg) = &mut average {
+                avg.restore(&tensors, meta.adam_steps)?;
+            }
             best = tensors
                 .iter()
                 .filter_map(|(k, v)| k.strip_prefix("best.").map(|n| (n.to_string(), v.clone())))
@@ -240,9 +257,22 @@ pub fn train<N: Network>(
                 )));
             }
             adam.step(&grads)?;
+            if let Some(avg) = &mut average {
+                avg.update()?;
+            }
             total += value;
             observer.batch_done(value);
         }
+        // With averaging, the averaged weights are scored (and kept when best); the
+        // weights Adam moves go on from where they were.
+        let moving = match &average {
+            Some(avg) => {
+                let moving = snapshot(net)?;
+                restore(net, "", &avg.averaged()?)?;
+                Some(moving)
+            }
+            None => None,
+        };
         let eval = validation.validate(&*net)?;
         let record = EpochRecord {
             epoch: epoch + 1,
@@ -261,12 +291,16 @@ pub fn train<N: Network>(
         } else {
             bad_epochs += 1;
         }
+        if let Some(moving) = &moving {
+            restore(net, "", moving)?;
+        }
         observer.epoch_done(&record);
         report.history.push(record);
         if let Some(ck) = checkpoint {
             save_checkpoint(
                 net,
                 &adam,
+                average.as_ref(),
                 &best,
                 ck,
                 kind,
@@ -286,6 +320,7 @@ pub fn train<N: Network>(
 fn save_checkpoint<N: Network>(
     net: &N,
     adam: &Adam,
+    average: Option<&WeightAverage>,
     best: &HashMap<String, Tensor>,
     ck: &Path,
     kind: &str,
@@ -297,6 +332,9 @@ fn save_checkpoint<N: Network>(
 ) -> Result<()> {
     let (meta_path, weights_path) = paths(ck);
     let mut tensors: HashMap<String, Tensor> = adam.state();
+    if let Some(avg) = average {
+        tensors.extend(avg.state());
+    }
     for (k, v) in net.parameters() {
         tensors.insert(format!("param.{k}"), v.as_tensor().clone());
     }

@@ -97,6 +97,7 @@ fn train_cfg(epochs: usize) -> TrainConfig {
         clip: 1.0,
         seed: 7,
         all_splits: false,
+        average_decay: None,
     }
 }
 
@@ -352,18 +353,20 @@ fn same_seed_gives_the_same_weights() {
     }
 }
 
+/// Also with Polyak averaging: its sums travel in the checkpoint, and the averaged
+/// weights it keeps are not the last step's.
 #[test]
 fn resumed_training_equals_uninterrupted_training() {
     let s = schema();
     let corpus = forced_corpus(&s);
     let dir = tempfile::tempdir().unwrap();
-    let ck = dir.path().join("t.json");
     let kind = NetworkKind::Tucker;
-    let run = |epochs: usize, ck: Option<&std::path::Path>| {
+    let run = |epochs: usize, average: Option<f64>, ck: Option<&std::path::Path>| {
         let mut net = AnyNetwork::build(kind, &s, &small_config(kind), 0.5).unwrap();
         initialise(&net.parameters(), 7, &default_rule).unwrap();
         let mut cfg = train_cfg(epochs);
         cfg.patience = 100;
+        cfg.average_decay = average;
         if let AnyNetwork::Tucker(n) = &mut net {
             train(
                 n,
@@ -379,18 +382,29 @@ fn resumed_training_equals_uninterrupted_training() {
         }
         net
     };
-    let straight = run(4, None);
-    let _ = run(2, Some(&ck));
-    let resumed = run(4, Some(&ck));
-    for ((n, a), (_, b)) in straight
-        .parameters()
-        .iter()
-        .zip(resumed.parameters().iter())
-    {
-        let x: Vec<f32> = a.as_tensor().flatten_all().unwrap().to_vec1().unwrap();
-        let y: Vec<f32> = b.as_tensor().flatten_all().unwrap().to_vec1().unwrap();
-        assert_eq!(x, y, "{n}");
+    let values = |net: &AnyNetwork| -> Vec<(String, Vec<f32>)> {
+        net.parameters()
+            .iter()
+            .map(|(n, v)| {
+                let x = v.as_tensor().flatten_all().unwrap().to_vec1().unwrap();
+                (n.clone(), x)
+            })
+            .collect()
+    };
+    for (i, average) in [None, Some(0.9)].into_iter().enumerate() {
+        let ck = dir.path().join(format!("t{i}.json"));
+        let straight = run(4, average, None);
+        let _ = run(2, average, Some(&ck));
+        let resumed = run(4, average, Some(&ck));
+        for ((n, x), (_, y)) in values(&straight).iter().zip(values(&resumed).iter()) {
+            assert_eq!(x, y, "{n} (average {average:?})");
+        }
     }
+    assert_ne!(
+        values(&run(4, None, None)),
+        values(&run(4, Some(0.9), None)),
+        "the averaged weights are the last step's"
+    );
 }
 
 /// Sparse views: besides each full masked example, copies that keep the class and 0 to 3
