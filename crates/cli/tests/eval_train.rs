@@ -478,3 +478,47 @@ fn corpus_weights_judge_scores_each_source_and_writes_nothing() {
     assert!(!o.status.success());
     assert!(text(&o).1.contains("cannot be used with"), "{:?}", text(&o));
 }
+
+/// `--average-decay`: the model file records it, a checkpoint made without it is not
+/// resumed with it, and a decay outside (0, 1) is a clear error.
+#[test]
+fn train_with_weight_averaging_records_it_and_refuses_a_bad_decay() {
+    let tmp = tempfile::tempdir().unwrap();
+    let corpus = split_corpus(tmp.path());
+    let model = tmp.path().join("avg.json");
+    let train = |extra: &[&str]| {
+        bin()
+            .args(["train", "--model", "transformer", "--corpus"])
+            .arg(&corpus)
+            .arg("--out")
+            .arg(&model)
+            .args([
+                "--epochs",
+                "1",
+                "--batch-size",
+                "16",
+                "--config",
+                r#"{"d_model": 16, "heads": 2, "layers": 1, "feed_forward": 32}"#,
+            ])
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let o = train(&["--average-decay", "0.9"]);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{out}\n{err}");
+    let meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&model).unwrap()).unwrap();
+    assert_eq!(meta["train"]["average_decay"], serde_json::json!(0.9));
+    // The checkpoint beside it was made with averaging: training on without it is refused.
+    let o = train(&[]);
+    assert!(!o.status.success());
+    assert!(text(&o).1.contains("other settings"), "{:?}", text(&o));
+    let o = train(&["--average-decay", "1.5", "--fresh"]);
+    assert!(!o.status.success());
+    assert!(
+        text(&o).1.contains("decay must lie between 0 and 1"),
+        "{:?}",
+        text(&o)
+    );
+}

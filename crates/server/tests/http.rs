@@ -209,7 +209,10 @@ async fn bad_requests_are_clear_and_never_5xx() {
     assert_eq!(status, 400, "{err}");
     assert!(err["error"].as_str().unwrap().contains("at most 500"));
     let huge = format!(r#"{{"description": "{}"}}"#, "x".repeat(64 * 1024));
-    let r = c
+    // On a client of its own: the server answers 413 without reading the body and closes
+    // the connection, which a pooled client could otherwise pick for the next request
+    // (a broken pipe, not an answer).
+    let r = reqwest::Client::new()
         .post(format!("{b}/v1/sessions"))
         .body(huge)
         .send()
