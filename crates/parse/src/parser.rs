@@ -89,7 +89,8 @@ pub struct Found {
     pub text: String,
     /// Matched after correcting a typo.
     pub corrected: bool,
-    /// Read through a back-off ("WordNet kin", "word vectors") because no word list names it.
+    /// Read through a back-off ("WordNet kin", "word vectors", "head noun") because no word
+    /// list names it as a class.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub backoff: Option<&'static str>,
 }
@@ -287,21 +288,41 @@ impl Parser {
             read_as_class(parsed, word, v, "WordNet kin");
             return;
         }
+        if let Some(n) = &self.nearest {
+            let found = parsed
+                .unrecognized
+                .iter()
+                .enumerate()
+                .rev()
+                .filter(|(_, w)| !self.is_no_object(w))
+                .find_map(|(i, w)| n.nearest(w).map(|(v, _)| (i, v)));
+            if let Some((i, v)) = found {
+                let word = parsed.unrecognized.remove(i);
+                read_as_class(parsed, word, v, "word vectors");
+                return;
+            }
+        }
+        // A word read as another type's value may be the head noun of a class: "the
+        // sponge" (a material) is a dish sponge, "the rug" (a floor) a throw rug. With no
+        // class anywhere, the last such word that ends exactly one class's name is also
+        // read as that class (the other reading stays); a head shared by several classes
+        // (table, glass) says none of them.
+        let head = parsed.features.iter().rev().find_map(|f| {
+            let one_word = !f.text.contains(char::is_whitespace);
+            (one_word && !f.corrected && f.backoff.is_none())
+                .then(|| {
+                    self.class_headed_by(class, &f.text)
+                        .map(|v| (f.text.clone(), v))
+                })
+                .flatten()
+        });
+        if let Some((word, v)) = head {
+            read_as_class(parsed, word, v, "head noun");
+            return;
+        }
         let Some(n) = &self.nearest else {
             return;
         };
-        let found = parsed
-            .unrecognized
-            .iter()
-            .enumerate()
-            .rev()
-            .filter(|(_, w)| !self.is_no_object(w))
-            .find_map(|(i, w)| n.nearest(w).map(|(v, _)| (i, v)));
-        if let Some((i, v)) = found {
-            let word = parsed.unrecognized.remove(i);
-            read_as_class(parsed, word, v, "word vectors");
-            return;
-        }
         // A noun that WordNet reads only as an attribute names a thing too: bleach is
         // white, but "the bleach" is bleach. With no class anywhere, the last such word is
         // also read as the class nearest to it (the attribute stays).
@@ -317,6 +338,25 @@ impl Parser {
         if let Some((word, v)) = noun {
             read_as_class(parsed, word, v, "word vectors");
         }
+    }
+
+    /// The one class whose name of several words ends with `word` ("dish sponge" for
+    /// "sponge"), if exactly one does.
+    fn class_headed_by(&self, class: TypeId, word: &str) -> Option<ValueId> {
+        let word = canon(word);
+        let mut found = self
+            .schema
+            .feature_type(class)
+            .values
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| {
+                let words: Vec<&str> = v.name.split_whitespace().collect();
+                words.len() > 1 && words.last().is_some_and(|w| canon(w) == word)
+            })
+            .map(|(i, _)| ValueId(i));
+        let first = found.next()?;
+        found.next().is_none().then_some(first)
     }
 
     /// Whether WordNet names an animal or a body part first by this word: then it is
@@ -819,6 +859,49 @@ mod tests {
             paper.parse("the mop"),
             Err(ParseError::NothingKnown { .. })
         ));
+    }
+
+    /// A word taken as another type's value that ends exactly one class's name names that
+    /// class when the description has none: "sponge" (a material) is the dish sponge,
+    /// "rug" (the floor) the throw rug; the first reading stays, a class elsewhere in the
+    /// description keeps the word what it was, and a head of several classes is none.
+    #[test]
+    fn a_word_that_heads_one_class_name_is_that_class_when_none_is_named() {
+        let s = Schema::default_schema();
+        let p = Parser::new(&s);
+        let read = |text: &str| -> Vec<String> {
+            p.parse(text)
+                .unwrap()
+                .features
+                .iter()
+                .map(|f| {
+                    let how = f.backoff.map(|b| format!(" ({b})")).unwrap_or_default();
+                    format!(
+                        "{}={}{how}",
+                        s.type_name(f.feature.type_id),
+                        s.value_name(f.feature)
+                    )
+                })
+                .collect()
+        };
+        assert_eq!(
+            read("the sponge"),
+            vec!["class=dish sponge (head noun)", "material=foam"]
+        );
+        assert_eq!(
+            read("a dirty rug"),
+            vec![
+                "class=throw rug (head noun)",
+                "cleanliness=dirty",
+                "location=floor"
+            ]
+        );
+        assert_eq!(
+            read("the cup on the rug"),
+            vec!["class=cup", "location=floor"]
+        );
+        // "table" ends four class names (conference, console, pedestal, pool table).
+        assert_eq!(read("the table"), vec!["location=kitchen table"]);
     }
 
     /// A noun that WordNet reads only as an attribute ("bleach" -> white) still names a
