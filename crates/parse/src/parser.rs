@@ -154,6 +154,10 @@ pub struct Parser {
     /// Words never guessed as objects, by typo or vectors: animals and body parts
     /// (`data/lexicon/wordnet-not-objects.txt`).
     not_objects: std::sync::Arc<std::collections::HashSet<String>>,
+    /// The head-noun reading ([`Parser::class_headed_by`]). Like the kin back-off it comes
+    /// with the WordNet word lists: the corpus readers' parser guesses nothing, so that no
+    /// guess becomes training data.
+    head_nouns: bool,
 }
 
 impl Parser {
@@ -187,6 +191,7 @@ impl Parser {
             } else {
                 Default::default()
             }),
+            head_nouns: sources.wordnet,
         }
     }
 
@@ -251,7 +256,7 @@ impl Parser {
         let mut parsed = Parsed::default();
         let segments = self.segments(&tokens, &mut parsed.unrecognized);
         self.interpret(&segments, &mut parsed);
-        self.back_off(&mut parsed);
+        self.back_off(&tokens, &mut parsed);
         parsed
     }
 
@@ -259,7 +264,7 @@ impl Parser {
     /// kin) is read as that class: "the mop" is a broom's kin, a cleaning implement. Else
     /// the last unknown word that lies near a class in the vector space is read as that
     /// class: in "the airpods on the desk" it is the object.
-    fn back_off(&self, parsed: &mut Parsed) {
+    fn back_off(&self, tokens: &[String], parsed: &mut Parsed) {
         let Some(class) = self.class else {
             return;
         };
@@ -306,15 +311,28 @@ impl Parser {
         // sponge" (a material) is a dish sponge, "the rug" (a floor) a throw rug. With no
         // class anywhere, the last such word that ends exactly one class's name is also
         // read as that class (the other reading stays); a head shared by several classes
-        // (table, glass) says none of them.
+        // (table, glass) says none of them, and one after a word nothing reads may be the
+        // head of a compound the schema does not know ("yoga mat" is no place mat), so it
+        // is left as it was.
+        let after_unknown = |word: &str| {
+            tokens
+                .iter()
+                .rposition(|t| t == word)
+                .and_then(|i| i.checked_sub(1))
+                .is_some_and(|i| parsed.unrecognized.contains(&tokens[i]))
+        };
         let head = parsed.features.iter().rev().find_map(|f| {
             let one_word = !f.text.contains(char::is_whitespace);
-            (one_word && !f.corrected && f.backoff.is_none())
-                .then(|| {
-                    self.class_headed_by(class, &f.text)
-                        .map(|v| (f.text.clone(), v))
-                })
-                .flatten()
+            (self.head_nouns
+                && one_word
+                && !f.corrected
+                && f.backoff.is_none()
+                && !after_unknown(&f.text))
+            .then(|| {
+                self.class_headed_by(class, &f.text)
+                    .map(|v| (f.text.clone(), v))
+            })
+            .flatten()
         });
         if let Some((word, v)) = head {
             read_as_class(parsed, word, v, "head noun");
@@ -902,6 +920,22 @@ mod tests {
         );
         // "table" ends four class names (conference, console, pedestal, pool table).
         assert_eq!(read("the table"), vec!["location=kitchen table"]);
+        // After a word nothing reads, the head may be a compound's the schema lacks: left
+        // alone, also when the word was only an adjective.
+        assert_eq!(read("the yoga mat"), vec!["location=floor"]);
+        assert_eq!(read("a wet sponge"), vec!["material=foam"]);
+        assert_eq!(
+            read("the sponge by the sink"),
+            vec![
+                "class=dish sponge (head noun)",
+                "material=foam",
+                "reference object=sink"
+            ]
+        );
+        // The corpus readers' parser (schema words only) guesses nothing.
+        let readers = Parser::with_sources(&s, LexiconSources::SCHEMA);
+        let got = readers.parse("the sponge").unwrap();
+        assert_eq!(got.features.len(), 1, "{got:?}");
     }
 
     /// A noun that WordNet reads only as an attribute ("bleach" -> white) still names a
