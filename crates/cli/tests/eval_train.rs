@@ -479,8 +479,8 @@ fn corpus_weights_judge_scores_each_source_and_writes_nothing() {
     assert!(text(&o).1.contains("cannot be used with"), "{:?}", text(&o));
 }
 
-/// `--average-decay`: the model file records it, a checkpoint made without it is not
-/// resumed with it, and a decay outside (0, 1) is a clear error.
+/// `--average-decay`: the model file records it, a checkpoint made with it is not
+/// resumed without it, and a decay outside (0, 1) is a clear error.
 #[test]
 fn train_with_weight_averaging_records_it_and_refuses_a_bad_decay() {
     let tmp = tempfile::tempdir().unwrap();
