@@ -175,32 +175,27 @@ impl NearestClass {
     /// The nearest value to `word` and its cosine similarity, when at least
     /// [`MIN_SIMILARITY`]. Ties go to the earlier value.
     pub fn nearest(&self, word: &str) -> Option<(ValueId, f32)> {
+        self.best(word, |_| true).filter(|b| b.1 >= MIN_SIMILARITY)
+    }
+
+    /// Of `candidates`, the value nearest to `word` (no floor: WordNet already vouches for
+    /// each); none when the word has no vector. Ties go to the earlier value.
+    pub fn nearest_among(&self, word: &str, candidates: &[ValueId]) -> Option<ValueId> {
+        self.best(word, |v| candidates.contains(&v)).map(|b| b.0)
+    }
+
+    /// The value among those `keep` admits with the largest cosine to `word`, and the
+    /// cosine; ties go to the earlier value.
+    fn best(&self, word: &str, keep: impl Fn(ValueId) -> bool) -> Option<(ValueId, f32)> {
         let q = self.vectors.phrase(word)?;
         let mut best: Option<(ValueId, f32)> = None;
-        for (v, x) in &self.names {
+        for (v, x) in self.names.iter().filter(|(v, _)| keep(*v)) {
             let c: f32 = q.iter().zip(x).map(|(a, b)| a * b).sum();
             if best.is_none_or(|b| c > b.1) {
                 best = Some((*v, c));
             }
         }
-        best.filter(|b| b.1 >= MIN_SIMILARITY)
-    }
-
-    /// Of `candidates`, the value nearest to `word` (no floor: WordNet already vouches for
-    /// each); none when the word has no vector. Ties go to the earlier candidate.
-    pub fn nearest_among(&self, word: &str, candidates: &[ValueId]) -> Option<ValueId> {
-        let q = self.vectors.phrase(word)?;
-        let mut best: Option<(ValueId, f32)> = None;
-        for &v in candidates {
-            let Some((_, x)) = self.names.iter().find(|(n, _)| *n == v) else {
-                continue;
-            };
-            let c: f32 = q.iter().zip(x).map(|(a, b)| a * b).sum();
-            if best.is_none_or(|b| c > b.1) {
-                best = Some((v, c));
-            }
-        }
-        best.map(|b| b.0)
+        best
     }
 }
 

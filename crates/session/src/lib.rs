@@ -60,7 +60,8 @@ pub struct Understood {
     pub text: String,
     /// Matched after correcting a typo.
     pub corrected: bool,
-    /// Read through a back-off ("WordNet kin" or "word vectors") because no word list names it.
+    /// Read through a back-off ("WordNet kin", "word vectors" or "head noun") because no
+    /// word list names it as a class.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub backoff: Option<String>,
 }
