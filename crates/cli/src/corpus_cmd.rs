@@ -67,7 +67,7 @@ pub struct BuildArgs {
     pub raw: Option<PathBuf>,
     #[arg(long, default_value = "corpus")]
     pub out: PathBuf,
-    /// Seed of the split shuffle.
+    /// Seed of the split (each source's groups are ranked by a hash of it and their name).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Folder of `<source>.toml` vocabulary mappings (default: the shipped data/mappings).

@@ -27,8 +27,6 @@ use clarifind_core::Schema;
 use clarifind_parse::Parser;
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use mapping::{Mapping, MappingError};
-use rand::seq::SliceRandom;
-use rand::SeedableRng;
 use report::BuildReport;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -641,22 +639,27 @@ fn scaled(records: Result<Vec<RawRecord>, String>, by: f64) -> Result<Vec<RawRec
     })
 }
 
-/// Assigns splits by group, per source: the sorted groups are shuffled with the seed and
-/// cut 70/15/15, so a scene, object or image never straddles two splits.
+/// Assigns splits by group, per source: the groups are ranked by a seeded hash of their
+/// name and the ranking cut 70/15/15, so a scene, object or image never straddles two
+/// splits. A group keeps its split when others come or go: a grown class vocabulary moves
+/// only the groups next to a cut, where a seeded shuffle of the sorted list would deal
+/// every group anew, and two builds' validation scores would judge different objects.
 pub fn split(mut records: Vec<RawRecord>, opts: &BuildOptions) -> Vec<InstanceRecord> {
     let mut groups: BTreeMap<&'static str, BTreeSet<String>> = BTreeMap::new();
     for r in &records {
         groups.entry(r.source).or_default().insert(r.group.clone());
     }
     let mut assignment: BTreeMap<(&'static str, String), Split> = BTreeMap::new();
-    for (si, (source, set)) in groups.into_iter().enumerate() {
-        let mut list: Vec<String> = set.into_iter().collect();
-        let mut rng = rand::rngs::StdRng::seed_from_u64(opts.seed.wrapping_add(si as u64 * 7919));
-        list.shuffle(&mut rng);
+    for (source, set) in groups {
+        let mut list: Vec<(u64, String)> = set
+            .into_iter()
+            .map(|g| (group_rank(opts.seed, source, &g), g))
+            .collect();
+        list.sort();
         let n = list.len();
         let n_train = ((n as f64) * opts.train).round() as usize;
         let n_val = ((n as f64) * opts.validation).round() as usize;
-        for (i, g) in list.into_iter().enumerate() {
+        for (i, (_, g)) in list.into_iter().enumerate() {
             let s = if i < n_train {
                 Split::Train
             } else if i < n_train + n_val {
@@ -681,6 +684,24 @@ pub fn split(mut records: Vec<RawRecord>, opts: &BuildOptions) -> Vec<InstanceRe
             }
         })
         .collect()
+}
+
+/// A group's place in its source's split order: FNV-1a (fixed by its specification, so
+/// the same on every platform and release) of the seed, the source and the group name,
+/// then SplitMix64's finalizer. FNV-1a alone leaves its high bits to the first bytes:
+/// ranked by it, "living_rooms/0" .. "living_rooms/99" sat side by side, and one cut
+/// held out every living room and trained none.
+fn group_rank(seed: u64, source: &str, group: &str) -> u64 {
+    use std::hash::Hasher;
+    let mut h = fnv::FnvHasher::default();
+    h.write(&seed.to_le_bytes());
+    h.write(source.as_bytes());
+    h.write_u8(0xff);
+    h.write(group.as_bytes());
+    let mut z = h.finish();
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
 }
 
 /// Writes `instances.jsonl` and `report.json` into `out`.

@@ -13,7 +13,12 @@
 //!    -> "glove", "Kraft BBQ sauce" -> "sauce"). Free-text names (TidyBot) with no such
 //!    part (brand names) are dropped; names of the structured sources are kept as written.
 //!    A container "of" something is read as its content ("tube of toothpaste" ->
-//!    toothpaste): that is what people ask for; a "toy car" is a toy.
+//!    toothpaste): that is what people ask for; a "toy car" is a toy. A structured
+//!    source's compound is read by its final part only when the words before it name no
+//!    object: a container of stuff is that stuff ("peanut butter jar", "milk carton"), any
+//!    other compound of two things is a thing of its own, kept as written ("coffee
+//!    machine" is no machine like a fax machine, a "soap bar" no bar, a "shoe box" no
+//!    shoe). One word WordNet spells as two is read as those two ("coffeemaker").
 //! 3. A WordNet reading must be an object (under artifact, food or plant, and not a
 //!    structure such as a house or stairs): "mouse" the animal and "dust" are not classes. A reading that the closed schema already knows
 //!    ("electric toothbrush" -> toothbrush) adds the source name as a synonym of that
@@ -140,6 +145,22 @@ fn read_name(wn: &WordNet, name: &str, free_text: bool, strict: bool) -> Reading
             |s: u64| wn.in_region(s, "class") && !NOT_OBJECTS.iter().any(|k| wn.is_below(s, k));
         let tried = if strict { 1 } else { 2 };
         return match senses.iter().take(tried).find(|&&s| object(s)) {
+            // A structured source's compound whose own words WordNet lacks: its head
+            // alone ("jar", "hanger") is read only when the words before it name no
+            // object. "peanut butter jar" is what "jar of peanut butter" is, the
+            // content; "toilet paper hanger" and "coffee machine" are no coat hanger and
+            // no machine of any kind, but things of their own, kept as written.
+            Some(&s) if start > 0 && !free_text && names_an_object(wn, &words[..start]) => {
+                let modifier = words[..start].join(" ");
+                if wn.is_below(s, CONTAINER) {
+                    if let Reading::Sense(p, c) = read_name(wn, &modifier, free_text, strict) {
+                        if STUFF.iter().any(|k| wn.is_below(c, k)) {
+                            return Reading::Sense(p, c);
+                        }
+                    }
+                }
+                Reading::Verbatim(name.to_string())
+            }
             Some(&s) => Reading::Sense(phrase, s),
             None if start == 0 => Reading::Dropped("not an object in WordNet"),
             // A trailing word that is no object ("... set", "... mix"): keep the whole
@@ -148,11 +169,47 @@ fn read_name(wn: &WordNet, name: &str, free_text: bool, strict: bool) -> Reading
             None => Reading::Dropped("not an object in WordNet"),
         };
     }
+    // One word that WordNet spells as two ("coffeemaker": coffee maker, "motherboard"):
+    // the same thing, which another source may name in WordNet's spelling.
+    if let [word] = words.as_slice() {
+        let split = (2..word.len().saturating_sub(1))
+            .filter(|&i| word.is_char_boundary(i))
+            .map(|i| format!("{} {}", &word[..i], &word[i..]))
+            .find(|p| !wn.noun_senses(p).is_empty());
+        if let Some(Reading::Sense(p, s)) = split.map(|p| read_name(wn, &p, free_text, strict)) {
+            if p.contains(' ') {
+                return Reading::Sense(p, s);
+            }
+        }
+    }
     if free_text {
         Reading::Dropped("free text with no WordNet noun")
     } else {
         Reading::Verbatim(name.to_string())
     }
+}
+
+/// The WordNet kind whose compounds ("honey jar", "milk carton") name their content,
+/// when that is stuff (`STUFF`): a "shoe box", a "desk caddy" and a "mop bucket" hold no
+/// shoe, desk or mop one asks for by the box's name.
+const CONTAINER: &str = "container#1";
+const STUFF: &[&str] = &[
+    "food#1",
+    "food#2",
+    "substance#1",
+    "cleansing_agent#1",
+    "medicine#2",
+];
+
+/// Whether the words before a compound's head name an object ("toilet paper", "coffee",
+/// "shower"): the first WordNet sense of some final part of them, or of one of them, is
+/// one. ("heavy duty", "flat", "anti slip": no object.)
+fn names_an_object(wn: &WordNet, modifier: &[&str]) -> bool {
+    let object =
+        |s: u64| wn.in_region(s, "class") && !NOT_OBJECTS.iter().any(|k| wn.is_below(s, k));
+    let first_is_object = |p: &str| wn.noun_senses(p).first().is_some_and(|&s| object(s));
+    (0..modifier.len())
+        .any(|i| first_is_object(&modifier[i..].join(" ")) || first_is_object(modifier[i]))
 }
 
 /// A known class that `phrase` names a kind of, by its own words and by WordNet:
@@ -381,4 +438,60 @@ pub fn open_schema(
         }
     }
     Schema::new("open-household".into(), types)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{read_name, Reading};
+    use clarifind_parse::wordnet::WordNet;
+    use std::path::Path;
+
+    fn wordnet() -> Option<WordNet> {
+        let dir = Path::new("/usr/share/wordnet");
+        if !dir.join("data.noun").exists() {
+            eprintln!("skipped: WordNet is not installed (apt-get install wordnet-base)");
+            assert!(std::env::var("CI").is_err(), "CI must install wordnet-base");
+            return None;
+        }
+        Some(WordNet::load(dir).expect("installed WordNet loads"))
+    }
+
+    fn read(wn: &WordNet, name: &str, free_text: bool) -> String {
+        match read_name(wn, name, free_text, false) {
+            Reading::Sense(p, _) => format!("sense {p}"),
+            Reading::Verbatim(p) => format!("verbatim {p}"),
+            Reading::Dropped(why) => format!("dropped {why}"),
+        }
+    }
+
+    /// How a structured source's compound that WordNet lacks is read: by its head only
+    /// when the words before it name no object; a container of stuff as the stuff; a
+    /// thing of its own kept as written; one word WordNet spells as two, as those two.
+    #[test]
+    fn compounds_are_read_by_what_their_modifier_names() {
+        let Some(wn) = wordnet() else { return };
+        // The head, when the modifier is no object: "heavy duty", "flat".
+        assert_eq!(read(&wn, "heavy duty gloves", false), "sense gloves");
+        assert_eq!(read(&wn, "flat screwdriver", false), "sense screwdriver");
+        // A container of stuff is the stuff, as "jar of peanut butter" is.
+        assert_eq!(read(&wn, "peanut butter jar", false), "sense peanut butter");
+        assert_eq!(read(&wn, "milk carton", false), "sense milk");
+        assert_eq!(read(&wn, "liquid soap bottle", false), "sense liquid soap");
+        // A container of a thing, and a thing named by another thing, are their own.
+        assert_eq!(read(&wn, "shoe box", false), "verbatim shoe box");
+        assert_eq!(read(&wn, "mop bucket", false), "verbatim mop bucket");
+        assert_eq!(
+            read(&wn, "coffee machine", false),
+            "verbatim coffee machine"
+        );
+        assert_eq!(
+            read(&wn, "toothbrush holder", false),
+            "verbatim toothbrush holder"
+        );
+        assert_eq!(read(&wn, "soap bar", false), "verbatim soap bar");
+        // Free text (brands, adjectives) keeps its head: it has no name of its own.
+        assert_eq!(read(&wn, "coffee machine", true), "sense machine");
+        // One word, two in WordNet.
+        assert_eq!(read(&wn, "coffeemaker", false), "sense coffee maker");
+    }
 }

@@ -5,7 +5,7 @@ use clarifind_cooccur::{Combine, CooccurConfig, CooccurModel};
 use clarifind_core::corpus::{Instance, Split};
 use clarifind_core::Schema;
 use clarifind_eval::{evaluate_class_only, evaluate_corpus};
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 
 /// The multipliers chosen, and the score (every feature, class alone) before and after.
 #[derive(Debug, Clone, PartialEq)]
@@ -186,6 +186,30 @@ pub fn cross_source_scores(
             })
             .filter(|i| i.weight > 0.0)
             .collect();
+        // Only objects whose class the counted instances place somewhere are judged: of
+        // a class no other source knows, the prediction is the room prior, and judging it
+        // would tune the sources' room totals to S's floor plan, not what they know.
+        let class = schema.type_id("class");
+        let class_of = |i: &Instance| {
+            i.features
+                .iter()
+                .find(|f| Some(f.type_id) == class)
+                .map(|f| f.value)
+        };
+        let places = |i: &Instance| i.features.iter().any(|f| schema.is_target(f.type_id));
+        let known: BTreeSet<_> = counted
+            .iter()
+            .filter(|i| places(i))
+            .filter_map(class_of)
+            .collect();
+        let val: Vec<Instance> = val
+            .iter()
+            .filter(|i| class_of(i).is_none_or(|c| known.contains(&c)))
+            .cloned()
+            .collect();
+        if val.is_empty() {
+            continue;
+        }
         let model = CooccurModel::build(schema.clone(), &counted, config.clone())?;
         let refs: Vec<&Instance> = val.iter().collect();
         let mean = |e: &clarifind_eval::CorpusEval| {
@@ -196,7 +220,7 @@ pub fn cross_source_scores(
                 .collect();
             (!targets.is_empty()).then(|| targets.iter().sum::<f64>() / targets.len() as f64)
         };
-        let f = evaluate_corpus(&model, val, Split::Validation)?;
+        let f = evaluate_corpus(&model, &val, Split::Validation)?;
         let c = evaluate_class_only(&model, &refs)?;
         let (Some(fm), Some(cm)) = (mean(&f), mean(&c)) else {
             continue;
@@ -244,8 +268,9 @@ mod tests {
         for (class, room) in [("cup", "garage"), ("book", "kitchen")] {
             v.push(inst(&s, "noise", class, room, Split::Validation));
         }
-        // Source by source: every source with validation rooms is judged, the mean is the
-        // score, and weighting the noise down helps the judged source it contradicts.
+        // Source by source: every source with validation rooms of classes the others
+        // place is judged (not `noise`: no other source has a cup or a book), the mean is
+        // the score, and weighting the noise down helps the judged source it contradicts.
         let at = |noise: f64| {
             let m: BTreeMap<String, f64> = [("noise".to_string(), noise)].into();
             (
@@ -254,7 +279,7 @@ mod tests {
             )
         };
         let (plain, mean) = at(1.0);
-        assert_eq!(plain.keys().collect::<Vec<_>>(), ["judge", "noise"]);
+        assert_eq!(plain.keys().collect::<Vec<_>>(), ["judge"]);
         let n = plain.len() as f64;
         assert!((plain.values().map(|x| x.0).sum::<f64>() / n - mean.0).abs() < 1e-12);
         assert!((plain.values().map(|x| x.1).sum::<f64>() / n - mean.1).abs() < 1e-12);
@@ -273,5 +298,23 @@ mod tests {
             (total - (mass("good") + mass("noise"))).abs() < 1e-9,
             "{m:?}"
         );
+    }
+
+    /// A held-out object whose class no other source places is not judged: its room
+    /// could only come from the prior (here the kitchen, wrongly), which would make the
+    /// search tune room totals. `b`'s fork is judged (kitchen, right: 1.0, not 0.5), and a
+    /// source with only such objects is not judged at all.
+    #[test]
+    fn objects_no_other_source_knows_are_not_judged() {
+        let s = Schema::default_schema();
+        let v = vec![
+            inst(&s, "a", "fork", "kitchen", Split::Train),
+            inst(&s, "b", "fork", "kitchen", Split::Validation),
+            inst(&s, "b", "teddy bear", "bedroom", Split::Validation),
+            inst(&s, "c", "toothbrush", "bathroom", Split::Validation),
+        ];
+        let got = cross_source_scores(&v, &s, &BTreeMap::new()).unwrap();
+        assert_eq!(got.keys().collect::<Vec<_>>(), ["b"], "{got:?}");
+        assert_eq!(got["b"], (1.0, 1.0));
     }
 }

@@ -4,7 +4,7 @@
 use clarifind_core::corpus::{InstanceRecord, Split};
 use clarifind_core::Schema;
 use clarifind_corpus::{build, split, BuildError, BuildOptions, CorpusStats, Progress, RawRecord};
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 
 fn fixtures() -> PathBuf {
@@ -351,6 +351,72 @@ fn split_proportions() {
     assert_no_leak(&out);
 }
 
+/// A group keeps its split when another comes: 100 groups, then a 101st. The cuts move
+/// by at most one place each (70 -> 71 training groups, 15 validation, 15 test), so at
+/// most two old groups change split; a shuffle of the list would have dealt most anew.
+/// Another seed deals another split.
+#[test]
+fn a_new_group_moves_only_the_groups_at_the_cuts() {
+    let records = |n: usize| -> Vec<RawRecord> {
+        (0..n)
+            .map(|i| RawRecord {
+                source: "x",
+                source_id: format!("g{i}/0"),
+                group: format!("g{i}"),
+                features: vec![("class".into(), "fork".into())],
+                weight: 1.0,
+            })
+            .collect()
+    };
+    let of = |out: Vec<InstanceRecord>| -> BTreeMap<String, Option<Split>> {
+        out.into_iter().map(|r| (r.source_id, r.split)).collect()
+    };
+    let opts = BuildOptions::new("unused");
+    let before = of(split(records(100), &opts));
+    let after = of(split(records(101), &opts));
+    let moved = before.iter().filter(|(id, s)| after[*id] != **s).count();
+    assert!(moved <= 2, "{moved} of 100 groups changed split");
+    let count = |m: &BTreeMap<String, Option<Split>>, s: Split| {
+        m.values().filter(|v| **v == Some(s)).count()
+    };
+    assert_eq!(count(&after, Split::Train), 71);
+    assert_eq!(count(&after, Split::Validation), 15);
+    let mut other = BuildOptions::new("unused");
+    other.seed = 1;
+    let reseeded = of(split(records(100), &other));
+    let differ = before.iter().filter(|(id, s)| reseeded[*id] != **s).count();
+    assert!(differ > 20, "seed 1 deals {differ} groups differently");
+}
+
+/// Groups whose names share a prefix and differ at the end, as a source's scenes do
+/// ("kitchens/0" .. "living_rooms/49"), are dealt to every split: each of the three holds
+/// at least a fifth of its share from either kind (a hash ranking whose high bits follow
+/// the first bytes had put every living room in the test split).
+#[test]
+fn groups_that_differ_only_at_the_end_are_spread_over_the_splits() {
+    let records: Vec<RawRecord> = ["kitchens", "living_rooms"]
+        .iter()
+        .flat_map(|kind| (0..50).map(move |i| format!("{kind}/{i}")))
+        .map(|g| RawRecord {
+            source: "ai2thor",
+            source_id: format!("{g}/Fork"),
+            group: g,
+            features: vec![("class".into(), "fork".into())],
+            weight: 1.0,
+        })
+        .collect();
+    let out = split(records, &BuildOptions::new("unused"));
+    for (s, share) in [(Split::Train, 35), (Split::Validation, 7), (Split::Test, 7)] {
+        for kind in ["kitchens/", "living_rooms/"] {
+            let n = out
+                .iter()
+                .filter(|r| r.split == Some(s) && r.source_id.starts_with(kind))
+                .count();
+            assert!(n * 5 >= share, "{s:?} holds {n} {kind} groups");
+        }
+    }
+}
+
 #[test]
 fn bad_input_is_reported_and_the_build_goes_on() {
     let s = Schema::default_schema();
@@ -454,17 +520,17 @@ fn real_sources_headline_counts() {
     }
     let b = run_open(&raw);
     let c = &b.report.instances;
-    assert_eq!(c["ai2thor"], 4154);
-    assert_eq!(c["housekeep"], 28931);
-    assert_eq!(c["vicomte"], 3382);
-    assert_eq!(c["tidybot"], 1138);
-    assert_eq!(c["behavior"], 5821);
-    assert_eq!(c["behavior_scenes"], 1787);
-    assert_eq!(c["conceptnet"], 4013);
+    assert_eq!(c["ai2thor"], 4173);
+    assert_eq!(c["housekeep"], 29154);
+    assert_eq!(c["vicomte"], 3366);
+    assert_eq!(c["tidybot"], 1139);
+    assert_eq!(c["behavior"], 5828);
+    assert_eq!(c["behavior_scenes"], 1809);
+    assert_eq!(c["conceptnet"], 4014);
     assert_eq!(c["coco"], 752);
-    assert_eq!(c["near"], 31353);
-    assert_eq!(c["hop"], 6315);
-    assert_eq!(c["kin"], 2544);
+    assert_eq!(c["near"], 31549);
+    assert_eq!(c["hop"], 6437);
+    assert_eq!(c["kin"], 2851);
     assert_no_leak(&b.records);
     let schema = Schema::default_schema();
     let stats = CorpusStats::from_records(&b.records);
