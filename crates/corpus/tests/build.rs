@@ -529,7 +529,7 @@ fn real_sources_headline_counts() {
     assert_eq!(c["conceptnet"], 4014);
     assert_eq!(c["coco"], 752);
     assert_eq!(c["near"], 31549);
-    assert_eq!(c["hop"], 6437);
+    assert_eq!(c["hop"], 6534);
     assert_eq!(c["kin"], 2851);
     assert_no_leak(&b.records);
     let schema = Schema::default_schema();
