@@ -141,15 +141,14 @@ fn read_name(wn: &WordNet, name: &str, free_text: bool, strict: bool) -> Reading
         }
         // The first two senses, as the lexicon does (the first only when strict); the
         // first object sense wins.
-        let object =
-            |s: u64| wn.in_region(s, "class") && !NOT_OBJECTS.iter().any(|k| wn.is_below(s, k));
+        let object = |s: u64| is_object(wn, s);
         let tried = if strict { 1 } else { 2 };
         return match senses.iter().take(tried).find(|&&s| object(s)) {
             // A structured source's compound whose own words WordNet lacks: its head
-            // alone ("jar", "hanger") is read only when the words before it name no
+            // alone ("jar", "machine") is read only when the words before it name no
             // object. "peanut butter jar" is what "jar of peanut butter" is, the
-            // content; "toilet paper hanger" and "coffee machine" are no coat hanger and
-            // no machine of any kind, but things of their own, kept as written.
+            // content; a "coffee machine" and a "shower door" are no machine or door of
+            // any kind, but things of their own, kept as written.
             Some(&s) if start > 0 && !free_text && names_an_object(wn, &words[..start]) => {
                 let modifier = words[..start].join(" ");
                 if wn.is_below(s, CONTAINER) {
@@ -189,6 +188,12 @@ fn read_name(wn: &WordNet, name: &str, free_text: bool, strict: bool) -> Reading
     }
 }
 
+/// A WordNet sense a class may have: under artifact, food, plant, cleansing agent or
+/// medicine, and not a structure.
+fn is_object(wn: &WordNet, s: u64) -> bool {
+    wn.in_region(s, "class") && !NOT_OBJECTS.iter().any(|k| wn.is_below(s, k))
+}
+
 /// The WordNet kind whose compounds ("honey jar", "milk carton") name their content,
 /// when that is stuff (`STUFF`): a "shoe box", a "desk caddy" and a "mop bucket" hold no
 /// shoe, desk or mop one asks for by the box's name.
@@ -201,13 +206,13 @@ const STUFF: &[&str] = &[
     "medicine#2",
 ];
 
-/// Whether the words before a compound's head name an object ("toilet paper", "coffee",
-/// "shower"): the first WordNet sense of some final part of them, or of one of them, is
-/// one. ("heavy duty", "flat", "anti slip": no object.)
+/// Whether the words before a compound's head name an object ("coffee", "shower",
+/// "toothbrush"): the first WordNet sense of some final part of them, or of one of them,
+/// is one. ("heavy duty", "flat", "anti slip": no object; nor a material, "glass",
+/// "copper", "toilet paper", which WordNet files under paper: a glass lantern is a lantern,
+/// and a toilet paper hanger, alas, still a hanger.)
 fn names_an_object(wn: &WordNet, modifier: &[&str]) -> bool {
-    let object =
-        |s: u64| wn.in_region(s, "class") && !NOT_OBJECTS.iter().any(|k| wn.is_below(s, k));
-    let first_is_object = |p: &str| wn.noun_senses(p).first().is_some_and(|&s| object(s));
+    let first_is_object = |p: &str| wn.noun_senses(p).first().is_some_and(|&s| is_object(wn, s));
     (0..modifier.len())
         .any(|i| first_is_object(&modifier[i..].join(" ")) || first_is_object(modifier[i]))
 }
