@@ -34,6 +34,11 @@ pub struct WeightsArgs {
     /// builds whose readers of one source differ compare: on the other sources).
     #[arg(long, conflicts_with = "write")]
     pub judge: bool,
+    /// The same corpus built under another split seed (`clarifind corpus build --seed 1
+    /// --out target/corpus-seed1`), repeatable: the judge is averaged over --corpus and
+    /// these, so that the choice follows the sources, not one split's held-out objects.
+    #[arg(long = "also", value_name = "CORPUS")]
+    pub also: Vec<PathBuf>,
 }
 
 #[derive(Debug, clap::Args)]
@@ -310,14 +315,27 @@ fn run_weights(a: WeightsArgs) -> Result<()> {
     let schema = Schema::default_schema();
     let file = crate::train::corpus_file(&a.corpus)?;
     let instances = read_instances(&file, &schema)?;
+    let mut others = Vec::new();
+    for c in &a.also {
+        others.push(read_instances(&crate::train::corpus_file(c)?, &schema)?);
+    }
+    let builds: Vec<&[clarifind_core::corpus::Instance]> = std::iter::once(instances.as_slice())
+        .chain(others.iter().map(|v| v.as_slice()))
+        .collect();
     if a.judge {
-        return judge(&instances, &schema);
+        for (path, b) in std::iter::once(&a.corpus).chain(&a.also).zip(&builds) {
+            if builds.len() > 1 {
+                println!("\n{}:\n", path.display());
+            }
+            judge(b, &schema)?;
+        }
+        return Ok(());
     }
     let mut sources: Vec<String> = instances.iter().map(|i| i.source.clone()).collect();
     sources.sort();
     sources.dedup();
     let bar = indicatif::ProgressBar::new((2 * sources.len() * WEIGHT_GRID.len()) as u64);
-    let choice = choose_source_weights(&instances, &schema, &|| bar.inc(1))?;
+    let choice = choose_source_weights(&builds, &schema, &|| bar.inc(1))?;
     bar.finish_and_clear();
     let (m, start, end) = (choice.multipliers, choice.start, choice.end);
     println!("| source | weight key | current | multiplier | chosen |\n|---|---|---:|---:|---:|");
@@ -334,7 +352,8 @@ fn run_weights(a: WeightsArgs) -> Result<()> {
         writes.push((path, key, chosen));
     }
     println!(
-        "\nvalidation (room/location HIT@1, mean over sources): full evidence {:.4} -> {:.4}, class alone {:.4} -> {:.4}",
+        "\nvalidation (room/location HIT@1, mean over sources{}): full evidence {:.4} -> {:.4}, class alone {:.4} -> {:.4}",
+        if builds.len() > 1 { format!(" and over {} builds", builds.len()) } else { String::new() },
         start.0, end.0, start.1, end.1
     );
     if a.write {

@@ -479,6 +479,55 @@ fn corpus_weights_judge_scores_each_source_and_writes_nothing() {
     assert!(text(&o).1.contains("cannot be used with"), "{:?}", text(&o));
 }
 
+/// `--also`: the same corpus under another split, judged beside the first; the search's
+/// score is their mean, `--judge` prints each, and a build that is not there is named.
+#[test]
+fn corpus_weights_over_two_splits() {
+    let tmp = tempfile::tempdir().unwrap();
+    let corpus = three_way_corpus(tmp.path());
+    let other_dir = tmp.path().join("other");
+    std::fs::create_dir_all(&other_dir).unwrap();
+    let other = other_dir.join("corpus.jsonl");
+    let body = std::fs::read_to_string(&corpus).unwrap();
+    let resplit: String = body
+        .lines()
+        .enumerate()
+        .map(|(i, line)| {
+            let mut v: serde_json::Value = serde_json::from_str(line).unwrap();
+            v["split"] = serde_json::json!(["validation", "test", "train"][i % 3]);
+            format!("{}\n", serde_json::to_string(&v).unwrap())
+        })
+        .collect();
+    std::fs::write(&other, resplit).unwrap();
+    let weights = |extra: &[&str], also: &Path| {
+        bin()
+            .args(["corpus", "weights", "--corpus"])
+            .arg(&corpus)
+            .arg("--also")
+            .arg(also)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let o = weights(&[], &other);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{out}\n{err}");
+    assert!(out.contains("mean over sources and over 2 builds"), "{out}");
+    let o = weights(&["--judge"], &other);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{out}\n{err}");
+    assert_eq!(out.matches("| judged source |").count(), 2, "{out}");
+    assert!(out.contains(&other.display().to_string()), "{out}");
+    let missing = tmp.path().join("no-such-build");
+    let o = weights(&[], &missing);
+    assert!(!o.status.success());
+    assert!(
+        text(&o).1.contains(&missing.display().to_string()),
+        "{:?}",
+        text(&o)
+    );
+}
+
 /// `--average-decay`: the model file records it, a checkpoint made with it is not
 /// resumed without it, and a decay outside (0, 1) is a clear error.
 #[test]

@@ -48,14 +48,22 @@ pub const WEIGHT_GRID: [f64; 5] = [0.25, 0.5, 1.0, 2.0, 4.0];
 /// nothing (ViComTe: colours and materials of classes) cannot move a room or location
 /// score except through that rescaling, where it would act as a smoothing knob for all
 /// the others: it keeps its weight and stays out of the rescaling.
+///
+/// `builds` are one corpus built under one or more split seeds (`clarifind corpus build
+/// --seed`); a trial's score is the mean of the judge over them. One split's validation
+/// objects are a draw: on one build, the searches under two seeds moved the same source
+/// 4.8× and 0.027× (docs/corpus-sources.md). The first build's training split sets the
+/// total weight the rescaling keeps.
 pub fn choose_source_weights(
-    instances: &[Instance],
+    builds: &[&[Instance]],
     schema: &Schema,
     progress: &dyn Fn(),
 ) -> Result<WeightChoice, WeightError> {
     let (room, location) = (schema.room(), schema.location());
-    let mut sources: Vec<String> = instances
+    let instances = builds.first().copied().unwrap_or(&[]);
+    let mut sources: Vec<String> = builds
         .iter()
+        .flat_map(|b| b.iter())
         .filter(|i| {
             i.features
                 .iter()
@@ -86,12 +94,17 @@ pub fn choose_source_weights(
         }
         m
     };
-    let score = |m: &BTreeMap<String, f64>| {
-        cross_source_score(instances, schema, m).map(|(f, c)| (f + c) / 2.0)
+    let judged = |m: &BTreeMap<String, f64>| mean_score(builds, schema, m);
+    // Each build's score (the mean of every feature and class alone).
+    let scores = |m: &BTreeMap<String, f64>| -> Result<Vec<f64>, WeightError> {
+        builds
+            .iter()
+            .map(|b| cross_source_score(b, schema, m).map(|(f, c)| (f + c) / 2.0))
+            .collect()
     };
     let mut m: BTreeMap<String, f64> = sources.iter().map(|s| (s.clone(), 1.0)).collect();
-    let start = cross_source_score(instances, schema, &m)?;
-    let mut best = (start.0 + start.1) / 2.0;
+    let start = judged(&m)?;
+    let mut best = scores(&m)?;
     for _pass in 0..2 {
         for s in &sources {
             for &x in &WEIGHT_GRID {
@@ -102,20 +115,37 @@ pub fn choose_source_weights(
                 let mut trial = m.clone();
                 trial.insert(s.clone(), x * m[s]);
                 let trial = relative(trial);
-                let t = score(&trial)?;
-                if t > best + 1e-9 {
+                let t = scores(&trial)?;
+                // A move must help the judge under every split, not on their mean: the
+                // surface is flat, and a mean gain can be one split's luck.
+                if t.iter().zip(&best).all(|(x, b)| *x > b + 1e-9) {
                     best = t;
                     m = trial;
                 }
             }
         }
     }
-    let end = cross_source_score(instances, schema, &m)?;
+    let end = judged(&m)?;
     Ok(WeightChoice {
         multipliers: m,
         start,
         end,
     })
+}
+
+/// [`cross_source_score`] averaged over builds of one corpus under several split seeds.
+pub fn mean_score(
+    builds: &[&[Instance]],
+    schema: &Schema,
+    multipliers: &BTreeMap<String, f64>,
+) -> Result<(f64, f64), WeightError> {
+    let n = builds.len().max(1) as f64;
+    let mut sum = (0.0, 0.0);
+    for b in builds {
+        let (f, c) = cross_source_score(b, schema, multipliers)?;
+        sum = (sum.0 + f, sum.1 + c);
+    }
+    Ok((sum.0 / n, sum.1 / n))
 }
 
 /// How well the corpus, with each source's instances scaled by `multipliers` (absent:
@@ -285,7 +315,7 @@ mod tests {
         assert!((plain.values().map(|x| x.1).sum::<f64>() / n - mean.1).abs() < 1e-12);
         let (down, _) = at(0.25);
         assert!(down["judge"].0 > plain["judge"].0, "{plain:?} {down:?}");
-        let choice = choose_source_weights(&v, &s, &|| {}).unwrap();
+        let choice = choose_source_weights(&[&v], &s, &|| {}).unwrap();
         let m = &choice.multipliers;
         assert!(m["good"] > m["noise"], "{m:?}");
         let mass = |src: &str| {
@@ -298,6 +328,40 @@ mod tests {
             (total - (mass("good") + mass("noise"))).abs() < 1e-9,
             "{m:?}"
         );
+    }
+
+    /// Under several splits a move must help every one: where one split's held-out objects
+    /// agree with `good` and another's with `noise`, neither is weighted up, though each
+    /// build alone would move it (the first `good`, the second `noise`).
+    #[test]
+    fn a_weight_moves_only_when_it_helps_under_every_split() {
+        let s = Schema::default_schema();
+        let build = |judge_agrees_with_good: bool| {
+            let mut v = Vec::new();
+            for (class, room, wrong) in [
+                ("fork", "kitchen", "garage"),
+                ("toothbrush", "bathroom", "office"),
+                ("pillow", "bedroom", "kitchen"),
+            ] {
+                v.push(inst(&s, "good", class, room, Split::Train));
+                v.push(inst(&s, "noise", class, wrong, Split::Train));
+                let truth = if judge_agrees_with_good { room } else { wrong };
+                v.push(inst(&s, "judge", class, truth, Split::Validation));
+            }
+            v
+        };
+        let (a, b) = (build(true), build(false));
+        let alone = |v: &[Instance]| choose_source_weights(&[v], &s, &|| {}).unwrap();
+        assert!(alone(&a).multipliers["good"] > alone(&a).multipliers["noise"]);
+        assert!(alone(&b).multipliers["noise"] > alone(&b).multipliers["good"]);
+        let both = choose_source_weights(&[&a, &b], &s, &|| {}).unwrap();
+        assert!(both.multipliers.values().all(|&x| x == 1.0), "{both:?}");
+        assert_eq!(both.start, both.end);
+        // The reported score is the mean over the builds.
+        let (fa, ca) = cross_source_score(&a, &s, &BTreeMap::new()).unwrap();
+        let (fb, cb) = cross_source_score(&b, &s, &BTreeMap::new()).unwrap();
+        assert!((both.start.0 - (fa + fb) / 2.0).abs() < 1e-12);
+        assert!((both.start.1 - (ca + cb) / 2.0).abs() < 1e-12);
     }
 
     /// A held-out object whose class no other source places is not judged: its room
