@@ -278,23 +278,37 @@ mod tests {
         }
     }
 
-    /// Source `good` agrees with `judge`'s held-out objects, `noise` contradicts them: the
-    /// search must weight `good` over `noise`, and keep the training split's total weight.
-    /// Splits are by object, as in the corpus: `noise`'s own held-out objects are others.
-    #[test]
-    fn sources_are_judged_by_the_others_and_stay_relative() {
-        let s = Schema::default_schema();
+    /// Three objects: `good` places each in its room, `noise` (`noise_copies` times) in a
+    /// wrong one, and `judge` holds them out in the room or, if not `judge_agrees_with_good`,
+    /// in the wrong one.
+    fn three_objects(
+        s: &Schema,
+        noise_copies: usize,
+        judge_agrees_with_good: bool,
+    ) -> Vec<Instance> {
         let mut v = Vec::new();
         for (class, room, wrong) in [
             ("fork", "kitchen", "garage"),
             ("toothbrush", "bathroom", "office"),
             ("pillow", "bedroom", "kitchen"),
         ] {
-            v.push(inst(&s, "good", class, room, Split::Train));
-            v.push(inst(&s, "noise", class, wrong, Split::Train));
-            v.push(inst(&s, "noise", class, wrong, Split::Train));
-            v.push(inst(&s, "judge", class, room, Split::Validation));
+            v.push(inst(s, "good", class, room, Split::Train));
+            for _ in 0..noise_copies {
+                v.push(inst(s, "noise", class, wrong, Split::Train));
+            }
+            let truth = if judge_agrees_with_good { room } else { wrong };
+            v.push(inst(s, "judge", class, truth, Split::Validation));
         }
+        v
+    }
+
+    /// Source `good` agrees with `judge`'s held-out objects, `noise` contradicts them: the
+    /// search must weight `good` over `noise`, and keep the training split's total weight.
+    /// Splits are by object, as in the corpus: `noise`'s own held-out objects are others.
+    #[test]
+    fn sources_are_judged_by_the_others_and_stay_relative() {
+        let s = Schema::default_schema();
+        let mut v = three_objects(&s, 2, true);
         for (class, room) in [("cup", "garage"), ("book", "kitchen")] {
             v.push(inst(&s, "noise", class, room, Split::Validation));
         }
@@ -336,24 +350,11 @@ mod tests {
     #[test]
     fn a_weight_moves_only_when_it_helps_under_every_split() {
         let s = Schema::default_schema();
-        let build = |judge_agrees_with_good: bool| {
-            let mut v = Vec::new();
-            for (class, room, wrong) in [
-                ("fork", "kitchen", "garage"),
-                ("toothbrush", "bathroom", "office"),
-                ("pillow", "bedroom", "kitchen"),
-            ] {
-                v.push(inst(&s, "good", class, room, Split::Train));
-                v.push(inst(&s, "noise", class, wrong, Split::Train));
-                let truth = if judge_agrees_with_good { room } else { wrong };
-                v.push(inst(&s, "judge", class, truth, Split::Validation));
-            }
-            v
-        };
-        let (a, b) = (build(true), build(false));
-        let alone = |v: &[Instance]| choose_source_weights(&[v], &s, &|| {}).unwrap();
-        assert!(alone(&a).multipliers["good"] > alone(&a).multipliers["noise"]);
-        assert!(alone(&b).multipliers["noise"] > alone(&b).multipliers["good"]);
+        let (a, b) = (three_objects(&s, 1, true), three_objects(&s, 1, false));
+        let alone = |v: &[Instance]| choose_source_weights(&[v], &s, &|| {}).unwrap().multipliers;
+        let (ma, mb) = (alone(&a), alone(&b));
+        assert!(ma["good"] > ma["noise"], "{ma:?}");
+        assert!(mb["noise"] > mb["good"], "{mb:?}");
         let both = choose_source_weights(&[&a, &b], &s, &|| {}).unwrap();
         assert!(both.multipliers.values().all(|&x| x == 1.0), "{both:?}");
         assert_eq!(both.start, both.end);
