@@ -162,27 +162,31 @@ fn split_corpus(dir: &Path) -> PathBuf {
     p
 }
 
+/// `clarifind train` of a Transformer small enough for a test: `corpus` in, `model` out,
+/// batch 16; the caller adds epochs and the rest.
+fn train_tiny_transformer(corpus: &Path, model: &Path) -> Command {
+    let mut c = bin();
+    c.args(["train", "--model", "transformer", "--corpus"])
+        .arg(corpus)
+        .arg("--out")
+        .arg(model)
+        .args([
+            "--batch-size",
+            "16",
+            "--config",
+            r#"{"d_model": 16, "heads": 2, "layers": 1, "feed_forward": 32}"#,
+        ]);
+    c
+}
+
 #[test]
 fn train_transformer_then_ask_with_it_and_resume() {
     let tmp = tempfile::tempdir().unwrap();
     let corpus = split_corpus(tmp.path());
     let model = tmp.path().join("m/transformer.json");
     let train = |epochs: &str| {
-        bin()
-            .args(["train", "--model", "transformer", "--corpus"])
-            .arg(&corpus)
-            .arg("--out")
-            .arg(&model)
-            .args([
-                "--epochs",
-                epochs,
-                "--learning-rate",
-                "0.01",
-                "--batch-size",
-                "16",
-                "--config",
-                r#"{"d_model": 16, "heads": 2, "layers": 1, "feed_forward": 32}"#,
-            ])
+        train_tiny_transformer(&corpus, &model)
+            .args(["--epochs", epochs, "--learning-rate", "0.01"])
             .output()
             .unwrap()
     };
@@ -536,19 +540,8 @@ fn train_with_weight_averaging_records_it_and_refuses_a_bad_decay() {
     let corpus = split_corpus(tmp.path());
     let model = tmp.path().join("avg.json");
     let train = |extra: &[&str]| {
-        bin()
-            .args(["train", "--model", "transformer", "--corpus"])
-            .arg(&corpus)
-            .arg("--out")
-            .arg(&model)
-            .args([
-                "--epochs",
-                "1",
-                "--batch-size",
-                "16",
-                "--config",
-                r#"{"d_model": 16, "heads": 2, "layers": 1, "feed_forward": 32}"#,
-            ])
+        train_tiny_transformer(&corpus, &model)
+            .args(["--epochs", "1"])
             .args(extra)
             .output()
             .unwrap()

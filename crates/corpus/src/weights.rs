@@ -94,17 +94,19 @@ pub fn choose_source_weights(
         }
         m
     };
-    let judged = |m: &BTreeMap<String, f64>| mean_score(builds, schema, m);
-    // Each build's score (the mean of every feature and class alone).
-    let scores = |m: &BTreeMap<String, f64>| -> Result<Vec<f64>, WeightError> {
+    // Each build's (every feature, class alone) score; a trial is ranked by their mean.
+    let judged = |m: &BTreeMap<String, f64>| -> Result<Vec<(f64, f64)>, WeightError> {
         builds
             .iter()
-            .map(|b| cross_source_score(b, schema, m).map(|(f, c)| (f + c) / 2.0))
+            .map(|b| cross_source_score(b, schema, m))
             .collect()
     };
+    let combined =
+        |p: &[(f64, f64)]| -> Vec<f64> { p.iter().map(|(f, c)| (f + c) / 2.0).collect() };
     let mut m: BTreeMap<String, f64> = sources.iter().map(|s| (s.clone(), 1.0)).collect();
-    let start = judged(&m)?;
-    let mut best = scores(&m)?;
+    let mut best_pairs = judged(&m)?;
+    let start = mean_of(&best_pairs);
+    let mut best = combined(&best_pairs);
     for _pass in 0..2 {
         for s in &sources {
             for &x in &WEIGHT_GRID {
@@ -115,17 +117,19 @@ pub fn choose_source_weights(
                 let mut trial = m.clone();
                 trial.insert(s.clone(), x * m[s]);
                 let trial = relative(trial);
-                let t = scores(&trial)?;
+                let pairs = judged(&trial)?;
+                let t = combined(&pairs);
                 // A move must help the judge under every split, not on their mean: the
                 // surface is flat, and a mean gain can be one split's luck.
                 if t.iter().zip(&best).all(|(x, b)| *x > b + 1e-9) {
                     best = t;
+                    best_pairs = pairs;
                     m = trial;
                 }
             }
         }
     }
-    let end = judged(&m)?;
+    let end = mean_of(&best_pairs);
     Ok(WeightChoice {
         multipliers: m,
         start,
@@ -133,19 +137,13 @@ pub fn choose_source_weights(
     })
 }
 
-/// [`cross_source_score`] averaged over builds of one corpus under several split seeds.
-pub fn mean_score(
-    builds: &[&[Instance]],
-    schema: &Schema,
-    multipliers: &BTreeMap<String, f64>,
-) -> Result<(f64, f64), WeightError> {
-    let n = builds.len().max(1) as f64;
-    let mut sum = (0.0, 0.0);
-    for b in builds {
-        let (f, c) = cross_source_score(b, schema, multipliers)?;
-        sum = (sum.0 + f, sum.1 + c);
-    }
-    Ok((sum.0 / n, sum.1 / n))
+/// The mean of (every feature, class alone) scores, of sources or of builds.
+fn mean_of(pairs: &[(f64, f64)]) -> (f64, f64) {
+    let n = pairs.len().max(1) as f64;
+    let (f, c) = pairs
+        .iter()
+        .fold((0.0, 0.0), |(f, c), (x, y)| (f + x, c + y));
+    (f / n, c / n)
 }
 
 /// How well the corpus, with each source's instances scaled by `multipliers` (absent:
@@ -169,11 +167,7 @@ pub fn cross_source_score(
     multipliers: &BTreeMap<String, f64>,
 ) -> Result<(f64, f64), WeightError> {
     let per_source = cross_source_scores(instances, schema, multipliers)?;
-    let n = per_source.len().max(1) as f64;
-    let (full, sparse) = per_source
-        .values()
-        .fold((0.0, 0.0), |(f, c), (x, y)| (f + x, c + y));
-    Ok((full / n, sparse / n))
+    Ok(mean_of(&per_source.into_values().collect::<Vec<_>>()))
 }
 
 /// [`cross_source_score`] source by source: each judged source's (every feature, class

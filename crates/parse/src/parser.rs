@@ -321,19 +321,17 @@ impl Parser {
                 .and_then(|i| i.checked_sub(1))
                 .is_some_and(|i| parsed.unrecognized.contains(&tokens[i]))
         };
-        let head = parsed.features.iter().rev().find_map(|f| {
-            let one_word = !f.text.contains(char::is_whitespace);
-            (self.head_nouns
-                && one_word
-                && !f.corrected
-                && f.backoff.is_none()
-                && !after_unknown(&f.text))
-            .then(|| {
-                self.class_headed_by(class, &f.text)
-                    .map(|v| (f.text.clone(), v))
+        let head = if self.head_nouns {
+            last_plain_word(parsed, |w| {
+                if after_unknown(w) {
+                    None
+                } else {
+                    self.class_headed_by(class, w)
+                }
             })
-            .flatten()
-        });
+        } else {
+            None
+        };
         if let Some((word, v)) = head {
             read_as_class(parsed, word, v, "head noun");
             return;
@@ -344,14 +342,12 @@ impl Parser {
         // A noun that WordNet reads only as an attribute names a thing too: bleach is
         // white, but "the bleach" is bleach. With no class anywhere, the last such word is
         // also read as the class nearest to it (the attribute stays).
-        let noun = parsed.features.iter().rev().find_map(|f| {
-            let one_word = !f.text.contains(char::is_whitespace);
-            (one_word
-                && !f.corrected
-                && f.backoff.is_none()
-                && self.lexicon.is_derived(&canon(&f.text)))
-            .then(|| n.nearest(&f.text).map(|(v, _)| (f.text.clone(), v)))
-            .flatten()
+        let noun = last_plain_word(parsed, |w| {
+            if self.lexicon.is_derived(&canon(w)) {
+                n.nearest(w).map(|(v, _)| v)
+            } else {
+                None
+            }
         });
         if let Some((word, v)) = noun {
             read_as_class(parsed, word, v, "word vectors");
@@ -656,6 +652,21 @@ fn marker_at(tokens: &[String], i: usize) -> Option<(usize, SegmentKind)> {
         }
     }
     None
+}
+
+/// The last feature read from one word as written (not a typo's correction, not itself a
+/// back-off) that `read` takes for a class, with its word: what the head-noun and the
+/// attribute-noun readings look at.
+fn last_plain_word(
+    parsed: &Parsed,
+    read: impl Fn(&str) -> Option<ValueId>,
+) -> Option<(String, ValueId)> {
+    parsed
+        .features
+        .iter()
+        .rev()
+        .filter(|f| !f.text.contains(char::is_whitespace) && !f.corrected && f.backoff.is_none())
+        .find_map(|f| read(&f.text).map(|v| (f.text.clone(), v)))
 }
 
 #[cfg(test)]
