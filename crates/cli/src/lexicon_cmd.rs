@@ -20,7 +20,7 @@ pub enum LexiconCommand {
 
 #[derive(Debug, clap::Args)]
 pub struct WordNetArgs {
-    /// Folder with WordNet 3.0's index.noun and data.noun (Debian: wordnet-base).
+    /// Folder with WordNet 3.0's index.noun, data.noun and index.adj (Debian: wordnet-base).
     #[arg(long, default_value = "/usr/share/wordnet")]
     pub wordnet_dir: PathBuf,
     /// The derived lexicon. The words never guessed as objects (animals and body parts

@@ -19,8 +19,15 @@
 //!    other compound of two things is a thing of its own, kept as written ("coffee
 //!    machine" is no machine like a fax machine, a "soap bar" no bar, a "shoe box" no
 //!    shoe). One word WordNet spells as two is read as those two ("coffeemaker").
-//! 3. A WordNet reading must be an object (under artifact, food or plant, and not a
-//!    structure such as a house or stairs): "mouse" the animal and "dust" are not classes. A reading that the closed schema already knows
+//! 3. A WordNet reading must be an object (under artifact, food, plant, cleansing agent,
+//!    medicine or paper goods, and not a building or a part of one such as a room, a wall
+//!    or a door): "mouse" the animal and "dust" are not classes. A source that lists its
+//!    households' objects (the datasets, TidyBot) vouches for its names: any of their
+//!    senses may be the object one ("plunger" is a person twice, then the tool), stuff
+//!    counts (glue, bleach, ice), and a name WordNet knows only otherwise ("coin", a
+//!    possession) is kept as written. A compound's head alone is read in its two
+//!    common senses. A plural WordNet has as a word ("shoes") is read as its singular too.
+//!    A reading that the closed schema already knows
 //!    ("electric toothbrush" -> toothbrush) adds the source name as a synonym of that
 //!    class instead of a new class; so does a reading that is a room or a location.
 //! 4. Names with the same first WordNet sense are one class ("dishtowel", "dish towel",
@@ -31,8 +38,8 @@
 //! 5. ConceptNet names any concept, so its names are read warily: a place, surface or
 //!    building material is no class (a road, the ceiling, concrete); a concept outside
 //!    the household excerpt's objects ([`crate::conceptnet::CONCEPTS`]) needs WordNet's
-//!    first sense to be an object, two assertions placing it, and must not be a category
-//!    above three or more classes ("equipment").
+//!    first sense to be an object and must not be a category above three or more classes
+//!    ("equipment").
 //!
 //! Reference objects are every class (a thing next to the object is a thing), plus the
 //! closed schema's own reference objects (car). The classes' WordNet kinds, for the
@@ -55,10 +62,11 @@ const FREE_TEXT: &[&str] = &[
 ];
 
 /// Sources whose names are any concept of a crowd-sourced graph, not objects some
-/// dataset lists ("work", "call" and "copy" are placed in offices): a name becomes a
-/// class only when WordNet's first sense of it is an object and two assertions place it.
+/// dataset lists ("work" and "copy" are placed in offices): a name becomes a class only
+/// when WordNet's first sense of it is an object. One assertion placing it is enough: two
+/// were asked for until the 2026-12-17 build, which dropped 857 names, battery chargers,
+/// dishcloths, hair gel and pills among them, for every store or engine it kept out.
 const STRICT: &[&str] = &[crate::conceptnet::CONCEPTS];
-const STRICT_MIN_PLACED: usize = 2;
 /// WordNet regions that a graph's object may not be a class from: places, surfaces and
 /// building materials are artifacts a robot does not fetch (a road, a ceiling, concrete).
 const GRAPH_NOT_OBJECTS: &[&str] = &[
@@ -78,9 +86,36 @@ const CATEGORY_MEMBERS: usize = 3;
 /// Graph sources, whose objects are any artifact: `GRAPH_NOT_OBJECTS` applies to them.
 const GRAPH: &[&str] = &[crate::conceptnet::SOURCE, crate::conceptnet::CONCEPTS];
 
-/// WordNet regions that are artifacts but not things a robot fetches: buildings, rooms,
-/// stairs (structure#1).
-const NOT_OBJECTS: &[&str] = &["structure#1"];
+/// WordNet regions that are artifacts but not things a robot fetches: buildings and their
+/// parts (rooms, walls, doors, windows, floors), enclosures, shelters, shops. Other structures
+/// are things: a picture frame or a towel rack (framework), a plug, a cork or a tampon
+/// (obstruction).
+const NOT_OBJECTS: &[&str] = &[
+    "building#1",
+    "area#5",
+    "housing#1",
+    "partition#1",
+    "barrier#1",
+    "window#1",
+    "floor#2",
+    "enclosure#1",
+    "shelter#1",
+    "mound#4",
+    "tower#1",
+    "place_of_business#1",
+];
+/// Paper goods are objects though WordNet files them under paper, a material: toilet
+/// paper, tissues, notepads, cards.
+const PAPER: &str = "paper#1";
+/// Sources that list the objects of their households (datasets, TidyBot's scenarios),
+/// unlike a graph of any concepts: a name of theirs is an object by the source's word, so
+/// any of its senses may be the object one ("plunger": a person twice, then the tool), and
+/// a substance is stuff the household keeps (glue, bleach, salt).
+fn lists_objects(source: &str) -> bool {
+    !GRAPH.contains(&source) && source != "visual_genome"
+}
+/// The stuff a listed name may be: substances (glue, bleach) and solids (ice).
+const LISTED_STUFF: &[&str] = &["substance#1", "solid#1"];
 
 /// A class the vocabulary adds, with where its name came from.
 #[derive(Debug, Clone, PartialEq)]
@@ -121,28 +156,53 @@ enum Reading {
     Dropped(&'static str),
 }
 
-fn read_name(wn: &WordNet, name: &str, free_text: bool, strict: bool) -> Reading {
+/// How a source reads its names: free text (brands, adjectives), strict (a graph of any
+/// concepts), and whether it lists its households' objects ([`lists_objects`]).
+#[derive(Debug, Clone, Copy)]
+struct SourceKind {
+    free_text: bool,
+    strict: bool,
+    listed: bool,
+}
+
+fn read_name(wn: &WordNet, name: &str, kind: SourceKind) -> Reading {
+    let SourceKind {
+        free_text, strict, ..
+    } = kind;
     // "bottle of shampoo", "tube of toothpaste": people ask for the content.
     if let Some((_, content)) = name.split_once(" of ") {
         if !content.contains(" of ") {
-            return read_name(wn, content, free_text, strict);
+            return read_name(wn, content, kind);
         }
     }
     let words: Vec<&str> = name.split(' ').filter(|w| !w.is_empty()).collect();
     // "toy car", "toy hammer": a toy, kept with the toys (the parser reads them so too).
     if words.len() > 1 && clarifind_parse::KIND_MODIFIERS.contains(&words[0]) {
-        return read_name(wn, words[0], free_text, strict);
+        return read_name(wn, words[0], kind);
     }
     for start in 0..words.len() {
         let phrase = words[start..].join(" ");
-        let senses = wn.noun_senses(&phrase);
+        let senses = noun_senses(wn, &phrase);
         if senses.is_empty() {
             continue;
         }
-        // The first two senses, as the lexicon does (the first only when strict); the
-        // first object sense wins.
-        let object = |s: u64| is_object(wn, s);
-        let tried = if strict { 1 } else { 2 };
+        // The first two senses, as the lexicon does (the first only when strict), and the
+        // first object sense wins. A listed source's whole name is an object by the
+        // source's word, in any sense and as stuff too; a compound's head alone ("pad" of
+        // "mouse pad", "card" of "graphics card") is read in its common senses only, else
+        // the compound is kept as written.
+        let whole = start == 0;
+        let listed = kind.listed && whole;
+        let object = |s: u64| match (whole, listed) {
+            (true, true) => is_object(wn, s) || is_stuff(wn, s),
+            (true, false) => is_object(wn, s),
+            (false, _) => is_common_object(wn, s),
+        };
+        let tried = match (listed, strict) {
+            (true, _) => senses.len(),
+            (false, true) => 1,
+            (false, false) => 2,
+        };
         return match senses.iter().take(tried).find(|&&s| object(s)) {
             // A structured source's compound whose own words WordNet lacks: its head
             // alone ("jar", "machine") is read only when the words before it name no
@@ -152,7 +212,7 @@ fn read_name(wn: &WordNet, name: &str, free_text: bool, strict: bool) -> Reading
             Some(&s) if start > 0 && !free_text && names_an_object(wn, &words[..start]) => {
                 let modifier = words[..start].join(" ");
                 if wn.is_below(s, CONTAINER) {
-                    if let Reading::Sense(p, c) = read_name(wn, &modifier, free_text, strict) {
+                    if let Reading::Sense(p, c) = read_name(wn, &modifier, kind) {
                         if STUFF.iter().any(|k| wn.is_below(c, k)) {
                             return Reading::Sense(p, c);
                         }
@@ -161,6 +221,12 @@ fn read_name(wn: &WordNet, name: &str, free_text: bool, strict: bool) -> Reading
                 Reading::Verbatim(name.to_string())
             }
             Some(&s) => Reading::Sense(phrase, s),
+            // A listed object that WordNet knows only otherwise ("coin": a possession,
+            // "calendar", "board game": an act) is the source's thing, kept as written;
+            // unless WordNet says it is a building or a part of one.
+            None if start == 0 && kind.listed && !senses.iter().any(|&s| not_object(wn, s)) => {
+                Reading::Verbatim(name.to_string())
+            }
             None if start == 0 => Reading::Dropped("not an object in WordNet"),
             // A trailing word that is no object ("... set", "... mix"): keep the whole
             // name when the source is structured.
@@ -175,7 +241,7 @@ fn read_name(wn: &WordNet, name: &str, free_text: bool, strict: bool) -> Reading
             .filter(|&i| word.is_char_boundary(i))
             .map(|i| format!("{} {}", &word[..i], &word[i..]))
             .find(|p| !wn.noun_senses(p).is_empty());
-        if let Some(Reading::Sense(p, s)) = split.map(|p| read_name(wn, &p, free_text, strict)) {
+        if let Some(Reading::Sense(p, s)) = split.map(|p| read_name(wn, &p, kind)) {
             if p.contains(' ') {
                 return Reading::Sense(p, s);
             }
@@ -188,10 +254,48 @@ fn read_name(wn: &WordNet, name: &str, free_text: bool, strict: bool) -> Reading
     }
 }
 
-/// A WordNet sense a class may have: under artifact, food, plant, cleansing agent or
-/// medicine, and not a structure.
+/// A WordNet sense a class may have: under artifact, food, plant, cleansing agent,
+/// medicine or paper, and not a building or a part of one.
 fn is_object(wn: &WordNet, s: u64) -> bool {
-    wn.in_region(s, "class") && !NOT_OBJECTS.iter().any(|k| wn.is_below(s, k))
+    (wn.in_region(s, "class") || wn.is_below(s, PAPER)) && !not_object(wn, s)
+}
+
+/// An object in the sense of the WordNet regions the lexicon uses (no paper goods): what a
+/// compound's head alone must be.
+fn is_common_object(wn: &WordNet, s: u64) -> bool {
+    wn.in_region(s, "class") && !not_object(wn, s)
+}
+
+fn not_object(wn: &WordNet, s: u64) -> bool {
+    NOT_OBJECTS.iter().any(|k| wn.is_below(s, k))
+}
+
+/// A substance or a solid, an object when a source lists it (glue, bleach, ice).
+fn is_stuff(wn: &WordNet, s: u64) -> bool {
+    LISTED_STUFF.iter().any(|k| wn.is_below(s, k)) && !not_object(wn, s)
+}
+
+/// A phrase's noun senses, and its singular's when WordNet has the plural as a word of its
+/// own: "shoes" is first a situation ("in her shoes"), then, as "shoe", footwear.
+fn noun_senses(wn: &WordNet, phrase: &str) -> Vec<u64> {
+    let mut senses = wn.noun_senses(phrase).to_vec();
+    let (head, last) = phrase.rsplit_once(' ').unwrap_or(("", phrase));
+    for singular in [last.strip_suffix('s'), last.strip_suffix("es")]
+        .into_iter()
+        .flatten()
+    {
+        let one = if head.is_empty() {
+            singular.to_string()
+        } else {
+            format!("{head} {singular}")
+        };
+        for &s in wn.noun_senses(&one) {
+            if !senses.contains(&s) {
+                senses.push(s);
+            }
+        }
+    }
+    senses
 }
 
 /// The WordNet kind whose compounds ("honey jar", "milk carton") name their content,
@@ -209,10 +313,17 @@ const STUFF: &[&str] = &[
 /// Whether the words before a compound's head name an object ("coffee", "shower",
 /// "toothbrush"): the first WordNet sense of some final part of them, or of one of them,
 /// is one. ("heavy duty", "flat", "anti slip": no object; nor a material, "glass",
-/// "copper", "toilet paper", which WordNet files under paper: a glass lantern is a lantern,
-/// and a toilet paper hanger, alas, still a hanger.)
+/// "copper", "paper": a glass lantern is a lantern. Paper goods are things: a toilet paper
+/// hanger is no hanger.)
 fn names_an_object(wn: &WordNet, modifier: &[&str]) -> bool {
-    let first_is_object = |p: &str| wn.noun_senses(p).first().is_some_and(|&s| is_object(wn, s));
+    // Paper itself is a material ("paper box": a box), its goods are things ("toilet
+    // paper hanger").
+    let paper = wn.sense_key(PAPER).ok();
+    let first_is_object = |p: &str| {
+        wn.noun_senses(p)
+            .first()
+            .is_some_and(|&s| is_object(wn, s) && Some(s) != paper)
+    };
     (0..modifier.len())
         .any(|i| first_is_object(&modifier[i..].join(" ")) || first_is_object(modifier[i]))
 }
@@ -249,18 +360,17 @@ pub fn propose(
     // group key -> its sense, and spelling -> placed count per source.
     let mut groups: BTreeMap<String, (Option<u64>, Spellings)> = BTreeMap::new();
     for (source, names) in &b.report.unmapped_objects {
-        let free = FREE_TEXT.contains(&source.as_str());
-        let strict = STRICT.contains(&source.as_str());
+        let kind = SourceKind {
+            free_text: FREE_TEXT.contains(&source.as_str()),
+            strict: STRICT.contains(&source.as_str()),
+            listed: lists_objects(source),
+        };
         for (name, &[_, placed]) in names {
             if placed == 0 {
                 vocab.drop("never placed in a room or at a location", name);
                 continue;
             }
-            if strict && placed < STRICT_MIN_PLACED {
-                vocab.drop("a graph concept placed once", name);
-                continue;
-            }
-            let (phrase, sense) = match read_name(wn, name, free, strict) {
+            let (phrase, sense) = match read_name(wn, name, kind) {
                 Reading::Sense(p, s) => (p, Some(s)),
                 Reading::Verbatim(p) => (p, None),
                 Reading::Dropped(why) => {
@@ -447,7 +557,7 @@ pub fn open_schema(
 
 #[cfg(test)]
 mod tests {
-    use super::{read_name, Reading};
+    use super::{read_name, Reading, SourceKind};
     use clarifind_parse::wordnet::WordNet;
     use std::path::Path;
 
@@ -461,8 +571,18 @@ mod tests {
         Some(WordNet::load(dir).expect("installed WordNet loads"))
     }
 
+    /// A dataset's name (`free_text` false) or a TidyBot scenario's; both list objects.
     fn read(wn: &WordNet, name: &str, free_text: bool) -> String {
-        match read_name(wn, name, free_text, false) {
+        let kind = SourceKind {
+            free_text,
+            strict: false,
+            listed: true,
+        };
+        read_as(wn, name, kind)
+    }
+
+    fn read_as(wn: &WordNet, name: &str, kind: SourceKind) -> String {
+        match read_name(wn, name, kind) {
             Reading::Sense(p, _) => format!("sense {p}"),
             Reading::Verbatim(p) => format!("verbatim {p}"),
             Reading::Dropped(why) => format!("dropped {why}"),
@@ -498,5 +618,53 @@ mod tests {
         assert_eq!(read(&wn, "coffee machine", true), "sense machine");
         // One word, two in WordNet.
         assert_eq!(read(&wn, "coffeemaker", false), "sense coffee maker");
+    }
+
+    /// A listed object is read in whichever WordNet sense makes it one, a graph's concept
+    /// in its first; paper goods are objects, other stuff only when listed; a plural that
+    /// WordNet has as a word of its own is also read as its singular.
+    #[test]
+    fn listed_objects_are_read_in_any_sense_graph_concepts_in_their_first() {
+        let Some(wn) = wordnet() else { return };
+        let graph = SourceKind {
+            free_text: true,
+            strict: true,
+            listed: false,
+        };
+        // "plunger" and "rake" are persons first, then the tools.
+        assert_eq!(read(&wn, "plunger", false), "sense plunger");
+        assert_eq!(read(&wn, "rake", true), "sense rake");
+        assert_eq!(
+            read_as(&wn, "rake", graph),
+            "dropped not an object in WordNet"
+        );
+        // Paper goods, under paper (a material), from any source.
+        assert_eq!(read(&wn, "toilet paper", false), "sense toilet paper");
+        assert_eq!(read_as(&wn, "toilet paper", graph), "sense toilet paper");
+        // Stuff is an object when a source lists it, not when a graph names it.
+        assert_eq!(read(&wn, "glue", true), "sense glue");
+        assert_eq!(
+            read_as(&wn, "glue", graph),
+            "dropped not an object in WordNet"
+        );
+        // "shoes" is first a situation; as "shoe", footwear.
+        assert_eq!(read(&wn, "shoes", true), "sense shoes");
+        // Listed, no object sense, no building: the source's thing, as written.
+        assert_eq!(read(&wn, "coin", false), "verbatim coin");
+        assert_eq!(
+            read(&wn, "house", false),
+            "dropped not an object in WordNet"
+        );
+        // A compound's head is read in its common senses: a mouse pad is no notepad.
+        assert_eq!(read(&wn, "mouse pad", false), "verbatim mouse pad");
+        // A paper good names an object, so a toilet paper hanger is no hanger; paper
+        // itself is a material, so a paper box is a box.
+        assert_eq!(
+            read(&wn, "toilet paper hanger", false),
+            "verbatim toilet paper hanger"
+        );
+        // Structures that are things: a picture frame, a tampon (a plug).
+        assert_eq!(read(&wn, "picture frame", false), "sense picture frame");
+        assert_eq!(read(&wn, "tampons", false), "sense tampons");
     }
 }

@@ -520,17 +520,17 @@ fn real_sources_headline_counts() {
     }
     let b = run_open(&raw);
     let c = &b.report.instances;
-    assert_eq!(c["ai2thor"], 4173);
-    assert_eq!(c["housekeep"], 29154);
-    assert_eq!(c["vicomte"], 3366);
-    assert_eq!(c["tidybot"], 1139);
-    assert_eq!(c["behavior"], 5828);
-    assert_eq!(c["behavior_scenes"], 1809);
-    assert_eq!(c["conceptnet"], 4014);
-    assert_eq!(c["coco"], 752);
-    assert_eq!(c["near"], 31549);
-    assert_eq!(c["hop"], 6534);
-    assert_eq!(c["kin"], 2851);
+    assert_eq!(c["ai2thor"], 4373);
+    assert_eq!(c["housekeep"], 30553);
+    assert_eq!(c["vicomte"], 3793);
+    assert_eq!(c["tidybot"], 1190);
+    assert_eq!(c["behavior"], 6364);
+    assert_eq!(c["behavior_scenes"], 1890);
+    assert_eq!(c["conceptnet"], 5461);
+    assert_eq!(c["coco"], 765);
+    assert_eq!(c["near"], 33173);
+    assert_eq!(c["hop"], 7563);
+    assert_eq!(c["kin"], 3196);
     assert_no_leak(&b.records);
     let schema = Schema::default_schema();
     let stats = CorpusStats::from_records(&b.records);
@@ -555,6 +555,12 @@ fn real_sources_headline_counts() {
         "pillow",
         "stapler",
         "hammer",
+        // Read since the vocabulary takes a listed object's every WordNet sense, paper
+        // goods and listed stuff: toilet paper, a plunger, glue, shoes.
+        "toilet paper",
+        "plunger",
+        "glue",
+        "shoe",
     ] {
         assert!(
             with_room.contains(everyday),
@@ -850,7 +856,7 @@ fn hop_rooms_put_a_class_where_its_furniture_is() {
 /// The vocabulary on the fixtures, read through the installed WordNet: which ConceptNet
 /// names become classes.
 #[test]
-fn graph_concepts_become_classes_only_when_placed_twice_as_objects() {
+fn graph_concepts_become_classes_only_as_objects() {
     let dir = Path::new("/usr/share/wordnet");
     if !dir.join("data.noun").exists() {
         eprintln!("skipped: WordNet is not installed (apt-get install wordnet-base)");
@@ -871,9 +877,10 @@ fn graph_concepts_become_classes_only_when_placed_twice_as_objects() {
     // The excerpt's comb, placed by one ConceptNet 4 edge; a typewriter placed twice.
     assert!(added.contains(&"comb"), "{added:?}");
     assert!(added.contains(&"typewriter"), "{added:?}");
-    // One assertion is not enough for a concept outside the excerpt.
+    // A concept outside the excerpt is read by WordNet's first sense only: a rake is a
+    // libertine first (a source that lists objects may mean the tool).
     assert!(
-        dropped("a graph concept placed once", "rake"),
+        dropped("not an object in WordNet", "rake"),
         "{:?}",
         vocab.dropped
     );

@@ -21,8 +21,8 @@ pub const SHIPPED_WORDNET_PAPER: &str = include_str!("../../../data/lexicon/word
 /// paper's own parser read no word it did not know.
 pub const SHIPPED_KIN: &str = include_str!("../../../data/lexicon/wordnet-kin.tsv");
 
-/// Words never guessed as objects (animals and body parts first; see
-/// [`crate::wordnet::derive_not_objects`]), for every schema.
+/// Words never guessed as objects (animals and body parts first, adjectives that name no
+/// thing; see [`crate::wordnet::derive_not_objects`]), for every schema.
 pub const SHIPPED_NOT_OBJECTS: &str = include_str!("../../../data/lexicon/wordnet-not-objects.txt");
 
 /// The shipped kin back-off for `schema` (empty for the paper's).

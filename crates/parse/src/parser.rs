@@ -151,8 +151,8 @@ pub struct Parser {
     /// The kin back-off: a word no word list names, read as a class of its WordNet kind
     /// (`data/lexicon/wordnet-kin.tsv`), nearest first.
     kin: std::sync::Arc<std::collections::HashMap<String, Vec<(ValueId, usize)>>>,
-    /// Words never guessed as objects, by typo or vectors: animals and body parts
-    /// (`data/lexicon/wordnet-not-objects.txt`).
+    /// Words never guessed as objects, by typo or vectors: animals and body parts, and
+    /// adjectives that name no thing (`data/lexicon/wordnet-not-objects.txt`).
     not_objects: std::sync::Arc<std::collections::HashSet<String>>,
     /// The head-noun reading ([`Parser::class_headed_by`]). Like the kin back-off it comes
     /// with the WordNet word lists: the corpus readers' parser guesses nothing, so that no
@@ -373,8 +373,9 @@ impl Parser {
         found.next().is_none().then_some(first)
     }
 
-    /// Whether WordNet names an animal or a body part first by this word: then it is
-    /// never guessed as an object ("the cat" is no mouse, "parrot" no typo of carrot).
+    /// Whether WordNet names an animal or a body part first by this word, or it is an
+    /// adjective that names no thing: then it is never guessed as an object ("the cat" is
+    /// no mouse, "parrot" no typo of carrot, "old" no mother board).
     fn is_no_object(&self, word: &str) -> bool {
         self.not_objects.contains(&canon(word))
     }
@@ -913,10 +914,8 @@ mod tests {
                 })
                 .collect()
         };
-        assert_eq!(
-            read("the sponge"),
-            vec!["class=dish sponge (head noun)", "material=foam"]
-        );
+        // "sponge" is a class of its own since the vocabulary reads listed stuff.
+        assert_eq!(read("the sponge"), vec!["class=sponge"]);
         assert_eq!(
             read("a dirty rug"),
             vec![
@@ -934,12 +933,12 @@ mod tests {
         // After a word nothing reads, the head may be a compound's the schema lacks: left
         // alone, also when the word was only an adjective.
         assert_eq!(read("the yoga mat"), vec!["location=floor"]);
-        assert_eq!(read("a wet sponge"), vec!["material=foam"]);
+        assert_eq!(read("a wet rug"), vec!["location=floor"]);
         assert_eq!(
-            read("the sponge by the sink"),
+            read("the rug by the sink"),
             vec![
-                "class=dish sponge (head noun)",
-                "material=foam",
+                "class=throw rug (head noun)",
+                "location=floor",
                 "reference object=sink"
             ]
         );
@@ -949,8 +948,9 @@ mod tests {
         assert_eq!(got.features.len(), 1, "{got:?}");
     }
 
-    /// A noun that WordNet reads only as an attribute ("bleach" -> white) still names a
+    /// A noun that WordNet reads only as an attribute ("amber" -> gold) still names a
     /// thing: with no class in the description it is also read as the nearest class.
+    /// ("bleach" was the example until bleach became a class of its own.)
     #[test]
     fn a_noun_read_as_an_attribute_backs_off_to_a_class() {
         let s = Schema::default_schema();
@@ -970,27 +970,51 @@ mod tests {
             v.sort();
             v
         };
-        let plain = Parser::new(&s).parse("the bleach").unwrap();
-        assert_eq!(names(&plain), vec!["colour=white"]);
-        // In this toy space "bleach agent" is the word "bleach" itself ("agent" has no
-        // vector), so it is the nearest class.
-        let words = vec!["detergent".into(), "bleach".into(), "white".into()];
+        let plain = Parser::new(&s).parse("the amber").unwrap();
+        assert_eq!(names(&plain), vec!["colour=gold"]);
+        // In this toy space "amber" lies next to "detergent", the one class with a
+        // vector, so that is the nearest class.
+        let words = vec!["detergent".into(), "amber".into(), "gold".into()];
         let data = vec![1.0, 0.0, 0.95, 0.3, 0.0, 1.0];
         let v = crate::vectors::WordVectors::from_parts(words, 2, data);
         let p = Parser::new(&s).with_vectors(v);
         assert_eq!(
-            names(&p.parse("the bleach").unwrap()),
-            vec!["class=bleach agent (word vectors)", "colour=white"]
+            names(&p.parse("the amber").unwrap()),
+            vec!["class=detergent (word vectors)", "colour=gold"]
         );
-        // A schema word ("white") is an attribute, not a thing; and a class stays.
+        // A schema word ("gold") is an attribute, not a thing; and a class stays.
         assert_eq!(
-            names(&p.parse("the white one").unwrap()),
-            vec!["colour=white"]
+            names(&p.parse("the gold one").unwrap()),
+            vec!["colour=gold"]
         );
         assert_eq!(
-            names(&p.parse("the bleach cup").unwrap()),
-            vec!["class=cup", "colour=white"]
+            names(&p.parse("the amber cup").unwrap()),
+            vec!["class=cup", "colour=gold"]
         );
+    }
+
+    /// An adjective that names no thing is no guess at an object, however near a class
+    /// its vector lies: "the old blue one" is blue, "a wet rug" the floor; a word that is
+    /// an adjective and a thing ("orange", a fruit) is still a thing.
+    #[test]
+    fn describing_words_are_not_guessed_as_objects() {
+        let s = Schema::default_schema();
+        // In this toy space "old" and "wet" lie on "detergent", the one class with a vector.
+        let words = vec!["detergent".into(), "old".into(), "wet".into()];
+        let data = vec![1.0, 0.0, 1.0, 0.01, 0.99, 0.0];
+        let v = crate::vectors::WordVectors::from_parts(words, 2, data);
+        let p = Parser::new(&s).with_vectors(v);
+        let types = |text: &str| -> Vec<String> {
+            p.parse(text)
+                .unwrap()
+                .features
+                .iter()
+                .map(|f| s.type_name(f.feature.type_id).to_string())
+                .collect()
+        };
+        assert_eq!(types("the old blue one"), vec!["colour"]);
+        assert_eq!(types("a wet rug"), vec!["location"]);
+        assert_eq!(types("the orange"), vec!["class"]);
     }
 
     /// A common word is a word, not a typo: without vectors "paint" is one letter from

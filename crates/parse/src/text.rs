@@ -56,7 +56,22 @@ pub fn canon(tok: &str) -> String {
     if let Some(stem) = t.strip_suffix("ives") {
         return format!("{stem}ife");
     }
-    for suf in ["sses", "ches", "shes", "xes", "zes", "oes"] {
+    // "shoes", "toes", "canoes" are "shoe", "toe", "canoe" with an s, "tomatoes" and
+    // "heroes" are "tomato" and "hero" with es: both read as the form without the e (a
+    // final "oe" folds too, below), so singular and plural meet either way.
+    if let Some(stem) = t.strip_suffix("oes") {
+        return if n <= 4 {
+            format!("{stem}oe")
+        } else {
+            format!("{stem}o")
+        };
+    }
+    if n >= 4 {
+        if let Some(stem) = t.strip_suffix("oe") {
+            return format!("{stem}o");
+        }
+    }
+    for suf in ["sses", "ches", "shes", "xes", "zes"] {
         if let Some(stem) = t.strip_suffix(suf) {
             return format!("{stem}{}", &suf[..suf.len() - 2]);
         }
@@ -234,6 +249,12 @@ mod tests {
         assert_eq!(canon("couches"), "couch");
         assert_eq!(canon("batteries"), "battery");
         assert_eq!(canon("forks"), "fork");
+        assert_eq!(canon("shoes"), canon("shoe"));
+        assert_eq!(canon("canoes"), canon("canoe"));
+        assert_eq!(canon("toes"), canon("toe"));
+        assert_eq!(canon("tomatoes"), canon("tomato"));
+        assert_eq!(canon("potatoes"), "potato");
+        assert_ne!(canon("toe"), canon("to"));
         assert_eq!(canon("bus"), "bus");
         assert_eq!(canon("scissors"), canon("scissor"));
     }

@@ -1,8 +1,9 @@
 //! WordNet 3.0 noun database, read for one purpose: mapping words the schema does not list
 //! onto schema values through synonymy and hypernymy ("recliner" is an armchair is a
-//! chair; "turquoise" is a shade of blue; "stainless steel" is steel is a metal).
+//! chair; "turquoise" is a shade of blue; "stainless steel" is steel is a metal); and the
+//! list of adjectives, to tell a describing word from a thing.
 //!
-//! The files are Princeton WordNet's `index.noun` and `data.noun` (Debian's
+//! The files are Princeton WordNet's `index.noun`, `data.noun` and `index.adj` (Debian's
 //! `wordnet-base` installs them under `/usr/share/wordnet`). The format is fixed-width
 //! text documented in wndb(5); no maintained Rust crate reads it, and the reader needs only
 //! lemmas, sense order and hypernym pointers, so it is written here. The derived lexicon is
@@ -45,11 +46,14 @@ pub struct Synset {
     pub gloss: String,
 }
 
-/// The noun part of WordNet: synsets by offset and each lemma's senses, most frequent first.
+/// The noun part of WordNet: synsets by offset and each lemma's senses, most frequent first;
+/// and which words are adjectives (`index.adj`), to tell a description's "old" or "wet" from
+/// a thing.
 #[derive(Debug, Default)]
 pub struct WordNet {
     pub synsets: HashMap<u64, Synset>,
     pub senses: BTreeMap<String, Vec<u64>>,
+    pub adjectives: HashSet<String>,
 }
 
 impl WordNet {
@@ -64,7 +68,18 @@ impl WordNet {
         let mut wn = WordNet::default();
         wn.parse_data(&read("data.noun")?)?;
         wn.parse_index(&read("index.noun")?)?;
+        wn.parse_adjectives(&read("index.adj")?);
         Ok(wn)
+    }
+
+    /// The lemmas of `index.adj` (the first field of each line after the licence).
+    fn parse_adjectives(&mut self, text: &str) {
+        self.adjectives.extend(
+            text.lines()
+                .filter(|l| !l.starts_with("  ") && !l.is_empty())
+                .filter_map(|l| l.split_whitespace().next())
+                .map(str::to_string),
+        );
     }
 
     fn parse_data(&mut self, text: &str) -> Result<(), WordNetError> {
@@ -543,36 +558,56 @@ pub fn derive_kin(
     Ok(out)
 }
 
-/// One-word nouns whose first WordNet sense is an animal or a body part
-/// (`data/lexicon/wordnet-not-objects.txt`): the parser never guesses an object for them,
-/// neither as a typo of a schema word ("parrot" is not "carrot") nor by word vectors ("the
-/// cat" is no mouse). A word the schema or the derived lexicon knows is read as they say
-/// ("mouse", "chicken"); this list only stops the guesses.
+/// One-word nouns whose first WordNet sense is an animal or a body part, and adjectives
+/// that name no thing (`data/lexicon/wordnet-not-objects.txt`): the parser never guesses an
+/// object for them, neither as a typo of a schema word ("parrot" is not "carrot") nor by
+/// word vectors ("the cat" is no mouse, "the old blue one" no mother board). An adjective
+/// names no thing when neither of its two first noun senses, if it has any, is an
+/// artifact, food, plant, substance or natural object ("old": the past, "wet": wetness;
+/// but "orange" is a fruit, "plastic" a substance). A word the schema or the derived
+/// lexicon knows is read as they say ("mouse", "chicken", "dirty"); this list only stops
+/// the guesses.
 pub fn derive_not_objects(wn: &WordNet) -> Vec<String> {
-    let mut out: Vec<String> = wn
+    let plain = |lemma: &String| lemma.chars().all(char::is_alphabetic);
+    let first_kind = |senses: &[u64]| {
+        senses
+            .iter()
+            .filter_map(|s| wn.synsets.get(s))
+            .find(|x| !x.instance)
+            .map(|x| x.lexfile)
+    };
+    let animals = wn
         .senses
         .iter()
-        .filter(|(lemma, _)| lemma.chars().all(char::is_alphabetic))
-        .filter(|(_, senses)| {
+        .filter(|(lemma, _)| plain(lemma))
+        .filter(|(_, senses)| first_kind(senses).is_some_and(|k| NOT_OBJECT_LEXFILES.contains(&k)))
+        .map(|(lemma, _)| lemma.clone());
+    let descriptions = wn.adjectives.iter().filter(|a| plain(a)).filter(|a| {
+        !wn.senses.get(*a).is_some_and(|senses| {
             senses
                 .iter()
+                .take(2)
                 .filter_map(|s| wn.synsets.get(s))
-                .find(|x| !x.instance)
-                .is_some_and(|x| NOT_OBJECT_LEXFILES.contains(&x.lexfile))
+                .any(|x| THING_LEXFILES.contains(&x.lexfile))
         })
-        .map(|(lemma, _)| lemma.clone())
-        .collect();
+    });
+    let mut out: Vec<String> = animals.chain(descriptions.cloned()).collect();
     out.sort();
     out.dedup();
     out
 }
 
+/// Lexicographer files of things (wndb(5)): noun.artifact, noun.food, noun.object,
+/// noun.plant, noun.substance.
+const THING_LEXFILES: &[u8] = &[6, 13, 17, 20, 27];
+
 /// The not-objects list as shipped: one word a line.
 pub fn not_objects_to_text(words: &[String], wordnet_dir: &str) -> String {
     generated_file(
         &[
-            "One-word nouns whose first WordNet sense is an animal or a body part: the parser",
-            "never reads them as a typo of an object's name or by word vectors.",
+            "One-word nouns whose first WordNet sense is an animal or a body part, and adjectives",
+            "that name no thing: the parser never reads them as a typo of an object's name or",
+            "by word vectors.",
         ],
         wordnet_dir,
         None,
@@ -841,6 +876,7 @@ mod tests {
             syn(8, 6, "glimmet", Some(2)),
             syn(9, 18, "plonk", None),
             syn(10, 6, "plonk", Some(2)),
+            syn(11, 7, "murk", None),
         ];
         for (i, w) in ware.iter().enumerate() {
             data.push(syn(20 + i as u32, 6, w, Some(5)));
@@ -863,6 +899,7 @@ mod tests {
             idx("zorbware", &[6]),
             idx("glimmet", &[7, 8]),
             idx("plonk", &[9, 10]),
+            idx("murk", &[11]),
         ];
         for (i, w) in ware.iter().enumerate() {
             index.push(idx(w, &[20 + i as u32]));
@@ -872,6 +909,19 @@ mod tests {
         wn.parse_data(&data.join("\n")).unwrap();
         wn.parse_index(&index.join("\n")).unwrap();
         wn
+    }
+
+    /// Adjectives that name no thing are never guessed as objects: one with no noun sense
+    /// ("snorfy"), one whose noun is an attribute ("murk"); not one whose second noun sense
+    /// is an artifact ("plonk": a person, then a seat).
+    #[test]
+    fn adjectives_that_name_no_thing_are_not_objects() {
+        let mut wn = kin_wordnet();
+        wn.parse_adjectives("  1 licence line\nsnorfy a 1 0 1 0 00000001\nmurk a 1 0 1 0 00000002\nplonk a 1 0 1 0 00000003\n");
+        assert_eq!(
+            derive_not_objects(&wn),
+            vec!["glimmet".to_string(), "murk".into(), "snorfy".into()]
+        );
     }
 
     #[test]
