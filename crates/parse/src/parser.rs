@@ -373,6 +373,18 @@ impl Parser {
         found.next().is_none().then_some(first)
     }
 
+    /// A typo correction's readings, less the objects when the word is never guessed as
+    /// one: "parrot" is no carrot, but "yellowed" may still be yellow.
+    fn no_object_guessed(&self, word: &str, readings: &[Feature]) -> Vec<Feature> {
+        let object =
+            |f: &Feature| Some(f.type_id) == self.class || Some(f.type_id) == self.reference;
+        readings
+            .iter()
+            .copied()
+            .filter(|f| !(self.is_no_object(word) && object(f)))
+            .collect()
+    }
+
     /// Whether WordNet names an animal or a body part first by this word, or it is an
     /// adjective that names no thing: then it is never guessed as an object ("the cat" is
     /// no mouse, "parrot" no typo of carrot, "old" no mother board).
@@ -477,15 +489,18 @@ impl Parser {
                             },
                             content_words,
                         ));
-                    } else if let Some((_, readings)) =
-                        (self.nearest.as_ref().is_none_or(|n| !n.is_common_word(tok))
-                            && !self.is_no_object(tok))
+                    } else if let Some(readings) = self
+                        .nearest
+                        .as_ref()
+                        .is_none_or(|n| !n.is_common_word(tok))
                         .then(|| self.lexicon.correct(&canon(tok)))
                         .flatten()
+                        .map(|(_, readings)| self.no_object_guessed(tok, readings))
+                        .filter(|readings| !readings.is_empty())
                     {
                         pending.push((
                             Mention {
-                                readings: readings.to_vec(),
+                                readings,
                                 text: tok.clone(),
                                 corrected: true,
                                 last_content: false,
