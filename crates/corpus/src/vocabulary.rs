@@ -224,7 +224,7 @@ fn read_name(wn: &WordNet, name: &str, kind: SourceKind) -> Reading {
             // A listed object that WordNet knows only otherwise ("coin": a possession,
             // "calendar", "board game": an act) is the source's thing, kept as written;
             // unless WordNet says it is a building or a part of one.
-            None if start == 0 && kind.listed && !senses.iter().any(|&s| not_object(wn, s)) => {
+            None if listed && !senses.iter().any(|&s| not_object(wn, s)) => {
                 Reading::Verbatim(name.to_string())
             }
             None if start == 0 => Reading::Dropped("not an object in WordNet"),

@@ -376,13 +376,12 @@ impl Parser {
     /// A typo correction's readings, less the objects when the word is never guessed as
     /// one: "parrot" is no carrot, but "yellowed" may still be yellow.
     fn no_object_guessed(&self, word: &str, readings: &[Feature]) -> Vec<Feature> {
+        if !self.is_no_object(word) {
+            return readings.to_vec();
+        }
         let object =
             |f: &Feature| Some(f.type_id) == self.class || Some(f.type_id) == self.reference;
-        readings
-            .iter()
-            .copied()
-            .filter(|f| !(self.is_no_object(word) && object(f)))
-            .collect()
+        readings.iter().copied().filter(|f| !object(f)).collect()
     }
 
     /// Whether WordNet names an animal or a body part first by this word, or it is an
@@ -1030,6 +1029,12 @@ mod tests {
         assert_eq!(types("the old blue one"), vec!["colour"]);
         assert_eq!(types("a wet rug"), vec!["location"]);
         assert_eq!(types("the orange"), vec!["class"]);
+        // Never guessed as an object, still corrected to an attribute: "yellowed" is
+        // yellow (a typo's non-object readings stay).
+        let plain = Parser::new(&s);
+        let got = plain.parse("the yellowed alarm clock").unwrap();
+        let yellow = s.feature("colour", "yellow").unwrap();
+        assert!(got.features.iter().any(|f| f.feature == yellow), "{got:?}");
     }
 
     /// A common word is a word, not a typo: without vectors "paint" is one letter from
