@@ -16,12 +16,14 @@ rm -rf "$out"
 mkdir -p "$out"
 for m in cooccur cooccur-mean; do
   [ -f "models/$m.json" ] || continue
-  read -r combine smoothing threshold < <(python3 -c '
+  read -r combine smoothing threshold shrinkage < <(python3 -c '
 import json, sys
 c = json.load(open(sys.argv[1]))["config"]
-print(c["combine"], c["smoothing"], c["threshold"])' "models/$m.json")
+m = " ".join(f"--shrinkage {t}={v}" for t, v in c.get("shrinkage", {}).items())
+print(c["combine"], c["smoothing"], c["threshold"], m)' "models/$m.json")
+  # shellcheck disable=SC2086 # $shrinkage is zero or more `--shrinkage TYPE=M` words
   $bin train --model cooccur --corpus corpus --fit-on train --combine "$combine" \
-    --smoothing "$smoothing" --threshold "$threshold" --out "$out/$m.json" >/dev/null
+    --smoothing "$smoothing" --threshold "$threshold" $shrinkage --out "$out/$m.json" >/dev/null
 done
 # The shipped Transformer is a final fit too (docs/models.md); its training-split run ships
 # beside it as models/transformer-train.json and stands in for it here.

@@ -26,18 +26,23 @@ $bin corpus build --raw "$raw" --out corpus --seed 0
 $bin corpus stats --corpus corpus --out docs/corpus.md
 
 # The paper's Co-Occur rule (mean of per-feature frequencies) and the naive-Bayes
-# product, both with Laplace smoothing 1. Theta is then chosen on the validation split:
-# the midpoint between the mean room confidence of correct and incorrect predictions.
+# product, both with Laplace smoothing 1; the product's room queries with the m-estimate
+# of 3 pseudo-instances, chosen on the validation split (docs/models.md). Theta is then
+# chosen on the validation split: the midpoint between the mean room confidence of
+# correct and incorrect predictions.
 theta_for() { # model file -> midpoint threshold on validation
   $bin eval corpus --corpus corpus --split validation --model "$1" --json target/theta.json >/dev/null
   python3 -c 'import json; r = json.load(open("target/theta.json"))[-1]["room"]; print(round((r["confidence_correct"]["mean"] + r["confidence_incorrect"]["mean"]) / 2, 2))'
 }
 mkdir -p target
+shrinkage_for() { [ "$1" = product ] && echo "--shrinkage room=3"; true; }
 for combine in mean product; do
   out=models/cooccur.json; [ "$combine" = mean ] && out=models/cooccur-mean.json
-  $bin train --model cooccur --corpus corpus --combine $combine --smoothing 1 --out "$out"
+  # shellcheck disable=SC2046 # shrinkage_for gives zero or two words
+  $bin train --model cooccur --corpus corpus --combine $combine --smoothing 1 $(shrinkage_for $combine) --out "$out"
   theta=$(theta_for "$out")
-  $bin train --model cooccur --corpus corpus --combine $combine --smoothing 1 --threshold "$theta" --out "$out"
+  # shellcheck disable=SC2046
+  $bin train --model cooccur --corpus corpus --combine $combine --smoothing 1 $(shrinkage_for $combine) --threshold "$theta" --out "$out"
   echo "$combine: theta $theta"
 done
 
@@ -59,8 +64,9 @@ cp target/heldout/ensemble.json models/ensemble.json
 for combine in mean product; do
   out=models/cooccur.json; [ "$combine" = mean ] && out=models/cooccur-mean.json
   theta=$(python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["config"]["threshold"])' "$out")
+  # shellcheck disable=SC2046
   $bin train --model cooccur --corpus corpus --fit-on all --combine $combine --smoothing 1 \
-    --threshold "$theta" --out "$out" >/dev/null
+    $(shrinkage_for $combine) --threshold "$theta" --out "$out" >/dev/null
 done
 scripts/results.sh
 echo "regenerated corpus/, models/cooccur*.json, docs/corpus.md, docs/results.md"

@@ -52,7 +52,7 @@ class AgainstTheServer(unittest.TestCase):
         self.assertIsNotNone(q)
         self.assertTrue(q.text.endswith("?"))
         with self.assertRaises(AnswerNotUnderstood) as e:
-            s.answer("a purple banana")
+            s.answer("zzzq xqq")  # words, not a colour: any question may come first
         self.assertEqual(e.exception.accepted, q.choices)
         self.assertEqual(s.question, q, "an answer that fits nothing changes nothing")
         turns = 0

@@ -277,6 +277,7 @@ fn run_leave_out(a: &CorpusArgs) -> Result<()> {
         combine: Combine::Product,
         smoothing: 1.0,
         threshold: 0.65,
+        shrinkage: Default::default(),
     };
     let train = |keep: &dyn Fn(&clarifind_core::corpus::Instance) -> bool| {
         let t: Vec<_> = instances

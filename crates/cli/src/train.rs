@@ -45,6 +45,12 @@ pub struct TrainArgs {
     /// Co-Occur: additive smoothing.
     #[arg(long, default_value_t = 1.0)]
     pub smoothing: f64,
+    /// Co-Occur product, `TYPE=M` (repeatable; e.g. `room=3`): for queries of TYPE,
+    /// estimate P(feature | value) among the value's instances that state the feature's
+    /// type, shrunk toward the feature's overall frequency with M pseudo-instances (the
+    /// m-estimate). A type not named keeps plain Laplace smoothing.
+    #[arg(long, value_parser = parse_shrinkage)]
+    pub shrinkage: Vec<(String, f64)>,
     /// Confidence threshold stored with the model. Neural models: default is chosen on the
     /// validation split (midpoint of the mean room confidence of correct and incorrect
     /// predictions, the paper's confidence analysis).
@@ -158,6 +164,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
             CombineArg::Product => Combine::Product,
         },
         smoothing: args.smoothing,
+        shrinkage: args.shrinkage.iter().cloned().collect(),
         fit_on: match args.fit_on {
             FitOn::Train => LibFitOn::Train,
             FitOn::All => LibFitOn::All,
@@ -251,4 +258,19 @@ pub fn run(args: TrainArgs) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// `TYPE=M` for `--shrinkage`.
+fn parse_shrinkage(text: &str) -> std::result::Result<(String, f64), String> {
+    let (query, m) = text
+        .split_once('=')
+        .ok_or_else(|| format!("'{text}' is not TYPE=M (e.g. room=3)"))?;
+    let m: f64 = m
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{}' in '{text}' is not a number", m.trim()))?;
+    if !(m.is_finite() && m > 0.0) {
+        return Err(format!("the shrinkage in '{text}' must be positive"));
+    }
+    Ok((query.trim().to_string(), m))
 }

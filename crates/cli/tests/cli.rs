@@ -208,6 +208,43 @@ fn bad_input_gives_clear_errors() {
         "",
         "threshold must lie in [0, 1]",
     );
+    // The m-estimate names a query type of the schema, with a positive count.
+    let corpus = root().join("fixtures/tiny-corpus.jsonl");
+    let corpus = corpus.to_str().unwrap();
+    let out = tmp("bad-shrinkage").join("m.json");
+    let out = out.to_str().unwrap();
+    let train = |shrinkage: &'static str| {
+        [
+            "train",
+            "--model",
+            "cooccur",
+            "--combine",
+            "product",
+            "--corpus",
+            corpus,
+            "--out",
+            out,
+            "--shrinkage",
+            shrinkage,
+        ]
+    };
+    fails_with(
+        &train("rooom=3"),
+        "",
+        "shrinkage names 'rooom', which is not a type of the schema",
+    );
+    // Malformed values are argument errors (clap's exit status 2, with the usage line).
+    for (shrinkage, needle) in [
+        ("room", "'room' is not TYPE=M (e.g. room=3)"),
+        ("room=-1", "must be positive"),
+        ("room=lots", "'lots' in 'room=lots' is not a number"),
+    ] {
+        let o = run_with_stdin(&train(shrinkage), "");
+        let (_, err) = text(&o);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains(needle), "stderr lacks '{needle}': {err}");
+        assert!(err.contains("--shrinkage"), "{err}");
+    }
 }
 
 #[test]
@@ -270,6 +307,15 @@ fn shipped_model_is_rebuilt_from_the_shipped_corpus() {
     let shipped = std::fs::read(root().join("models/cooccur.json")).unwrap();
     let meta: serde_json::Value = serde_json::from_slice(&shipped).unwrap();
     let theta = meta["config"]["threshold"].as_f64().unwrap().to_string();
+    // The m-estimate per query type, as `--shrinkage TYPE=M` (room=3 when shipped).
+    let shrinkage: Vec<String> = meta["config"]["shrinkage"]
+        .as_object()
+        .map(|m| {
+            m.iter()
+                .flat_map(|(t, v)| ["--shrinkage".to_string(), format!("{t}={v}")])
+                .collect()
+        })
+        .unwrap_or_default();
     let o = bin()
         .current_dir(root())
         .args([
@@ -286,8 +332,9 @@ fn shipped_model_is_rebuilt_from_the_shipped_corpus() {
             "1",
             "--threshold",
             &theta,
-            "--out",
         ])
+        .args(&shrinkage)
+        .arg("--out")
         .arg(&out)
         .output()
         .unwrap();

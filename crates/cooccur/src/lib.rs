@@ -13,6 +13,16 @@
 //!   some value of Q. Features never seen with Q carry no information and are skipped.
 //! * `product` (naive Bayes, not in the paper): P(r | E) ∝ P(r) Π_i P(f_i | r), with
 //!   P(f_i | r) = (N(f_i, r) + α) / (N(r) + α|T(f_i)|).
+//! * `product` with `shrinkage` m (the m-estimate): P(f_i | r) is counted among the
+//!   instances of r that state some value of f_i's type T, and shrunk toward f_i's
+//!   frequency over all of Q's values with m pseudo-instances:
+//!   P(f_i | r) = (N(f_i, r) + m p(f_i)) / (N(T, r) + m), p(f_i) = (N(f_i, Q) + α) /
+//!   (N(T, Q) + α|T|). Why: the corpus merges sources that state different types. Only one
+//!   small source states colours together with rooms, only it and AI2-THOR (four room
+//!   types) materials; with N(r) as the denominator "plastic" counts as evidence against
+//!   every room those sources lack (a garage, an office: a factor of 40 against a living
+//!   room). With the m-estimate, a room whose instances never state the type is neutral
+//!   about that type's values, and a room with few such instances is nearly so.
 //!
 //! With no usable feature both fall back to the smoothed marginal P(r). α is additive
 //! (Laplace) smoothing, 1.0 by default in units of instance weight.
@@ -20,11 +30,14 @@
 use clarifind_core::corpus::Instance;
 use clarifind_core::{Distribution, Evidence, KnowledgeError, KnowledgeModel, Schema, TypeId};
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 use std::path::Path;
 
 pub const FORMAT: &str = "clarifind-cooccur";
-/// Version 2 stores the pair counts sparsely (version 1's dense table is still read).
-pub const VERSION: u32 = 2;
+/// Version 2 stores the pair counts sparsely (version 1's dense table is still read);
+/// version 3 may carry the m-estimate (`shrinkage`), which a reader of version 2 would
+/// ignore and so predict otherwise than the file's trainer measured.
+pub const VERSION: u32 = 3;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
@@ -41,6 +54,11 @@ pub struct CooccurConfig {
     pub smoothing: f64,
     /// Confidence threshold theta suggested for this model.
     pub threshold: f64,
+    /// Product only: the m-estimate's pseudo-instances per query type name (see the module
+    /// docs), e.g. `room = 3`. A query type not named here keeps the plain Laplace rule, as
+    /// did every model file before it.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub shrinkage: BTreeMap<String, f64>,
 }
 
 impl Default for CooccurConfig {
@@ -49,6 +67,7 @@ impl Default for CooccurConfig {
             combine: Combine::Mean,
             smoothing: 1.0,
             threshold: 0.65,
+            shrinkage: BTreeMap::new(),
         }
     }
 }
@@ -65,6 +84,28 @@ pub enum CooccurError {
     Corrupt { path: String, message: String },
     #[error("smoothing must be finite and non-negative, got {0}")]
     BadSmoothing(f64),
+    #[error("shrinkage for '{query}' must be finite and positive, got {value}")]
+    BadShrinkage { query: String, value: f64 },
+    #[error("shrinkage names '{0}', which is not a type of the schema")]
+    UnknownShrinkageType(String),
+}
+
+fn check_config(config: &CooccurConfig, schema: &Schema) -> Result<(), CooccurError> {
+    if !(config.smoothing.is_finite() && config.smoothing >= 0.0) {
+        return Err(CooccurError::BadSmoothing(config.smoothing));
+    }
+    for (query, &value) in &config.shrinkage {
+        if schema.type_id(query).is_none() {
+            return Err(CooccurError::UnknownShrinkageType(query.clone()));
+        }
+        if !(value.is_finite() && value > 0.0) {
+            return Err(CooccurError::BadShrinkage {
+                query: query.clone(),
+                value,
+            });
+        }
+    }
+    Ok(())
 }
 
 /// What gets written to disk.
@@ -98,7 +139,25 @@ pub struct CooccurModel {
     n: usize,
     marginal: Vec<f64>,
     pairs: Vec<f64>,
+    /// N(T, v) = Σ_{u ∈ T} N(u, v), row-major over (type, flat value): how much of v's
+    /// weight states some value of type T. Derived from `pairs`, never stored.
+    type_totals: Vec<f64>,
     provenance: serde_json::Value,
+}
+
+/// N(T, v) for every type T and flat value v (see `CooccurModel::type_totals`).
+fn type_totals(schema: &Schema, offsets: &[usize], n: usize, pairs: &[f64]) -> Vec<f64> {
+    let mut out = vec![0.0; schema.types().len() * n];
+    for (t, &o) in offsets.iter().enumerate().take(schema.types().len()) {
+        let k = schema.num_values(TypeId(t));
+        for u in o..o + k {
+            let row = &pairs[u * n..(u + 1) * n];
+            for (v, &c) in row.iter().enumerate() {
+                out[t * n + v] += c;
+            }
+        }
+    }
+    out
 }
 
 impl CooccurModel {
@@ -108,9 +167,7 @@ impl CooccurModel {
         instances: &[Instance],
         config: CooccurConfig,
     ) -> Result<Self, CooccurError> {
-        if !(config.smoothing.is_finite() && config.smoothing >= 0.0) {
-            return Err(CooccurError::BadSmoothing(config.smoothing));
-        }
+        check_config(&config, &schema)?;
         let offsets = schema.value_offsets();
         let n = schema.total_values();
         let mut marginal = vec![0.0; n];
@@ -131,6 +188,7 @@ impl CooccurModel {
             }
         }
         Ok(Self {
+            type_totals: type_totals(&schema, &offsets, n, &pairs),
             schema,
             config,
             offsets,
@@ -150,8 +208,10 @@ impl CooccurModel {
         &self.config
     }
 
-    pub fn set_config(&mut self, config: CooccurConfig) {
+    pub fn set_config(&mut self, config: CooccurConfig) -> Result<(), CooccurError> {
+        check_config(&config, &self.schema)?;
         self.config = config;
+        Ok(())
     }
 
     pub fn provenance(&self) -> &serde_json::Value {
@@ -246,11 +306,11 @@ impl CooccurModel {
         {
             return Err(corrupt("counts must be finite and non-negative".into()));
         }
-        if !(file.config.smoothing.is_finite() && file.config.smoothing >= 0.0) {
-            return Err(CooccurError::BadSmoothing(file.config.smoothing));
-        }
+        check_config(&file.config, &schema)?;
+        let offsets = schema.value_offsets();
         Ok(Self {
-            offsets: schema.value_offsets(),
+            type_totals: type_totals(&schema, &offsets, n, &pairs),
+            offsets,
             schema,
             config: file.config,
             n,
@@ -324,16 +384,32 @@ impl CooccurModel {
                 }
             }
             Combine::Product => {
+                let shrinkage = self
+                    .config
+                    .shrinkage
+                    .get(&self.schema.types()[query.0].name)
+                    .copied();
                 // Log space: dozens of features would underflow a plain product.
                 let mut log = prior.iter().map(|p| p.ln()).collect::<Vec<_>>();
                 for (&f, feat) in features
                     .iter()
                     .zip(evidence.features().filter(|f| f.type_id != query))
                 {
-                    if self.with_type(f, query) <= 0.0 {
+                    let seen = self.with_type(f, query);
+                    if seen <= 0.0 {
                         continue;
                     }
                     let kt = self.schema.num_values(feat.type_id) as f64;
+                    if let Some(m) = shrinkage {
+                        let totals = &self.type_totals[feat.type_id.0 * self.n..];
+                        let stated: f64 = (o..o + k).map(|r| totals[r]).sum();
+                        let p_f = (seen + alpha) / (stated + alpha * kt);
+                        for (j, l) in log.iter_mut().enumerate() {
+                            let r = o + j;
+                            *l += ((self.pair(f, r) + m * p_f) / (totals[r] + m)).ln();
+                        }
+                        continue;
+                    }
                     for (j, l) in log.iter_mut().enumerate() {
                         let r = o + j;
                         let denom = self.marginal[r] + alpha * kt;
@@ -508,6 +584,66 @@ mod tests {
     }
 
     #[test]
+    fn product_m_estimate_by_hand() {
+        let (s, i) = fixture();
+        let cfg = CooccurConfig {
+            smoothing: 0.0,
+            combine: Combine::Product,
+            shrinkage: BTreeMap::from([("room".to_string(), 2.0)]),
+            ..Default::default()
+        };
+        let m = CooccurModel::build(s.clone(), &i, cfg.clone()).unwrap();
+        let e = Evidence::from_features([
+            s.feature("class", "book").unwrap(),
+            s.feature("colour", "white").unwrap(),
+        ]);
+        let d = m.distribution(&e, s.room()).unwrap();
+        // Prior N(r)/8: kitchen 3, dining 1, office 2, bedroom 2. book: p = 4/8 over the 8
+        // class-stating weight; P(book | r) = (N(book, r) + 2·0.5) / (N(class, r) + 2):
+        // kitchen 1/5, dining 1/3, office 3/4, bedroom 3/4. white: only bedroom states a
+        // colour, so p = 2/2 and P(white | r) = 1 everywhere (office (0+2)/(0+2), bedroom
+        // (2+2)/(2+2)): a colour no other room's instances state is no evidence against
+        // them. Scores 0.075, 0.041667, 0.1875, 0.1875 (sum 0.491667).
+        let p = |room: &str| d.prob(s.value_id(s.room(), room).unwrap());
+        let total = 0.075 + 1.0 / 24.0 + 0.1875 + 0.1875;
+        assert!((p("office") - 0.1875 / total).abs() < 1e-12);
+        assert!((p("bedroom") - 0.1875 / total).abs() < 1e-12);
+        assert!((p("kitchen") - 0.075 / total).abs() < 1e-12);
+        assert!((p("dining room") - (1.0 / 24.0) / total).abs() < 1e-12);
+        // A query type not named keeps the Laplace rule, and the setting survives a file.
+        let plain = CooccurModel::build(
+            s.clone(),
+            &i,
+            CooccurConfig {
+                shrinkage: BTreeMap::new(),
+                ..cfg.clone()
+            },
+        )
+        .unwrap();
+        assert_eq!(
+            m.distribution(&e, s.location()).unwrap(),
+            plain.distribution(&e, s.location()).unwrap()
+        );
+        let dir = std::env::temp_dir().join(format!("clarifind-m-est-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        m.save(&dir.join("m.json")).unwrap();
+        let back = CooccurModel::load(&dir.join("m.json")).unwrap();
+        assert_eq!(back.config(), &cfg);
+        assert_eq!(back.distribution(&e, s.room()).unwrap(), d);
+        // Only the schema's types may be named, with a positive count.
+        for (query, value) in [("rooom", 2.0), ("room", 0.0), ("room", f64::NAN)] {
+            let bad = CooccurConfig {
+                shrinkage: BTreeMap::from([(query.to_string(), value)]),
+                ..cfg.clone()
+            };
+            assert!(
+                CooccurModel::build(s.clone(), &i, bad).is_err(),
+                "{query}={value}"
+            );
+        }
+    }
+
+    #[test]
     fn save_load_round_trip_and_corruption() {
         let (s, i) = fixture();
         let m = CooccurModel::build(s.clone(), &i, CooccurConfig::default()).unwrap();
@@ -545,13 +681,19 @@ mod properties {
     use clarifind_core::{Feature, ValueId};
     use proptest::prelude::*;
 
-    fn model(combine: Combine) -> CooccurModel {
+    fn model(combine: Combine, shrunk: bool) -> CooccurModel {
         let s = Schema::default_schema();
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("../../fixtures/tiny-corpus.jsonl");
         let instances = clarifind_core::corpus::read_instances(&path, &s).unwrap();
+        let shrinkage = if shrunk {
+            BTreeMap::from([("room".to_string(), 3.0), ("location".to_string(), 0.5)])
+        } else {
+            BTreeMap::new()
+        };
         let cfg = CooccurConfig {
             combine,
+            shrinkage,
             ..Default::default()
         };
         CooccurModel::build(s, &instances, cfg).unwrap()
@@ -564,8 +706,9 @@ mod properties {
         fn batch_equals_one_by_one(
             picks in proptest::collection::vec(proptest::collection::vec((0usize..8, 0usize..49), 0..5), 1..6),
             product in any::<bool>(),
+            shrunk in any::<bool>(),
         ) {
-            let m = model(if product { Combine::Product } else { Combine::Mean });
+            let m = model(if product { Combine::Product } else { Combine::Mean }, shrunk);
             let s = m.schema().clone();
             let batch: Vec<Evidence> = picks
                 .iter()

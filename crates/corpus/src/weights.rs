@@ -193,6 +193,7 @@ pub fn cross_source_scores(
         combine: Combine::Product,
         smoothing: 1.0,
         threshold: 0.65,
+        shrinkage: Default::default(),
     };
     let mut scores = BTreeMap::new();
     for (source, val) in &judged {

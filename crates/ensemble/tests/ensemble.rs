@@ -15,6 +15,7 @@ fn cooccur(schema: &Schema, combine: Combine) -> Arc<dyn KnowledgeModel> {
         combine,
         smoothing: 1.0,
         threshold: 0.6,
+        shrinkage: Default::default(),
     };
     Arc::new(CooccurModel::build(schema.clone(), &inst, config).unwrap())
 }

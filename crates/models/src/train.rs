@@ -40,6 +40,9 @@ pub struct TrainRequest {
     /// which splits are counted.
     pub combine: Combine,
     pub smoothing: f64,
+    /// Co-Occur product: the m-estimate's pseudo-instances per query type name (a type
+    /// not named: plain Laplace).
+    pub shrinkage: std::collections::BTreeMap<String, f64>,
     pub fit_on: FitOn,
     /// Neural: overrides of the training defaults (the network's own learning rate).
     pub epochs: Option<usize>,
@@ -69,6 +72,7 @@ impl TrainRequest {
             threshold: None,
             combine: Combine::Mean,
             smoothing: 1.0,
+            shrinkage: Default::default(),
             fit_on: FitOn::Train,
             epochs: None,
             learning_rate: None,
@@ -210,6 +214,7 @@ fn train_cooccur(
         combine: request.combine,
         smoothing: request.smoothing,
         threshold: request.threshold.unwrap_or(0.65),
+        shrinkage: request.shrinkage.clone(),
     };
     let model =
         CooccurModel::build(request.schema.clone(), &counted, config)?.with_provenance(json!({

@@ -26,7 +26,7 @@ use candle_core::{DType, Device, Module, Tensor, Var, D};
 use candle_nn::{embedding, linear, Embedding, Linear, VarBuilder, VarMap};
 use clarifind_core::corpus::Instance;
 use clarifind_core::{
-    Distribution, Evidence, Feature, KnowledgeError, KnowledgeModel, Schema, TypeId,
+    Distribution, Evidence, Feature, KnowledgeError, KnowledgeModel, Schema, TypeId, ValueId,
 };
 use rand::rngs::StdRng;
 use serde::{Deserialize, Serialize};
@@ -45,6 +45,17 @@ pub struct TransformerConfig {
     /// evidence only); files written before this option read as 0.
     #[serde(default)]
     pub sparse_views: usize,
+    /// Types (by name) that a sparse view of an instance lacking them may state anyway,
+    /// each with probability 1/2, drawn from the training instances' distribution of that
+    /// type for the instance's class. Why: the corpus's sources state colours and
+    /// materials per class (ViComTe) apart from rooms, and only AI2-THOR (four room types)
+    /// and TidyBot state them with a room. Trained on the instances as they are, a colour
+    /// in the evidence tells the network which source an instance came from, and "the blue
+    /// chair" is kept out of a garage; people describe colours and materials wherever the
+    /// thing is. Off by default: `["colour", "material"]` lost on validation
+    /// (docs/models.md). Files written before this option read as none.
+    #[serde(default)]
+    pub impute_from_class: Vec<String>,
 }
 
 impl Default for TransformerConfig {
@@ -58,6 +69,7 @@ impl Default for TransformerConfig {
             dropout: 0.1,
             label_smoothing: 0.1,
             sparse_views: 1,
+            impute_from_class: Vec::new(),
         }
     }
 }
@@ -74,6 +86,100 @@ pub fn sparse_view(known: &[Feature], class: Option<TypeId>, rng: &mut StdRng) -
     keep.extend(rest.into_iter().take(k));
     keep.sort();
     keep
+}
+
+/// Per class, the weighted values of the imputed types that the training instances
+/// state with it (`TransformerConfig::impute_from_class`).
+pub struct ClassAttributes {
+    class: Option<TypeId>,
+    /// (class value, type) → its values with their summed instance weight.
+    table: std::collections::HashMap<(ValueId, TypeId), Vec<(ValueId, f64)>>,
+    /// The imputed types, in the order they are tried.
+    types: Vec<TypeId>,
+}
+
+impl ClassAttributes {
+    /// Counts `types` (names; `Transformer::new` refuses those the schema lacks, and
+    /// the class) per class over `instances`.
+    pub fn count(
+        schema: &Schema,
+        class: Option<TypeId>,
+        types: &[String],
+        instances: &[&Instance],
+    ) -> Self {
+        let mut types: Vec<TypeId> = types
+            .iter()
+            .filter_map(|t| schema.type_id(t))
+            .filter(|&t| Some(t) != class)
+            .collect();
+        types.sort();
+        types.dedup();
+        let mut table: std::collections::HashMap<(ValueId, TypeId), Vec<(ValueId, f64)>> =
+            Default::default();
+        for inst in instances {
+            let classes = inst.features.iter().filter(|f| Some(f.type_id) == class);
+            for c in classes {
+                for f in inst.features.iter().filter(|f| types.contains(&f.type_id)) {
+                    let row = table.entry((c.value, f.type_id)).or_default();
+                    match row.iter_mut().find(|(v, _)| *v == f.value) {
+                        Some((_, w)) => *w += inst.weight,
+                        None => row.push((f.value, inst.weight)),
+                    }
+                }
+            }
+        }
+        // A stable order, so that draws do not depend on the instances' order.
+        for row in table.values_mut() {
+            row.sort_by_key(|(v, _)| *v);
+        }
+        Self {
+            class,
+            table,
+            types,
+        }
+    }
+
+    /// Adds to `view`, for each imputed type that `features` (the instance) does not state
+    /// and that is not `hidden`, with probability 1/2, one value drawn from the class's
+    /// distribution of that type.
+    pub fn add_to(
+        &self,
+        view: &mut Vec<Feature>,
+        features: &[Feature],
+        hidden: &[TypeId],
+        rng: &mut StdRng,
+    ) {
+        use rand::Rng;
+        let Some(c) = features.iter().find(|f| Some(f.type_id) == self.class) else {
+            return;
+        };
+        if !view.contains(c) {
+            return;
+        }
+        for &t in &self.types {
+            if hidden.contains(&t) || features.iter().any(|f| f.type_id == t) {
+                continue;
+            }
+            let Some(row) = self.table.get(&(c.value, t)) else {
+                continue;
+            };
+            if !rng.gen_bool(0.5) {
+                continue;
+            }
+            let total: f64 = row.iter().map(|(_, w)| w).sum();
+            let mut pick = rng.gen_range(0.0..1.0) * total;
+            let mut chosen = row[row.len() - 1].0;
+            for &(v, w) in row {
+                if pick < w {
+                    chosen = v;
+                    break;
+                }
+                pick -= w;
+            }
+            view.push(Feature::new(t, chosen));
+        }
+        view.sort();
+    }
 }
 
 struct EncoderLayer {
@@ -169,6 +275,24 @@ impl Transformer {
             return Err(crate::NeuralError::Training(format!(
                 "d_model {} is not a multiple of heads {}",
                 config.d_model, config.heads
+            )));
+        }
+        let class = schema.type_id("class");
+        if let Some(t) = config
+            .impute_from_class
+            .iter()
+            .find(|t| schema.type_id(t).is_none() || schema.type_id(t) == class)
+        {
+            return Err(crate::NeuralError::Training(format!(
+                "impute_from_class names '{t}', which is not an attribute type of the schema \
+                 (one of: {})",
+                schema
+                    .types()
+                    .iter()
+                    .filter(|x| schema.type_id(&x.name) != class)
+                    .map(|x| x.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
             )));
         }
         let device = Device::Cpu;
@@ -346,6 +470,7 @@ impl Network for Transformer {
         use rand::SeedableRng;
         let s = &self.schema;
         let class = s.type_id("class");
+        let imputed = ClassAttributes::count(s, class, &self.config.impute_from_class, instances);
         let mut out = Vec::new();
         // Seeded per instance position, so the views do not depend on batch order.
         for (i, inst) in instances.iter().enumerate() {
@@ -376,7 +501,8 @@ impl Network for Transformer {
                 let mut sorted = known.clone();
                 sorted.sort();
                 for _ in 0..self.config.sparse_views {
-                    let view = sparse_view(&known, class, &mut rng);
+                    let mut view = sparse_view(&known, class, &mut rng);
+                    imputed.add_to(&mut view, &inst.features, &hidden, &mut rng);
                     if view != sorted {
                         out.push(MaskedExample {
                             known: view,

@@ -407,23 +407,32 @@ fn resumed_training_equals_uninterrupted_training() {
     );
 }
 
-/// Sparse views: besides each full masked example, copies that keep the class and 0 to 3
-/// of the other known features, as people describe; deterministic; none without the option.
-#[test]
-fn sparse_views_add_class_led_subsets() {
-    use clarifind_neural::transformer::{Transformer, TransformerConfig};
-    let s = schema();
-    let corpus = forced_corpus(&s);
-    let refs: Vec<&Instance> = corpus.iter().collect();
-    let cfg = |views: usize| TransformerConfig {
+/// A Transformer small enough that only its examples matter.
+fn tiny_transformer(
+    sparse_views: usize,
+    impute_from_class: Vec<String>,
+) -> clarifind_neural::transformer::TransformerConfig {
+    clarifind_neural::transformer::TransformerConfig {
         d_model: 8,
         heads: 2,
         layers: 1,
         feed_forward: 8,
         dropout: 0.0,
         label_smoothing: 0.0,
-        sparse_views: views,
-    };
+        sparse_views,
+        impute_from_class,
+    }
+}
+
+/// Sparse views: besides each full masked example, copies that keep the class and 0 to 3
+/// of the other known features, as people describe; deterministic; none without the option.
+#[test]
+fn sparse_views_add_class_led_subsets() {
+    use clarifind_neural::transformer::Transformer;
+    let s = schema();
+    let corpus = forced_corpus(&s);
+    let refs: Vec<&Instance> = corpus.iter().collect();
+    let cfg = |views: usize| tiny_transformer(views, Vec::new());
     let plain = Transformer::new(&s, cfg(0), 0.5).unwrap().examples(&refs);
     let sparse = Transformer::new(&s, cfg(1), 0.5).unwrap().examples(&refs);
     let again = Transformer::new(&s, cfg(1), 0.5).unwrap().examples(&refs);
@@ -450,4 +459,84 @@ fn sparse_views_add_class_led_subsets() {
         }
         assert!(e.known.iter().filter(|f| f.type_id != class).count() <= 3);
     }
+}
+
+/// Imputed attributes: a sparse view of an instance that states no colour may state one
+/// drawn from its class's colours in the corpus (about half the time), never one of a
+/// type the instance states or the query hides, never without the class; the training
+/// examples then hold colour and material together, which no instance of this corpus does.
+#[test]
+fn sparse_views_impute_colour_and_material_from_the_class() {
+    use clarifind_neural::transformer::{ClassAttributes, Transformer};
+    use rand::SeedableRng;
+    let s = schema();
+    let corpus = forced_corpus(&s);
+    let refs: Vec<&Instance> = corpus.iter().collect();
+    let class = s.type_id("class");
+    let colour = s.type_id("colour").unwrap();
+    let material = s.type_id("material").unwrap();
+    let names = vec!["colour".to_string(), "material".to_string()];
+    let table = ClassAttributes::count(&s, class, &names, &refs);
+    let f = |t: &str, v: &str| s.feature(t, v).unwrap();
+    // The toothbrush that states its material and no colour, asked for its room.
+    let instance = &corpus[0].features;
+    let hidden = [s.room(), s.location()];
+    let mut added = 0;
+    for seed in 0..200 {
+        let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+        let mut view = vec![f("class", "toothbrush")];
+        table.add_to(&mut view, instance, &hidden, &mut rng);
+        assert!(view.iter().all(|x| x.type_id != material), "{view:?}");
+        if let Some(c) = view.iter().find(|x| x.type_id == colour) {
+            assert_eq!(*c, f("colour", "blue"), "the toothbrush's only colour");
+            added += 1;
+        }
+        // Without the class in the view, or with colour hidden, nothing is added.
+        let mut bare = vec![f("material", "plastic")];
+        table.add_to(&mut bare, instance, &hidden, &mut rng);
+        assert_eq!(bare, vec![f("material", "plastic")]);
+        let mut view = vec![f("class", "toothbrush")];
+        table.add_to(&mut view, instance, &[colour], &mut rng);
+        assert_eq!(view, vec![f("class", "toothbrush")]);
+    }
+    assert!((60..=140).contains(&added), "added {added} of 200");
+
+    let cfg = |impute: Vec<String>| tiny_transformer(1, impute);
+    let both = |examples: &[clarifind_neural::transformer::MaskedExample]| {
+        examples
+            .iter()
+            .filter(|e| {
+                e.known.iter().any(|x| x.type_id == colour)
+                    && e.known.iter().any(|x| x.type_id == material)
+            })
+            .count()
+    };
+    let plain = Transformer::new(&s, cfg(Vec::new()), 0.5)
+        .unwrap()
+        .examples(&refs);
+    let imputed = Transformer::new(&s, cfg(names.clone()), 0.5)
+        .unwrap()
+        .examples(&refs);
+    let again = Transformer::new(&s, cfg(names), 0.5)
+        .unwrap()
+        .examples(&refs);
+    assert_eq!(both(&plain), 0);
+    assert!(both(&imputed) > 0);
+    // A misspelt type, or the class itself, is refused by name, not ignored.
+    for bad in ["colur", "class"] {
+        let err = Transformer::new(&s, cfg(vec![bad.to_string()]), 0.5)
+            .err()
+            .expect("refused")
+            .to_string();
+        assert!(
+            err.contains(&format!("impute_from_class names '{bad}'")),
+            "{err}"
+        );
+    }
+    let key = |e: &clarifind_neural::transformer::MaskedExample| (e.known.clone(), e.query);
+    assert_eq!(
+        imputed.iter().map(key).collect::<Vec<_>>(),
+        again.iter().map(key).collect::<Vec<_>>(),
+        "the same draws every time"
+    );
 }

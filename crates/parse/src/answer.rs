@@ -8,13 +8,18 @@ use clarifind_core::{Answer, Schema, TypeId, ValueId};
 pub enum AnswerError {
     #[error("the answer is empty; type a value, or \"don't know\"")]
     Empty,
-    #[error("'{text}' is not a {type_name}; expected one of: {expected}, or \"don't know\"")]
+    #[error("'{text}' is not a {type_name}; expected {expected}, or \"don't know\"")]
     NoValue {
         text: String,
         type_name: String,
         expected: String,
     },
 }
+
+/// Types with at most this many values list them all when an answer fits none.
+const LISTED_VALUES: usize = 24;
+/// How many of a larger type's values the error names as examples.
+const EXAMPLE_VALUES: usize = 6;
 
 const UNKNOWN: &[&str] = &[
     "none",
@@ -92,15 +97,22 @@ pub fn parse_answer(
     }
     if values.is_empty() {
         let ft = schema.feature_type(t);
+        let names: Vec<&str> = ft.values.iter().map(|v| v.name.as_str()).collect();
+        // A type with hundreds of values (class, reference object) is named by count and a
+        // few examples: the whole list would bury the prompt.
+        let expected = if names.len() <= LISTED_VALUES {
+            format!("one of: {}", names.join(", "))
+        } else {
+            format!(
+                "any of its {} names (e.g. {})",
+                names.len(),
+                names[..EXAMPLE_VALUES].join(", ")
+            )
+        };
         return Err(AnswerError::NoValue {
             text: text.trim().to_string(),
             type_name: ft.name.clone(),
-            expected: ft
-                .values
-                .iter()
-                .map(|v| v.name.as_str())
-                .collect::<Vec<_>>()
-                .join(", "),
+            expected,
         });
     }
     Ok(Answer::Values(values))
@@ -152,7 +164,32 @@ mod tests {
             assert_eq!(parse_answer(&s, &l, c, text), Ok(Answer::Unknown), "{text}");
         }
         let err = parse_answer(&s, &l, c, "purple").unwrap_err();
-        assert!(err.to_string().contains("clean, dirty"), "{err}");
+        assert!(err.to_string().contains("one of: clean, dirty"), "{err}");
         assert_eq!(parse_answer(&s, &l, c, "   "), Err(AnswerError::Empty));
+    }
+
+    /// A type with hundreds of values is named by its count and six examples, not listed.
+    #[test]
+    fn no_value_of_a_large_type_is_a_short_message() {
+        let (s, l) = setup();
+        let class = s.type_id("class").unwrap();
+        let names: Vec<&str> = s
+            .feature_type(class)
+            .values
+            .iter()
+            .map(|v| v.name.as_str())
+            .collect();
+        let err = parse_answer(&s, &l, class, "zzzq xqq")
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            err,
+            format!(
+                "'zzzq xqq' is not a class; expected any of its {} names (e.g. {}), or \"don't know\"",
+                names.len(),
+                names[..6].join(", ")
+            )
+        );
+        assert!(err.len() < 200, "{err}");
     }
 }

@@ -25,11 +25,13 @@ async fn a_whole_dialogue_over_http() {
     let choices: Vec<String> = serde_json::from_value(ask["choices"].clone()).unwrap();
 
     // An answer that fits no value: 422 listing the accepted values, session unchanged.
+    // (Words, not a colour: which question comes first is the model's choice, and a
+    // reference-object question takes any object's name.)
     let (_, before) = get(&c, &format!("{b}/v1/sessions/{id}")).await;
     let (status, err) = post(
         &c,
         &format!("{b}/v1/sessions/{id}/answer"),
-        r#"{"answer": "purple banana"}"#,
+        r#"{"answer": "zzzq xqq"}"#,
     )
     .await;
     assert_eq!(status, 422, "{err}");
