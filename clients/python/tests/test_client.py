@@ -52,7 +52,8 @@ class AgainstTheServer(unittest.TestCase):
         self.assertIsNotNone(q)
         self.assertTrue(q.text.endswith("?"))
         with self.assertRaises(AnswerNotUnderstood) as e:
-            s.answer("zzzq xqq")  # words, not a colour: any question may come first
+            # Words that name no value of any type: any question may come first.
+            s.answer("zzzq xqq")
         self.assertEqual(e.exception.accepted, q.choices)
         self.assertEqual(s.question, q, "an answer that fits nothing changes nothing")
         turns = 0

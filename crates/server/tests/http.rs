@@ -25,8 +25,8 @@ async fn a_whole_dialogue_over_http() {
     let choices: Vec<String> = serde_json::from_value(ask["choices"].clone()).unwrap();
 
     // An answer that fits no value: 422 listing the accepted values, session unchanged.
-    // (Words, not a colour: which question comes first is the model's choice, and a
-    // reference-object question takes any object's name.)
+    // (Words that name no value of any type: which question comes first is the model's
+    // choice, and a reference-object question takes any object's name, a banana's too.)
     let (_, before) = get(&c, &format!("{b}/v1/sessions/{id}")).await;
     let (status, err) = post(
         &c,
