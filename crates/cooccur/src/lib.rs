@@ -20,9 +20,9 @@
 //!   (N(T, Q) + α|T|). Why: the corpus merges sources that state different types. Only one
 //!   small source states colours together with rooms, only it and AI2-THOR (four room
 //!   types) materials; with N(r) as the denominator "plastic" counts as evidence against
-//!   every room those sources lack (a garage, an office: a factor of 40 against a living
-//!   room). With the m-estimate, a room whose instances never state the type is neutral
-//!   about that type's values, and a room with few such instances is nearly so.
+//!   every room those sources lack (a garage, an office). With the m-estimate, a room
+//!   whose instances never state the type is neutral about that type's values, and a room
+//!   with few such instances is nearly so.
 //!
 //! With no usable feature both fall back to the smoothed marginal P(r). α is additive
 //! (Laplace) smoothing, 1.0 by default in units of instance weight.

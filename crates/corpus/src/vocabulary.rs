@@ -663,6 +663,7 @@ mod tests {
             read(&wn, "toilet paper hanger", false),
             "verbatim toilet paper hanger"
         );
+        assert_eq!(read(&wn, "paper box", false), "sense box");
         // Structures that are things: a picture frame, a tampon (a plug).
         assert_eq!(read(&wn, "picture frame", false), "sense picture frame");
         assert_eq!(read(&wn, "tampons", false), "sense tampons");
