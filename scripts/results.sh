@@ -37,6 +37,10 @@ $bin eval expressions --data "$data" "${models[@]}" --out target/expressions.md 
 $bin eval expressions --data "$data" "${models[@]}" --use-stated-places \
   --condition base --condition informative --out target/expressions-stated.md >/dev/null
 $bin eval corpus --corpus corpus --leave-out all --out target/leave-out.md >/dev/null
+# The compound reading of the parser ("dish soap": soap kept by a dish), on the corpus's
+# compound class names held out, with the held-out models.
+$bin eval compounds --corpus corpus --split validation "${open[@]}" --out target/compounds.md >/dev/null
+$bin eval compounds --corpus corpus --split test "${open[@]}" --out target/compounds-test.md >/dev/null
 # The shipped (final-fit) models, as the robot runs them: breadth of everyday knowledge.
 $bin eval everyday --probes data/probes/everyday.tsv \
   $(for m in ensemble cooccur cooccur-mean transformer; do [ -f "models/$m.json" ] && echo --model "models/$m.json"; done) \
@@ -54,7 +58,7 @@ def put(doc, name, path):
     if n != 1:
         raise SystemExit(f"docs/results.md has no {name} markers")
     return new
-for name in ["validation", "test", "leave-out", "everyday", "expressions", "expressions-stated", "parser", "parser-general"]:
+for name in ["validation", "test", "leave-out", "compounds", "compounds-test", "everyday", "expressions", "expressions-stated", "parser", "parser-general"]:
     doc = put(doc, name, f"target/{name}.md")
 open("docs/results.md", "w").write(doc)
 PY

@@ -162,6 +162,11 @@ pub fn run(args: AskArgs) -> Result<()> {
             let name = format!("{}={}", f.type_name, f.value);
             if f.corrected {
                 format!("{name} (read \"{}\" as a typo)", f.text)
+            } else if f.backoff.as_deref() == Some(clarifind_parse::COMPOUND_MODIFIER) {
+                format!(
+                    "{name} (read from \"{}\": a thing named for another is kept by it)",
+                    f.text
+                )
             } else if let Some(how) = &f.backoff {
                 format!("{name} (read \"{}\" as {} by {how})", f.text, f.value)
             } else if !same_words(&f.text, &f.value) {

@@ -17,6 +17,27 @@ pub enum EvalCommand {
     Parser(crate::eval_expressions::ParserArgs),
     /// Everyday objects from the class alone: understood, and put in a plausible room?
     Everyday(EverydayArgs),
+    /// Compound names held out: their rooms and locations from the head noun alone, and
+    /// with the modifier read as a reference object (as the parser reads "dish soap").
+    Compounds(CompoundsArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct CompoundsArgs {
+    /// Models to evaluate (repeatable; the compounds are listed for the first); default:
+    /// the shipped model.
+    #[arg(long)]
+    pub model: Vec<String>,
+    #[arg(long, default_value = "corpus")]
+    pub corpus: PathBuf,
+    #[arg(long, value_enum, default_value_t = SplitArg::Validation)]
+    pub split: SplitArg,
+    /// Also write the tables as Markdown here.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Also write the results as JSON here.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
 }
 
 #[derive(Debug, clap::Args)]
@@ -68,7 +89,95 @@ pub fn run(cmd: EvalCommand) -> Result<()> {
         EvalCommand::Expressions(a) => crate::eval_expressions::run(a),
         EvalCommand::Parser(a) => crate::eval_expressions::run_parser(a),
         EvalCommand::Everyday(a) => run_everyday(a),
+        EvalCommand::Compounds(a) => run_compounds(a),
     }
+}
+
+fn split_of(a: SplitArg) -> Split {
+    match a {
+        SplitArg::Train => Split::Train,
+        SplitArg::Validation => Split::Validation,
+        SplitArg::Test => Split::Test,
+    }
+}
+
+/// `clarifind eval compounds`: `clarifind_eval::compounds` on each model.
+fn run_compounds(a: CompoundsArgs) -> Result<()> {
+    use clarifind_eval::compounds::evaluate_compounds;
+    let split = split_of(a.split);
+    let specs: Vec<Option<&str>> = if a.model.is_empty() {
+        vec![None]
+    } else {
+        a.model.iter().map(|m| Some(m.as_str())).collect()
+    };
+    let file = crate::train::corpus_file(&a.corpus)?;
+    let models: Vec<String> = a.model.iter().map(|m| format!(" --model {m}")).collect();
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "Corpus `{}`, split `{}` (`clarifind eval compounds --corpus {} --split {}{}`): each class named \"X Y\" whose words are classes and whose X the parser reads as a compound's modifier (an artifact), predicted from its head noun Y alone and with its modifier X as reference object; the mean over compounds of each one's weighted HIT@k.\n",
+        a.corpus.display(),
+        split.name(),
+        a.corpus.display(),
+        split.name(),
+        models.join("")
+    );
+    let _ = writeln!(
+        md,
+        "| model | reading | compounds | R_H@1 | R_H@3 | compounds with a location | L_H@1 | L_H@3 |\n|---|---|---:|---:|---:|---:|---:|---:|"
+    );
+    let mut list = String::new();
+    let mut results = Vec::new();
+    for (i, spec) in specs.into_iter().enumerate() {
+        let model = crate::models::load(spec)?;
+        let instances = read_instances(&file, model.schema())?;
+        let parser = clarifind_parse::Parser::new(model.schema());
+        let r = evaluate_compounds(model.as_ref(), &parser, &instances, split)?;
+        for (reading, s) in [
+            ("head noun alone", &r.head_alone),
+            ("head noun + modifier as reference object", &r.with_modifier),
+        ] {
+            let _ = writeln!(
+                md,
+                "| {} | {reading} | {} | {:.2} | {:.2} | {} | {:.2} | {:.2} |",
+                r.model,
+                s.room.n,
+                s.room.hit1,
+                s.room.hit3,
+                s.location.n,
+                s.location.hit1,
+                s.location.hit3
+            );
+        }
+        if i == 0 {
+            let _ = writeln!(
+                list,
+                "\n{}: each compound (room HIT@1, head noun alone → with the modifier)\n\n| compound | instances | R_H@1 |\n|---|---:|---|",
+                r.model
+            );
+            for c in r.compounds.iter().filter(|c| c.head_alone.room.n > 0) {
+                let _ = writeln!(
+                    list,
+                    "| {} | {} | {:.2} → {:.2} |",
+                    c.compound.name,
+                    c.head_alone.room.n,
+                    c.head_alone.room.hit1,
+                    c.with_modifier.room.hit1
+                );
+            }
+        }
+        results.push(r);
+    }
+    md.push_str(&list);
+    print!("{md}");
+    if let Some(p) = &a.out {
+        std::fs::write(p, &md).with_context(|| format!("cannot write {}", p.display()))?;
+    }
+    if let Some(p) = &a.json {
+        std::fs::write(p, serde_json::to_string_pretty(&results)?)
+            .with_context(|| format!("cannot write {}", p.display()))?;
+    }
+    Ok(())
 }
 
 /// `clarifind eval everyday`: `clarifind_eval::everyday` on each model, as two tables (by
@@ -86,7 +195,7 @@ fn run_everyday(a: EverydayArgs) -> Result<()> {
     let mut md = String::new();
     let _ = writeln!(
         md,
-        "Probe list `{}` (`clarifind eval everyday`): \"the <object>\" with the class alone as evidence; a room counts when the list calls it plausible. Word vectors {}.\n",
+        "Probe list `{}` (`clarifind eval everyday`): \"the <object>\" with the class alone as evidence (and the reference object a compound's modifier names: \"dish soap\"); a room counts when the list calls it plausible. Word vectors {}.\n",
         a.probes.display(),
         if vectors.is_some() { "loaded" } else { "not fetched (scripts/fetch-glove.sh)" }
     );
@@ -162,11 +271,7 @@ fn run_corpus(a: CorpusArgs) -> Result<()> {
     if !a.leave_out.is_empty() {
         return run_leave_out(&a);
     }
-    let split = match a.split {
-        SplitArg::Train => Split::Train,
-        SplitArg::Validation => Split::Validation,
-        SplitArg::Test => Split::Test,
-    };
+    let split = split_of(a.split);
     let specs: Vec<Option<String>> = if a.model.is_empty() {
         vec![None]
     } else {

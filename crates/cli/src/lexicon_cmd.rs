@@ -5,8 +5,8 @@ use anyhow::{Context, Result};
 use clarifind_core::Schema;
 use clarifind_parse::lexicon::PAPER_SCHEMA_NAME;
 use clarifind_parse::wordnet::{
-    derive_kin, derive_lexicon, derive_not_objects, kin_to_tsv, not_objects_to_text, to_tsv,
-    SenseOverrides, WordNet,
+    artifacts_to_text, derive_artifacts, derive_kin, derive_lexicon, derive_not_objects,
+    kin_to_tsv, not_objects_to_text, to_tsv, SenseOverrides, WordNet,
 };
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -24,7 +24,8 @@ pub struct WordNetArgs {
     #[arg(long, default_value = "/usr/share/wordnet")]
     pub wordnet_dir: PathBuf,
     /// The derived lexicon. The words never guessed as objects (animals and body parts
-    /// first) are written beside it, as wordnet-not-objects.txt.
+    /// first) are written beside it, as wordnet-not-objects.txt, and the artifact words
+    /// (compound modifiers read as reference objects) as wordnet-artifacts.txt.
     #[arg(long, default_value = "data/lexicon/wordnet.tsv")]
     pub out: PathBuf,
     /// Where the kin back-off goes (words read as a class of the same WordNet kind; not
@@ -75,6 +76,18 @@ pub fn run(cmd: LexiconCommand) -> Result<()> {
         "{} words never guessed as objects written to {}",
         not_objects.len(),
         not_objects_out.display()
+    );
+    let artifacts = derive_artifacts(&wn);
+    let artifacts_out = a.out.with_file_name("wordnet-artifacts.txt");
+    std::fs::write(
+        &artifacts_out,
+        artifacts_to_text(&artifacts, &a.wordnet_dir.display().to_string()),
+    )
+    .with_context(|| format!("cannot write {}", artifacts_out.display()))?;
+    println!(
+        "{} artifact words (compound modifiers read as reference objects) written to {}",
+        artifacts.len(),
+        artifacts_out.display()
     );
     // The paper's schema has no kin back-off (clarifind_parse::lexicon::shipped_kin).
     if schema.name() != PAPER_SCHEMA_NAME {

@@ -564,3 +564,59 @@ fn train_with_weight_averaging_records_it_and_refuses_a_bad_decay() {
         text(&o)
     );
 }
+
+#[test]
+fn eval_compounds_reads_held_out_compounds_both_ways() {
+    let tmp = tempfile::tempdir().unwrap();
+    let corpus = tmp.path().join("corpus.jsonl");
+    std::fs::write(
+        &corpus,
+        concat!(
+            r#"{"features":[["class","towel holder"],["room","bathroom"]],"weight":1.0,"source":"t","source_id":"a","split":"validation"}"#,
+            "\n",
+            r#"{"features":[["class","apple pie"],["room","kitchen"]],"weight":1.0,"source":"t","source_id":"b","split":"validation"}"#,
+            "\n",
+            r#"{"features":[["class","towel holder"],["room","bathroom"]],"weight":1.0,"source":"t","source_id":"c","split":"test"}"#,
+            "\n",
+        ),
+    )
+    .unwrap();
+    let json = tmp.path().join("c.json");
+    let o = bin()
+        .current_dir(root())
+        .args([
+            "eval",
+            "compounds",
+            "--model",
+            "models/cooccur.json",
+            "--corpus",
+        ])
+        .arg(&corpus)
+        .arg("--json")
+        .arg(&json)
+        .output()
+        .unwrap();
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{out}\n{err}");
+    // One compound of the validation split: a food modifier names no place.
+    assert!(
+        out.contains("| cooccur-product | head noun alone | 1 |"),
+        "{out}"
+    );
+    assert!(
+        out.contains("| cooccur-product | head noun + modifier as reference object | 1 |"),
+        "{out}"
+    );
+    assert!(out.contains("| towel holder | 1 |"), "{out}");
+    assert!(!out.contains("apple pie"), "{out}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(v[0]["compounds"][0]["compound"]["name"], "towel holder");
+    let o = bin()
+        .args(["eval", "compounds", "--corpus"])
+        .arg(tmp.path().join("nosuch"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(text(&o).1.contains("nosuch"), "{:?}", text(&o));
+}

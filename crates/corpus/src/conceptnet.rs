@@ -121,6 +121,16 @@ impl Reader<'_> {
             _ => return,
         };
         for (a, b, near) in pairs {
+            // A concept the mapping file lists under `[not_objects]` is, in ConceptNet's
+            // edges, another thing than the schema's class of that name (its "mouse" is
+            // the rodent): neither end of such an edge is read.
+            if let Some(name) = [a, b]
+                .into_iter()
+                .find(|n| self.mapping.get("not_objects", n).is_some())
+            {
+                report.unmapped(SOURCE, "concept in another sense", name);
+                continue;
+            }
             let place = if near {
                 self.parser
                     .values_named(b, "reference object")

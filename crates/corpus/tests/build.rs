@@ -526,11 +526,11 @@ fn real_sources_headline_counts() {
     assert_eq!(c["tidybot"], 1190);
     assert_eq!(c["behavior"], 6364);
     assert_eq!(c["behavior_scenes"], 1890);
-    assert_eq!(c["conceptnet"], 5461);
+    assert_eq!(c["conceptnet"], 5404);
     assert_eq!(c["coco"], 765);
-    assert_eq!(c["near"], 33173);
-    assert_eq!(c["hop"], 7563);
-    assert_eq!(c["kin"], 3196);
+    assert_eq!(c["near"], 33162);
+    assert_eq!(c["hop"], 7561);
+    assert_eq!(c["kin"], 3194);
     assert_no_leak(&b.records);
     let schema = Schema::default_schema();
     let stats = CorpusStats::from_records(&b.records);
@@ -626,6 +626,23 @@ fn new_sources_map_their_fixtures_on_the_papers_schema() {
         .iter()
         .any(|x| x.source_id == "cn4/fork/AtLocation/kitchen"));
     assert!(!r.iter().any(|x| x.source_id.contains("/cat/")));
+    // ConceptNet's "mouse" is the rodent (`[not_objects]`): no edge naming it at either
+    // end is read, and each is counted; "computer mouse" is the schema's mouse.
+    assert!(!r
+        .iter()
+        .any(|x| x.source == "conceptnet" && x.source_id.split('/').any(|p| p == "mouse")));
+    assert_eq!(
+        feats(find(
+            r,
+            "conceptnet",
+            "cn4/computer mouse/AtLocation/office"
+        )),
+        vec!["class=mouse", "room=office"]
+    );
+    assert_eq!(
+        b.report.unmapped["conceptnet"]["concept in another sense"]["mouse"], 3,
+        "one AtLocation edge and a LocatedNear edge read both ways"
+    );
     assert_eq!(b.report.unmapped_objects["conceptnet"]["towel"], [1, 1]);
     // The excerpt lists the comb (an IsA edge only); ConceptNet 4 places it.
     assert_eq!(b.report.unmapped_objects["conceptnet"]["comb"], [1, 1]);

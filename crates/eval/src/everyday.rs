@@ -1,4 +1,4 @@
-//! Everyday objects from the class alone (`clarifind eval everyday`): is "the stapler"
+//! Everyday objects from their name alone (`clarifind eval everyday`): is "the stapler"
 //! understood, and is the room the model ranks first one where a stapler plausibly is?
 //!
 //! The probe list (`data/probes/everyday.tsv`) names things a household robot is asked
@@ -93,8 +93,9 @@ impl ProbeResult {
 }
 
 /// Asks `model` for the room of "the <object>" of every probe, with only the class the
-/// parser reads as evidence (a colour or other word in the name is dropped: the probe is
-/// about the class).
+/// parser reads as evidence, and the reference object it reads from a compound's modifier
+/// (the "dish" of "dish soap": what the name says the thing is kept by); a colour or other
+/// word in the name is dropped: the probe is about the kind of thing.
 pub fn run_probes(
     model: &dyn KnowledgeModel,
     parser: &Parser,
@@ -127,6 +128,13 @@ pub fn run_probes(
         };
         let mut evidence = clarifind_core::Evidence::new().with_description(&description);
         evidence.push(found.feature, clarifind_core::Origin::Description);
+        for f in parsed
+            .features
+            .iter()
+            .filter(|f| f.backoff == Some(clarifind_parse::COMPOUND_MODIFIER))
+        {
+            evidence.push(f.feature, clarifind_core::Origin::Description);
+        }
         let d = model.distribution(&evidence, room)?;
         let ranked = d
             .ranked()

@@ -8,6 +8,7 @@
 //! are weighted by instance weight (Housekeep rows carry their votes) and ties are
 //! ranked pessimistically.
 
+pub mod compounds;
 pub mod everyday;
 pub mod expressions;
 pub mod parser_eval;

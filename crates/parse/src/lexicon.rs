@@ -25,6 +25,10 @@ pub const SHIPPED_KIN: &str = include_str!("../../../data/lexicon/wordnet-kin.ts
 /// thing; see [`crate::wordnet::derive_not_objects`]), for every schema.
 pub const SHIPPED_NOT_OBJECTS: &str = include_str!("../../../data/lexicon/wordnet-not-objects.txt");
 
+/// One-word nouns one of whose two first WordNet senses is an artifact: the compound modifiers read as
+/// reference objects ([`crate::wordnet::derive_artifacts`]), for every schema.
+pub const SHIPPED_ARTIFACTS: &str = include_str!("../../../data/lexicon/wordnet-artifacts.txt");
+
 /// The shipped kin back-off for `schema` (empty for the paper's).
 pub fn shipped_kin(schema: &Schema) -> &'static str {
     if schema.name() == PAPER_SCHEMA_NAME {

@@ -12,7 +12,9 @@
 //!    synonyms from the schema, small typos corrected).
 //! 3. The object's class is the last class word of the first main segment that has one
 //!    (its head noun: "glass bottle" is a bottle); earlier words take their attribute
-//!    reading ("glass" -> material). Attributes come from main and relative clauses.
+//!    reading ("glass" -> material). Attributes come from main and relative clauses. An
+//!    artifact's name right before the head noun, in a compound the schema lacks, is what
+//!    the object is kept by: a reference object ("shower gel": gel by a shower).
 //! 4. In spatial segments ("on the counter", "next to the sink") rooms and locations are
 //!    read as such, and the segment's head noun as a reference object; after "with", only
 //!    a head noun counts ("with the knife": reference; "with an orange lid": ignored).
@@ -28,6 +30,10 @@ use serde::Serialize;
 /// a toy hammer and a toy spatula are toys (and are kept with the toys), not a car, a
 /// hammer or a spatula. (TidyBot's scenarios name 20 such toys.)
 pub const KIND_MODIFIERS: &[&str] = &["toy"];
+
+/// The [`Found::backoff`] of a reference object read from a compound's modifier: the
+/// "dish" of "dish soap".
+pub const COMPOUND_MODIFIER: &str = "compound modifier";
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -90,7 +96,8 @@ pub struct Found {
     /// Matched after correcting a typo.
     pub corrected: bool,
     /// Read through a back-off ("WordNet kin", "word vectors", "head noun") because no word
-    /// list names it as a class.
+    /// list names it as a class, or (a reference object) from the modifier of a compound
+    /// the schema lacks ([`COMPOUND_MODIFIER`]; `text` is then the whole compound).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub backoff: Option<&'static str>,
 }
@@ -130,6 +137,8 @@ struct Mention {
     corrected: bool,
     /// Position among the segment's content words, and whether it is the last one.
     last_content: bool,
+    /// The tokens it was read from.
+    tokens: std::ops::Range<usize>,
 }
 
 struct Segment {
@@ -154,6 +163,9 @@ pub struct Parser {
     /// Words never guessed as objects, by typo or vectors: animals and body parts, and
     /// adjectives that name no thing (`data/lexicon/wordnet-not-objects.txt`).
     not_objects: std::sync::Arc<std::collections::HashSet<String>>,
+    /// Words that, right before the head noun, name what the object is kept by or used
+    /// with (`data/lexicon/wordnet-artifacts.txt`; empty without the WordNet word lists).
+    artifacts: std::sync::Arc<std::collections::HashSet<String>>,
     /// The head-noun reading ([`Parser::class_headed_by`]). Like the kin back-off it comes
     /// with the WordNet word lists: the corpus readers' parser guesses nothing, so that no
     /// guess becomes training data.
@@ -188,6 +200,11 @@ impl Parser {
             }),
             not_objects: std::sync::Arc::new(if sources.wordnet {
                 crate::wordnet::parse_not_objects(crate::lexicon::SHIPPED_NOT_OBJECTS)
+            } else {
+                Default::default()
+            }),
+            artifacts: std::sync::Arc::new(if sources.wordnet {
+                crate::wordnet::parse_artifacts(crate::lexicon::SHIPPED_ARTIFACTS)
             } else {
                 Default::default()
             }),
@@ -354,6 +371,12 @@ impl Parser {
         }
     }
 
+    /// Whether `word`, written right before an object's name the schema lacks, is read as
+    /// what the object is kept by or used with (see [`COMPOUND_MODIFIER`]).
+    pub fn is_compound_modifier(&self, word: &str) -> bool {
+        self.artifacts.contains(&canon(word))
+    }
+
     /// The one class whose name of several words ends with `word` ("dish sponge" for
     /// "sponge"), if exactly one does.
     fn class_headed_by(&self, class: TypeId, word: &str) -> Option<ValueId> {
@@ -459,6 +482,7 @@ impl Parser {
                             text: span.join(" "),
                             corrected: false,
                             last_content: false,
+                            tokens: i..i + len,
                         },
                         content_words,
                     ));
@@ -485,6 +509,7 @@ impl Parser {
                                 text: tok.clone(),
                                 corrected: false,
                                 last_content: false,
+                                tokens: i..i + 1,
                             },
                             content_words,
                         ));
@@ -503,6 +528,7 @@ impl Parser {
                                 text: tok.clone(),
                                 corrected: true,
                                 last_content: false,
+                                tokens: i..i + 1,
                             },
                             content_words,
                         ));
@@ -556,6 +582,8 @@ impl Parser {
                     Some((si, kind_word.unwrap_or(last)))
                 })
             });
+        // Read after the rest, so that the object comes first in what was understood.
+        let mut modifiers: Vec<Found> = Vec::new();
         for (si, seg) in segments.iter().enumerate() {
             for (mi, m) in seg.mentions.iter().enumerate() {
                 let ignore = |out: &mut Parsed, why: &str| {
@@ -583,10 +611,40 @@ impl Parser {
                                 push(out, f, m);
                             }
                         } else if m.readings.iter().any(is_class) {
-                            let same = head
-                                .and_then(|(hs, hm)| segments[hs].mentions.get(hm))
-                                .is_some_and(|h| h.readings.iter().any(|r| m.readings.contains(r)));
-                            if !same {
+                            let head_mention = head.and_then(|(hs, hm)| {
+                                segments[hs].mentions.get(hm).map(|h| (hs, hm, h))
+                            });
+                            let same = head_mention.is_some_and(|(_, _, h)| {
+                                h.readings.iter().any(|r| m.readings.contains(r))
+                            });
+                            if same {
+                                continue;
+                            }
+                            // A compound the schema lacks names the object by what it is
+                            // used with or kept by ("shower gel", "dish soap", "laundry
+                            // detergent"): the modifier, an artifact written right before the
+                            // head noun and not a typo's guess, is read as a reference object
+                            // (an "apple laptop" is no laptop by an apple).
+                            // Measured on the corpus's compound class names with the
+                            // compound held out (`clarifind eval compounds`).
+                            let modifier = head_mention
+                                .filter(|&(hs, _, h)| {
+                                    hs == si
+                                        && m.tokens.end == h.tokens.start
+                                        && !m.corrected
+                                        && self.is_compound_modifier(&m.text)
+                                })
+                                .zip(m.readings.iter().copied().find(is_ref));
+                            if let Some(((_, _, h), f)) = modifier {
+                                if !modifiers.iter().any(|x: &Found| x.feature == f) {
+                                    modifiers.push(Found {
+                                        feature: f,
+                                        text: format!("{} {}", m.text, h.text),
+                                        corrected: m.corrected,
+                                        backoff: Some(COMPOUND_MODIFIER),
+                                    });
+                                }
+                            } else {
                                 ignore(out, "a second object name; the description's object is its head noun");
                             }
                         } else {
@@ -646,6 +704,11 @@ impl Parser {
                         ignore(out, "describes a part or another thing, not the object");
                     }
                 }
+            }
+        }
+        for f in modifiers {
+            if !out.features.iter().any(|x| x.feature == f.feature) {
+                out.features.push(f);
             }
         }
     }
@@ -854,6 +917,56 @@ mod tests {
         ));
         // A known class is never replaced by a guess.
         let got = p.parse("the blorft fork").unwrap();
+        assert!(got.features.iter().all(|f| f.backoff.is_none()));
+    }
+
+    /// A compound the schema lacks is its head noun kept by its modifier, when the
+    /// modifier is an artifact written right before it: "shower gel" is gel by a shower.
+    /// A food or a brand says nothing of where ("apple laptop"), nor a word further off
+    /// ("the sofa and pillow") or a typo's guess.
+    #[test]
+    fn a_compound_modifier_is_what_the_object_is_kept_by() {
+        assert_eq!(
+            parse("the shower gel"),
+            vec!["class=gel", "reference object=shower"]
+        );
+        assert_eq!(
+            parse("the laundry detergent next to the sink"),
+            vec![
+                "class=detergent",
+                "reference object=laundry",
+                "reference object=sink"
+            ]
+        );
+        assert_eq!(parse("the apple laptop"), vec!["class=laptop"]);
+        assert_eq!(parse("the sofa and pillow"), vec!["class=pillow"]);
+        assert_eq!(parse("the showr gel"), vec!["class=gel"]);
+        // Words the schema reads otherwise keep that reading.
+        assert_eq!(
+            parse("the glass bottle"),
+            vec!["class=bottle", "material=glass"]
+        );
+        assert_eq!(parse("the toy car"), vec!["class=toy"]);
+        let s = Schema::default_schema();
+        let p = Parser::new(&s);
+        let got = p.parse("the shower gel").unwrap();
+        // The object first, then what it is kept by, with the compound as its words.
+        assert_eq!(s.type_name(got.features[0].feature.type_id), "class");
+        let modifier = &got.features[1];
+        assert_eq!(modifier.backoff, Some(COMPOUND_MODIFIER));
+        assert_eq!(modifier.text, "shower gel");
+        assert!(got.ignored.is_empty(), "{:?}", got.ignored);
+        let apple = p.parse("the apple laptop").unwrap();
+        assert_eq!(apple.ignored.len(), 1, "{:?}", apple.ignored);
+        // The corpus readers' parser guesses nothing: no WordNet lists, no modifier.
+        let plain = Parser::with_sources(
+            &s,
+            LexiconSources {
+                schema_synonyms: true,
+                wordnet: false,
+            },
+        );
+        let got = plain.parse("the shower gel").unwrap();
         assert!(got.features.iter().all(|f| f.backoff.is_none()));
     }
 

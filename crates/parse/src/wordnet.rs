@@ -601,6 +601,54 @@ pub fn derive_not_objects(wn: &WordNet) -> Vec<String> {
 /// noun.plant, noun.substance.
 const THING_LEXFILES: &[u8] = &[6, 13, 17, 20, 27];
 
+/// One-word nouns one of whose two first WordNet senses is an artifact
+/// (`data/lexicon/wordnet-artifacts.txt`; two, as the television is a broadcast first): the modifiers the parser reads as what a compound
+/// is kept by or used with ("dish soap", "shower gel"). A food names what a thing is made
+/// of or tastes of, or a brand ("apple pie", "apple laptop"); a document or a person what
+/// it is about or for ("note book", "baby shampoo"): those say nothing of where it is.
+pub fn derive_artifacts(wn: &WordNet) -> Vec<String> {
+    let mut out: Vec<String> = wn
+        .senses
+        .iter()
+        .filter(|(lemma, _)| lemma.chars().all(char::is_alphabetic))
+        .filter(|(_, senses)| {
+            senses
+                .iter()
+                .filter_map(|s| wn.synsets.get(s))
+                .filter(|x| !x.instance)
+                .take(2)
+                .any(|x| x.lexfile == ARTIFACT_LEXFILE)
+        })
+        .map(|(lemma, _)| lemma.clone())
+        .collect();
+    out.sort();
+    out
+}
+
+/// noun.artifact (wndb(5)).
+const ARTIFACT_LEXFILE: u8 = 6;
+
+/// The artifacts list as shipped: one word a line.
+pub fn artifacts_to_text(words: &[String], wordnet_dir: &str) -> String {
+    generated_file(
+        &[
+            "One-word nouns one of whose two first WordNet senses is an artifact: the modifiers of a compound",
+            "the schema lacks that the parser reads as a reference object (\"dish soap\").",
+        ],
+        wordnet_dir,
+        None,
+        words.iter().cloned(),
+    )
+}
+
+/// The words of an artifacts list, plurals folded as the parser folds them.
+pub fn parse_artifacts(text: &str) -> HashSet<String> {
+    parse_not_objects(text)
+        .iter()
+        .map(|w| crate::text::canon(w))
+        .collect()
+}
+
 /// The not-objects list as shipped: one word a line.
 pub fn not_objects_to_text(words: &[String], wordnet_dir: &str) -> String {
     generated_file(
@@ -924,6 +972,30 @@ mod tests {
         );
     }
 
+    /// A word is a compound modifier when one of its two first senses is an artifact:
+    /// "plonk" (a person, then a seat) is, "murk" (an attribute) is not, nor "zwonk",
+    /// an artifact only third (a food, then a plant); plurals fold when read back.
+    #[test]
+    fn artifacts_are_words_whose_first_two_senses_hold_an_artifact() {
+        let mut wn = kin_wordnet();
+        wn.parse_data(
+            "00000040 13 n 01 zwonk 0 000 | x\n00000041 20 n 01 zwonk 0 000 | x\n00000042 06 n 01 zwonk 0 000 | x",
+        )
+        .unwrap();
+        wn.parse_index("zwonk n 3 0 3 0 00000040 00000041 00000042")
+            .unwrap();
+        let words = derive_artifacts(&wn);
+        for w in ["chair", "glimmet", "plonk", "cup", "artifact"] {
+            assert!(words.contains(&w.to_string()), "{w} is an artifact");
+        }
+        for w in ["murk", "zwonk"] {
+            assert!(!words.contains(&w.to_string()), "{w} is no artifact");
+        }
+        let back = parse_artifacts(&artifacts_to_text(&words, "test"));
+        assert!(back.contains("chair") && !back.contains("murk"));
+        assert!(back.contains(&crate::text::canon("cups")));
+    }
+
     #[test]
     fn kin_are_classes_of_the_nearest_narrow_kind() {
         let schema = Schema::default_schema();
@@ -1008,6 +1080,11 @@ mod shipped {
             not_objects_to_text(&derive_not_objects(&wn), "/usr/share/wordnet")
                 == crate::lexicon::SHIPPED_NOT_OBJECTS,
             "data/lexicon/wordnet-not-objects.txt is stale: run `clarifind lexicon wordnet` (scripts/regenerate.sh)"
+        );
+        assert!(
+            artifacts_to_text(&derive_artifacts(&wn), "/usr/share/wordnet")
+                == crate::lexicon::SHIPPED_ARTIFACTS,
+            "data/lexicon/wordnet-artifacts.txt is stale: run `clarifind lexicon wordnet` (scripts/regenerate.sh)"
         );
         assert!(
             kin_to_tsv(&kin, "/usr/share/wordnet") == crate::lexicon::SHIPPED_KIN,

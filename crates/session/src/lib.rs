@@ -61,7 +61,8 @@ pub struct Understood {
     /// Matched after correcting a typo.
     pub corrected: bool,
     /// Read through a back-off ("WordNet kin", "word vectors" or "head noun") because no
-    /// word list names it as a class.
+    /// word list names it as a class; or "compound modifier": a reference object read from
+    /// a compound the schema lacks ("dish soap"), with the whole compound as `text`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub backoff: Option<String>,
 }
