@@ -76,9 +76,10 @@ pub struct CorpusArgs {
     /// Also write the results as JSON here.
     #[arg(long)]
     pub json: Option<PathBuf>,
-    /// Generalisation: train Co-Occur (product) without this source (repeatable; `all`
-    /// for every source in turn) and predict room and location from the class alone on
-    /// its test instances, beside the same model trained with it.
+    /// Generalisation: train Co-Occur without this source (repeatable; `all` for every
+    /// source in turn) and predict room and location from the class alone on its test
+    /// instances, beside the same model trained with it. The counting rule is that of
+    /// `--model` (a Co-Occur file), else of models/cooccur.json.
     #[arg(long)]
     pub leave_out: Vec<String>,
 }
@@ -111,16 +112,11 @@ fn run_compounds(a: CompoundsArgs) -> Result<()> {
         a.model.iter().map(|m| Some(m.as_str())).collect()
     };
     let file = crate::train::corpus_file(&a.corpus)?;
-    let models: Vec<String> = a.model.iter().map(|m| format!(" --model {m}")).collect();
     let mut md = String::new();
     let _ = writeln!(
         md,
-        "Corpus `{}`, split `{}` (`clarifind eval compounds --corpus {} --split {}{}`): each class named \"X Y\" whose words are classes and whose X the parser reads as a compound's modifier (an artifact), predicted from its head noun Y alone and with its modifier X as reference object; the mean over compounds of each one's weighted HIT@k.\n",
-        a.corpus.display(),
-        split.name(),
-        a.corpus.display(),
-        split.name(),
-        models.join("")
+        "{}: each class named \"X Y\" whose words are classes and whose X the parser reads as a compound's modifier (an artifact), predicted from its head noun Y alone and with its modifier X as reference object; the mean over compounds of each one's weighted HIT@k.\n",
+        split_command("compounds", &a.corpus, split, &a.model)
     );
     let _ = writeln!(
         md,
@@ -298,17 +294,23 @@ fn run_corpus(a: CorpusArgs) -> Result<()> {
     emit(&md, &results, &a)
 }
 
+/// "Corpus `c`, split `s` (`clarifind eval <what> --corpus c --split s --model ...`)": what a
+/// split's table was scored on, and the command that scores it again.
+fn split_command(what: &str, corpus: &std::path::Path, split: Split, models: &[String]) -> String {
+    let models: String = models.iter().map(|m| format!(" --model {m}")).collect();
+    format!(
+        "Corpus `{c}`, split `{s}` (`clarifind eval {what} --corpus {c} --split {s}{models}`)",
+        c = corpus.display(),
+        s = split.name(),
+    )
+}
+
 fn markdown(results: &[CorpusEval], split: Split, a: &CorpusArgs) -> String {
     let mut md = String::new();
-    let models: Vec<String> = a.model.iter().map(|m| format!(" --model {m}")).collect();
     let _ = writeln!(
         md,
-        "Corpus `{}`, split `{}` (`clarifind eval corpus --corpus {} --split {}{}`).\n",
-        a.corpus.display(),
-        split.name(),
-        a.corpus.display(),
-        split.name(),
-        models.join("")
+        "{}.\n",
+        split_command("corpus", &a.corpus, split, &a.model)
     );
     let _ = writeln!(
         md,
@@ -351,6 +353,9 @@ fn markdown(results: &[CorpusEval], split: Split, a: &CorpusArgs) -> String {
     md
 }
 
+/// The Co-Occur file whose counting rule `eval corpus --leave-out` trains with.
+const SHIPPED_COOCCUR: &str = "models/cooccur.json";
+
 /// `eval corpus --leave-out`: see [`CorpusArgs::leave_out`].
 fn run_leave_out(a: &CorpusArgs) -> Result<()> {
     use clarifind_cooccur::{Combine, CooccurConfig, CooccurModel};
@@ -378,11 +383,35 @@ fn run_leave_out(a: &CorpusArgs) -> Result<()> {
         }
         a.leave_out.clone()
     };
-    let config = CooccurConfig {
-        combine: Combine::Product,
-        smoothing: 1.0,
-        threshold: 0.65,
-        shrinkage: Default::default(),
+    // The shipped Co-Occur file's counting rule (combine, smoothing, shrinkage), so that
+    // the table measures the rule the robot runs; `--model` names another Co-Occur file.
+    let rule_file = a
+        .model
+        .first()
+        .map(|m| PathBuf::from(m.strip_prefix("cooccur:").unwrap_or(m)));
+    let (config, rule) = match rule_file {
+        None if !std::path::Path::new(SHIPPED_COOCCUR).exists() => (
+            CooccurConfig {
+                combine: Combine::Product,
+                smoothing: 1.0,
+                threshold: 0.65,
+                shrinkage: Default::default(),
+            },
+            format!("the product with Laplace smoothing, α 1 ({SHIPPED_COOCCUR} not found)"),
+        ),
+        file => {
+            let path = file.unwrap_or_else(|| PathBuf::from(SHIPPED_COOCCUR));
+            let m = CooccurModel::load(&path).with_context(|| {
+                format!(
+                    "--leave-out counts with a Co-Occur model's rule: cannot read {}",
+                    path.display()
+                )
+            })?;
+            (
+                m.config().clone(),
+                format!("the counting rule of {}", path.display()),
+            )
+        }
     };
     let train = |keep: &dyn Fn(&clarifind_core::corpus::Instance) -> bool| {
         let t: Vec<_> = instances
@@ -409,8 +438,15 @@ fn run_leave_out(a: &CorpusArgs) -> Result<()> {
     let mut md = String::new();
     let _ = writeln!(
         md,
-        "Corpus `{}`: Co-Occur (product) trained without one source (and the instances derived from it), predicting room and location from the class alone on that source's test split, beside the same model trained on every source (`clarifind eval corpus --corpus {} --leave-out all`).\n",
+        "Corpus `{}`: Co-Occur ({rule}: {}, α {}{}) trained without one source (and the instances derived from it), predicting room and location from the class alone on that source's test split, beside the same model trained on every source (`clarifind eval corpus --corpus {} --leave-out all`).\n",
         a.corpus.display(),
+        format!("{:?}", config.combine).to_lowercase(),
+        config.smoothing,
+        config
+            .shrinkage
+            .iter()
+            .map(|(t, m)| format!(", m-estimate {t}={m}"))
+            .collect::<String>(),
         a.corpus.display()
     );
     let _ = writeln!(md, "| source left out | room n | R_H@1 without | R_H@1 with | R_H@3 without | R_H@3 with | location n | L_H@1 without | L_H@1 with | L_H@3 without | L_H@3 with |");

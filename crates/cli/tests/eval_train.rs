@@ -392,6 +392,33 @@ fn leave_out_scores_each_source_without_it() {
     let (out, err) = text(&o);
     assert!(o.status.success(), "{out}\n{err}");
     assert!(out.contains("| even |") && out.contains("| odd |"), "{out}");
+    // Without a shipped Co-Occur file in reach it says it counts with plain Laplace; with
+    // one, with that file's rule; a file of another kind is refused by name.
+    assert!(out.contains("Laplace smoothing, α 1"), "{out}");
+    let shipped = root().join("models/cooccur.json");
+    let o = bin()
+        .args(["eval", "corpus", "--leave-out", "even", "--corpus"])
+        .arg(&corpus)
+        .arg("--model")
+        .arg(&shipped)
+        .output()
+        .unwrap();
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{out}\n{err}");
+    assert!(out.contains("product, α 1, m-estimate room=3"), "{out}");
+    let o = bin()
+        .args(["eval", "corpus", "--leave-out", "even", "--corpus"])
+        .arg(&corpus)
+        .arg("--model")
+        .arg(root().join("models/ensemble.json"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(
+        text(&o).1.contains("counts with a Co-Occur model's rule"),
+        "{:?}",
+        text(&o)
+    );
     let o = bin()
         .args(["eval", "corpus", "--leave-out", "nosuch", "--corpus"])
         .arg(&corpus)

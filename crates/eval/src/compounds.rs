@@ -184,22 +184,8 @@ pub fn evaluate_compounds(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_support::inst;
     use clarifind_cooccur::{Combine, CooccurConfig, CooccurModel};
-    use clarifind_core::corpus::InstanceRecord;
-
-    fn inst(s: &Schema, pairs: &[(&str, &str)], split: Split) -> Instance {
-        let mut r = InstanceRecord::new(
-            pairs
-                .iter()
-                .map(|(a, b)| (a.to_string(), b.to_string()))
-                .collect(),
-            1.0,
-            "t",
-            "x",
-        );
-        r.split = Some(split);
-        r.resolve(s, "t", 1).unwrap()
-    }
 
     #[test]
     fn compounds_are_the_names_the_parser_reads_by_their_modifier() {

@@ -225,13 +225,14 @@ impl KnowledgeModel for Majority {
     }
 }
 
+/// Instances for the unit tests of this crate.
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use clarifind_core::corpus::InstanceRecord;
+pub(crate) mod test_support {
+    use clarifind_core::corpus::{Instance, InstanceRecord, Split};
     use clarifind_core::Schema;
 
-    fn inst(s: &Schema, pairs: &[(&str, &str)], split: Split) -> Instance {
+    /// One instance of weight 1 on `split` from `(type, value)` names.
+    pub fn inst(s: &Schema, pairs: &[(&str, &str)], split: Split) -> Instance {
         let mut r = InstanceRecord::new(
             pairs
                 .iter()
@@ -244,6 +245,13 @@ mod tests {
         r.split = Some(split);
         r.resolve(s, "t", 1).unwrap()
     }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::test_support::inst;
+    use super::*;
+    use clarifind_core::Schema;
 
     #[test]
     fn hit_at_k_by_hand() {
