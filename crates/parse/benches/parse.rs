@@ -2,14 +2,17 @@
 //! parser for the open household schema with every list (schema synonyms, the derived
 //! lexicon, the kin back-off, the words never guessed as objects) against one with the
 //! schema's own words only (`LexiconSources::SCHEMA`, what the corpus readers use), and
-//! parsing a description that needs the kin back-off ("a dirty mop next to the sink")
-//! against one every list reads alike ("the silver fork next to the sink"); the kin and
-//! not-objects lists are also read on their own.
+//! parsing a description that needs the kin back-off ("a dirty mop next to the sink") or
+//! reads a compound's modifier ("the shower gel next to the sink") against one every list
+//! reads alike ("the silver fork next to the sink"); the kin, not-objects and artifacts
+//! lists are also read on their own.
 //! `cargo bench -p clarifind-parse`.
 
 use clarifind_core::Schema;
-use clarifind_parse::lexicon::{LexiconSources, SHIPPED_KIN, SHIPPED_NOT_OBJECTS};
-use clarifind_parse::wordnet::{parse_kin_tsv, parse_not_objects};
+use clarifind_parse::lexicon::{
+    LexiconSources, SHIPPED_ARTIFACTS, SHIPPED_KIN, SHIPPED_NOT_OBJECTS,
+};
+use clarifind_parse::wordnet::{parse_artifacts, parse_kin_tsv, parse_not_objects};
 use clarifind_parse::Parser;
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
@@ -31,6 +34,9 @@ fn construction(c: &mut Criterion) {
     g.bench_function("not_objects_list_alone", |b| {
         b.iter(|| parse_not_objects(black_box(SHIPPED_NOT_OBJECTS)))
     });
+    g.bench_function("artifacts_list_alone", |b| {
+        b.iter(|| parse_artifacts(black_box(SHIPPED_ARTIFACTS)))
+    });
     g.finish();
 }
 
@@ -43,6 +49,9 @@ fn parsing(c: &mut Criterion) {
     });
     g.bench_function("kin_back_off", |b| {
         b.iter(|| parser.parse(black_box("a dirty mop next to the sink")))
+    });
+    g.bench_function("compound_modifier", |b| {
+        b.iter(|| parser.parse(black_box("the shower gel next to the sink")))
     });
     g.finish();
 }
