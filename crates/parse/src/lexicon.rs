@@ -98,7 +98,8 @@ impl Lexicon {
     }
 
     pub fn with_sources(schema: &Schema, sources: LexiconSources) -> Self {
-        let mut phrases: HashMap<String, Vec<Feature>> = HashMap::new();
+        // Each phrase's readings, with whether a value's own name gave them.
+        let mut named: HashMap<String, Vec<(Feature, bool)>> = HashMap::new();
         let mut max_len = 1;
         for t in schema.type_ids() {
             for (j, v) in schema.feature_type(t).values.iter().enumerate() {
@@ -108,7 +109,7 @@ impl Lexicon {
                 } else {
                     &[]
                 };
-                for surface in std::iter::once(&v.name).chain(synonyms) {
+                for (k, surface) in std::iter::once(&v.name).chain(synonyms).enumerate() {
                     let toks: Vec<String> = tokenize(surface)
                         .iter()
                         .filter(|t| *t != ",")
@@ -118,13 +119,26 @@ impl Lexicon {
                         continue;
                     }
                     max_len = max_len.max(toks.len());
-                    let entry = phrases.entry(toks.join(" ")).or_default();
-                    if !entry.contains(&f) {
-                        entry.push(f);
+                    let entry = named.entry(toks.join(" ")).or_default();
+                    match entry.iter_mut().find(|(g, _)| *g == f) {
+                        Some((_, is_name)) => *is_name |= k == 0,
+                        None => entry.push((f, k == 0)),
                     }
                 }
             }
         }
+        // Within a type, a value named by the phrase comes before one that lists it as a
+        // synonym, plurals folded: "trunk" is the trunk, not the shorts whose synonyms
+        // hold "trunks"; "rice cooker" the rice cooker, not an oven called one. Readers
+        // and the parser take the first reading of the type they want.
+        let phrases: HashMap<String, Vec<Feature>> = named
+            .into_iter()
+            .map(|(p, mut readings)| {
+                readings.sort_by_key(|(f, is_name)| (f.type_id.0, !*is_name));
+                (p, readings.into_iter().map(|(f, _)| f).collect())
+            })
+            .collect();
+        let mut phrases = phrases;
         let mut derived_only: std::collections::HashSet<String> = Default::default();
         if sources.wordnet {
             // Derived words only fill gaps: a word the schema lists keeps its meanings.

@@ -970,6 +970,30 @@ mod tests {
         assert!(got.features.iter().all(|f| f.backoff.is_none()));
     }
 
+    /// A phrase that is one value's name and, plurals folded, another's synonym of the same
+    /// type reads as the named value first: the shorts list "trunks", an oven "rice cooker".
+    #[test]
+    fn a_value_named_by_the_phrase_comes_before_a_synonym() {
+        let s = Schema::default_schema();
+        let p = Parser::new(&s);
+        assert_eq!(
+            p.values_named("trunk", "class").first().map(String::as_str),
+            Some("trunk")
+        );
+        assert!(p
+            .values_named("trunk", "class")
+            .contains(&"shorts".to_string()));
+        assert_eq!(
+            p.values_named("rice cooker", "class")
+                .first()
+                .map(String::as_str),
+            Some("rice cooker")
+        );
+        assert_eq!(parse("the rice cooker"), vec!["class=rice cooker"]);
+        // A synonym alone still reads as its value.
+        assert_eq!(p.values_named("cooker", "class"), vec!["oven".to_string()]);
+    }
+
     #[test]
     fn a_toy_car_is_a_toy() {
         assert_eq!(parse("the toy car"), vec!["class=toy"]);
