@@ -25,8 +25,9 @@ pub const SHIPPED_KIN: &str = include_str!("../../../data/lexicon/wordnet-kin.ts
 /// thing; see [`crate::wordnet::derive_not_objects`]), for every schema.
 pub const SHIPPED_NOT_OBJECTS: &str = include_str!("../../../data/lexicon/wordnet-not-objects.txt");
 
-/// One-word nouns one of whose two first WordNet senses is an artifact: the compound modifiers read as
-/// reference objects ([`crate::wordnet::derive_artifacts`]), for every schema.
+/// One-word nouns one of whose two first WordNet senses is an artifact: the compound
+/// modifiers read as reference objects ([`crate::wordnet::derive_artifacts`]), for every
+/// schema.
 pub const SHIPPED_ARTIFACTS: &str = include_str!("../../../data/lexicon/wordnet-artifacts.txt");
 
 /// The shipped kin back-off for `schema` (empty for the paper's).
@@ -131,14 +132,13 @@ impl Lexicon {
         // synonym, plurals folded: "trunk" is the trunk, not the shorts whose synonyms
         // hold "trunks"; "rice cooker" the rice cooker, not an oven called one. Readers
         // and the parser take the first reading of the type they want.
-        let phrases: HashMap<String, Vec<Feature>> = named
+        let mut phrases: HashMap<String, Vec<Feature>> = named
             .into_iter()
             .map(|(p, mut readings)| {
                 readings.sort_by_key(|(f, is_name)| (f.type_id.0, !*is_name));
                 (p, readings.into_iter().map(|(f, _)| f).collect())
             })
             .collect();
-        let mut phrases = phrases;
         let mut derived_only: std::collections::HashSet<String> = Default::default();
         if sources.wordnet {
             // Derived words only fill gaps: a word the schema lists keeps its meanings.

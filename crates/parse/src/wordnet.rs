@@ -602,10 +602,11 @@ pub fn derive_not_objects(wn: &WordNet) -> Vec<String> {
 const THING_LEXFILES: &[u8] = &[6, 13, 17, 20, 27];
 
 /// One-word nouns one of whose two first WordNet senses is an artifact
-/// (`data/lexicon/wordnet-artifacts.txt`; two, as the television is a broadcast first): the modifiers the parser reads as what a compound
-/// is kept by or used with ("dish soap", "shower gel"). A food names what a thing is made
-/// of or tastes of, or a brand ("apple pie", "apple laptop"); a document or a person what
-/// it is about or for ("note book", "baby shampoo"): those say nothing of where it is.
+/// (`data/lexicon/wordnet-artifacts.txt`; two, as the television is a broadcast first):
+/// the modifiers the parser reads as what a compound is kept by or used with ("dish
+/// soap", "shower gel"). A food names what a thing is made of or tastes of, or a brand
+/// ("apple pie", "apple laptop"); a document or a person what it is about or for ("note
+/// book", "baby shampoo"): those say nothing of where it is.
 pub fn derive_artifacts(wn: &WordNet) -> Vec<String> {
     let mut out: Vec<String> = wn
         .senses
