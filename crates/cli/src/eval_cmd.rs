@@ -94,6 +94,15 @@ pub fn run(cmd: EvalCommand) -> Result<()> {
     }
 }
 
+/// Each `--model` given, or the shipped model (`None`) when there is none.
+fn model_specs(models: &[String]) -> Vec<Option<&str>> {
+    if models.is_empty() {
+        vec![None]
+    } else {
+        models.iter().map(|m| Some(m.as_str())).collect()
+    }
+}
+
 fn split_of(a: SplitArg) -> Split {
     match a {
         SplitArg::Train => Split::Train,
@@ -106,11 +115,7 @@ fn split_of(a: SplitArg) -> Split {
 fn run_compounds(a: CompoundsArgs) -> Result<()> {
     use clarifind_eval::compounds::evaluate_compounds;
     let split = split_of(a.split);
-    let specs: Vec<Option<&str>> = if a.model.is_empty() {
-        vec![None]
-    } else {
-        a.model.iter().map(|m| Some(m.as_str())).collect()
-    };
+    let specs = model_specs(&a.model);
     let file = crate::train::corpus_file(&a.corpus)?;
     let mut md = String::new();
     let _ = writeln!(
@@ -182,11 +187,7 @@ fn run_everyday(a: EverydayArgs) -> Result<()> {
     use clarifind_eval::everyday::{count_by_category, read_probes, run_probes};
     let text = std::fs::read_to_string(&a.probes)
         .with_context(|| format!("cannot read the probe list {}", a.probes.display()))?;
-    let specs: Vec<Option<&str>> = if a.model.is_empty() {
-        vec![None]
-    } else {
-        a.model.iter().map(|m| Some(m.as_str())).collect()
-    };
+    let specs = model_specs(&a.model);
     let vectors = crate::models::word_vectors()?;
     let mut md = String::new();
     let _ = writeln!(
@@ -268,16 +269,12 @@ fn run_corpus(a: CorpusArgs) -> Result<()> {
         return run_leave_out(&a);
     }
     let split = split_of(a.split);
-    let specs: Vec<Option<String>> = if a.model.is_empty() {
-        vec![None]
-    } else {
-        a.model.iter().cloned().map(Some).collect()
-    };
+    let specs = model_specs(&a.model);
     let mut results: Vec<CorpusEval> = Vec::new();
     let file = crate::train::corpus_file(&a.corpus)?;
     let mut majority_done = false;
     for spec in &specs {
-        let model = crate::models::load(spec.as_deref())?;
+        let model = crate::models::load(*spec)?;
         let instances = read_instances(&file, model.schema())?;
         if !majority_done {
             let maj = Majority::new(model.schema().clone(), &instances);

@@ -119,15 +119,7 @@ pub fn evaluate_compounds(
         for target in [room, location] {
             let rows: Vec<(Vec<_>, f64)> = own
                 .iter()
-                .map(|i| {
-                    let truths: Vec<_> = i
-                        .features
-                        .iter()
-                        .filter(|f| f.type_id == target)
-                        .map(|f| f.value)
-                        .collect();
-                    (truths, i.weight)
-                })
+                .map(|i| (crate::truths(i, target), i.weight))
                 .filter(|(t, _)| !t.is_empty())
                 .collect();
             if rows.is_empty() {

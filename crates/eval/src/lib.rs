@@ -72,17 +72,21 @@ const BATCH: usize = 256;
 /// One scored question of the protocol: the evidence, the true values, the weight.
 pub type ProtocolRow = (Evidence, Vec<clarifind_core::ValueId>, f64);
 
+/// The values of `target` that `inst` states: any of them is a right answer.
+pub fn truths(inst: &Instance, target: TypeId) -> Vec<clarifind_core::ValueId> {
+    inst.features
+        .iter()
+        .filter(|f| f.type_id == target)
+        .map(|f| f.value)
+        .collect()
+}
+
 /// The protocol's questions for `target` (see the crate comment): evidence is every
 /// feature but the `drop` types; instances without the target are skipped.
 pub fn protocol_rows(instances: &[&Instance], target: TypeId, drop: &[TypeId]) -> Vec<ProtocolRow> {
     let mut rows = Vec::new();
     for inst in instances {
-        let truths: Vec<_> = inst
-            .features
-            .iter()
-            .filter(|f| f.type_id == target)
-            .map(|f| f.value)
-            .collect();
+        let truths = truths(inst, target);
         if truths.is_empty() {
             continue;
         }
