@@ -45,6 +45,11 @@ $bin eval compounds --corpus corpus --split test "${open[@]}" --out target/compo
 $bin eval everyday --probes data/probes/everyday.tsv \
   $(for m in ensemble cooccur cooccur-mean transformer; do [ -f "models/$m.json" ] && echo --model "models/$m.json"; done) \
   --out target/everyday.md >/dev/null
+# A second list, written after the first had been looked at for many builds (so the first
+# may flatter): the same models.
+$bin eval everyday --probes data/probes/everyday-second.tsv \
+  $(for m in ensemble cooccur cooccur-mean transformer; do [ -f "models/$m.json" ] && echo --model "models/$m.json"; done) \
+  --out target/everyday-second.md >/dev/null
 $bin eval parser --data "$data" --lexicon all --out target/parser.md >/dev/null
 $bin eval parser --data "$data" --lexicon names-wordnet --out target/parser-general.md >/dev/null
 
@@ -58,7 +63,7 @@ def put(doc, name, path):
     if n != 1:
         raise SystemExit(f"docs/results.md has no {name} markers")
     return new
-for name in ["validation", "test", "leave-out", "compounds", "compounds-test", "everyday", "expressions", "expressions-stated", "parser", "parser-general"]:
+for name in ["validation", "test", "leave-out", "compounds", "compounds-test", "everyday", "everyday-second", "expressions", "expressions-stated", "parser", "parser-general"]:
     doc = put(doc, name, f"target/{name}.md")
 open("docs/results.md", "w").write(doc)
 PY

@@ -75,8 +75,8 @@ pub fn parse_cn5_line(line: &str) -> Option<Edge> {
 
 /// What an edge's end names: a room, a location or a reference object. A concept listed
 /// under `[places_read_as]` is read as the name it gives first ("desktop": the top of a
-/// desk where a stapler is, not the desktop computer of the other sources); on a schema
-/// without that name it names nothing.
+/// desk where a stapler is, not the desktop computer of the other sources; "glasses" the
+/// drinking glasses wine is in); on a schema without that name it names nothing.
 fn place_of(parser: &Parser, mapping: &Mapping, name: &str) -> Option<(&'static str, String)> {
     let name = mapping.get("places_read_as", name).unwrap_or(name);
     for (table, ty) in [
@@ -132,6 +132,7 @@ impl Reader<'_> {
                 continue;
             }
             let place = if near {
+                let b = self.mapping.get("places_read_as", b).unwrap_or(b);
                 self.parser
                     .values_named(b, "reference object")
                     .into_iter()

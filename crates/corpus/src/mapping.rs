@@ -57,6 +57,7 @@ pub fn shipped(source: &str) -> Option<&'static str> {
         "near" => include_str!("../../../data/mappings/near.toml"),
         "hop" => include_str!("../../../data/mappings/hop.toml"),
         "kin" => include_str!("../../../data/mappings/kin.toml"),
+        "vocabulary" => include_str!("../../../data/mappings/vocabulary.toml"),
         _ => return None,
     })
 }
@@ -190,6 +191,7 @@ mod tests {
             "near",
             "hop",
             "kin",
+            "vocabulary",
         ] {
             Mapping::load(None, src, &s).unwrap();
         }

@@ -45,6 +45,7 @@
 //! closed schema's own reference objects (car). The classes' WordNet kinds, for the
 //! corpus's `kin` instances, are written beside by [`crate::taxonomy::Taxonomy::derive`].
 
+use crate::mapping::Mapping;
 use crate::report::BuildReport;
 use crate::{build, BuildError, BuildOptions, Progress};
 use clarifind_core::schema::{FeatureType, Value};
@@ -52,6 +53,10 @@ use clarifind_core::Schema;
 use clarifind_parse::wordnet::WordNet;
 use clarifind_parse::{LexiconSources, Parser};
 use std::collections::{BTreeMap, BTreeSet};
+
+/// The table of `data/mappings/vocabulary.toml` that moves a closed-schema synonym to an
+/// added class.
+const SYNONYMS_MOVED: &str = "synonyms_moved";
 
 /// Sources whose names are free text (brands, adjectives), read only through WordNet.
 const FREE_TEXT: &[&str] = &[
@@ -133,6 +138,9 @@ pub struct Vocabulary {
     pub synonyms_of_known: BTreeMap<String, BTreeSet<String>>,
     /// Names left out, and why: reason -> names.
     pub dropped: BTreeMap<&'static str, BTreeSet<String>>,
+    /// Synonyms of the closed schema that name an added class instead: word -> class
+    /// (`[synonyms_moved]` of `data/mappings/vocabulary.toml`).
+    pub synonyms_moved: BTreeMap<String, String>,
 }
 
 /// Spelling -> source -> placed records.
@@ -256,6 +264,16 @@ fn read_name(wn: &WordNet, name: &str, kind: SourceKind) -> Reading {
 
 /// A WordNet sense a class may have: under artifact, food, plant, cleansing agent,
 /// medicine or paper, and not a building or a part of one.
+/// Whether `lemma` is a plural WordNet lists as a word of this sense while its singular
+/// means something else first ("glasses" are spectacles, a "glass" is first the
+/// material): the lexicon reads it as written, so it may name the class though its
+/// folded form is known.
+fn own_plural(wn: &WordNet, lemma: &str, sense: u64) -> bool {
+    let folded: Vec<String> = lemma.split(' ').map(clarifind_parse::text::canon).collect();
+    let folded = folded.join(" ");
+    folded != lemma && wn.noun_senses(&folded).first() != Some(&sense)
+}
+
 fn is_object(wn: &WordNet, s: u64) -> bool {
     (wn.in_region(s, "class") || wn.is_below(s, PAPER)) && !not_object(wn, s)
 }
@@ -357,6 +375,14 @@ pub fn propose(
     let b = build(base, opts, progress)?;
     let parser = Parser::with_sources(base, LexiconSources::SCHEMA);
     let mut vocab = Vocabulary::default();
+    let moves = Mapping::load(opts.mappings.as_deref(), "vocabulary", base).map_err(Box::new)?;
+    for word in moves.keys(SYNONYMS_MOVED) {
+        if let Some(class) = moves.get(SYNONYMS_MOVED, word) {
+            vocab
+                .synonyms_moved
+                .insert(word.to_string(), class.to_string());
+        }
+    }
     // group key -> its sense, and spelling -> placed count per source.
     let mut groups: BTreeMap<String, (Option<u64>, Spellings)> = BTreeMap::new();
     for (source, names) in &b.report.unmapped_objects {
@@ -490,7 +516,10 @@ pub fn propose(
             // Only lemmas whose most frequent sense is this one: "top" is first the
             // upper part of a thing, not the spinning top.
             for l in wn.lemmas(s) {
-                if l != name && !known(&l) && wn.noun_senses(&l).first() == Some(&s) {
+                if l != name
+                    && (!known(&l) || own_plural(wn, &l, s))
+                    && wn.noun_senses(&l).first() == Some(&s)
+                {
                     synonyms.insert(l);
                 }
             }
@@ -513,6 +542,18 @@ pub fn propose(
     for c in &mut vocab.classes {
         c.synonyms
             .retain(|s| !names.contains(s) && seen.get(s).copied() == Some(1));
+    }
+    // With fewer sources the class may not be added: the word then keeps its closed
+    // schema's reading, and the report says so.
+    let unplaced: Vec<String> = vocab
+        .synonyms_moved
+        .iter()
+        .filter(|(_, class)| !names.contains(*class))
+        .map(|(word, _)| word.clone())
+        .collect();
+    for word in unplaced {
+        vocab.synonyms_moved.remove(&word);
+        vocab.drop("a synonym to move whose class no source adds", &word);
     }
     Ok((vocab, b.report))
 }
@@ -537,9 +578,30 @@ pub fn open_schema(
             }
         }
         for c in &vocab.classes {
+            let mut synonyms = c.synonyms.clone();
+            for (word, class) in &vocab.synonyms_moved {
+                if *class == c.name && !synonyms.contains(word) {
+                    synonyms.push(word.clone());
+                }
+            }
             types[ci].values.push(Value {
                 name: c.name.clone(),
-                synonyms: c.synonyms.clone(),
+                synonyms,
+            });
+        }
+    }
+    // A moved word leaves the closed schema's classes and reference objects ("monitor"
+    // no longer the TV) before the reference objects copy the classes.
+    for t in types
+        .iter_mut()
+        .filter(|t| t.name == "class" || t.name == "reference object")
+    {
+        for v in &mut t.values {
+            v.synonyms.retain(|s| {
+                vocab
+                    .synonyms_moved
+                    .get(s)
+                    .is_none_or(|class| *class == v.name)
             });
         }
     }
@@ -667,5 +729,63 @@ mod tests {
         // Structures that are things: a picture frame, a tampon (a plug).
         assert_eq!(read(&wn, "picture frame", false), "sense picture frame");
         assert_eq!(read(&wn, "tampons", false), "sense tampons");
+    }
+
+    /// A plural WordNet lists as a word of the class's sense names it though its folded
+    /// form is known ("glasses": spectacles, "glass" first the material); a plural of the
+    /// same sense as its singular, or a singular, does not need to.
+    #[test]
+    fn a_plural_of_its_own_sense_may_name_a_class() {
+        let Some(wn) = wordnet() else { return };
+        let spectacles = wn.noun_senses("spectacles")[0];
+        assert_eq!(wn.noun_senses("glasses").first(), Some(&spectacles));
+        assert!(super::own_plural(&wn, "glasses", spectacles));
+        let knife = wn.noun_senses("knife")[0];
+        assert!(!super::own_plural(&wn, "knives", knife));
+        assert!(!super::own_plural(&wn, "knife", knife));
+    }
+
+    /// A synonym `[synonyms_moved]` lists leaves the paper's classes and reference objects
+    /// for the added class, in both types; the other synonyms stay where they were.
+    #[test]
+    fn a_moved_synonym_names_the_added_class_not_the_papers() {
+        use super::{open_schema, NewClass, Vocabulary};
+        use clarifind_core::Schema;
+        let base = Schema::paper();
+        let mut vocab = Vocabulary::default();
+        vocab.classes.push(NewClass {
+            name: "computer monitor".into(),
+            synonyms: vec![],
+            placed: Default::default(),
+        });
+        vocab
+            .synonyms_moved
+            .insert("monitor".into(), "computer monitor".into());
+        let open = open_schema(&base, &vocab).expect("the open schema is valid");
+        for type_name in ["class", "reference object"] {
+            let t = open.feature_type(open.type_id(type_name).expect("type exists"));
+            let synonyms = |name: &str| {
+                t.values
+                    .iter()
+                    .find(|v| v.name == name)
+                    .map(|v| v.synonyms.clone())
+                    .unwrap_or_else(|| panic!("{type_name} {name} exists"))
+            };
+            assert!(
+                !synonyms("tv").contains(&"monitor".to_string()),
+                "{type_name}"
+            );
+            assert!(
+                synonyms("tv").contains(&"television".to_string()),
+                "{type_name}"
+            );
+            assert_eq!(synonyms("computer monitor"), vec!["monitor"], "{type_name}");
+        }
+        // The paper's schema itself is untouched: "monitor" is still its TV.
+        let tv = base.feature_type(base.type_id("class").expect("class type"));
+        assert!(tv
+            .values
+            .iter()
+            .any(|v| v.name == "tv" && v.synonyms.contains(&"monitor".into())));
     }
 }

@@ -522,15 +522,15 @@ fn real_sources_headline_counts() {
     let c = &b.report.instances;
     assert_eq!(c["ai2thor"], 4373);
     assert_eq!(c["housekeep"], 30553);
-    assert_eq!(c["vicomte"], 3804);
+    assert_eq!(c["vicomte"], 3805);
     assert_eq!(c["tidybot"], 1190);
     assert_eq!(c["behavior"], 6364);
-    assert_eq!(c["behavior_scenes"], 1890);
+    assert_eq!(c["behavior_scenes"], 1895);
     assert_eq!(c["conceptnet"], 5360);
     assert_eq!(c["coco"], 766);
-    assert_eq!(c["near"], 33160);
-    assert_eq!(c["hop"], 7548);
-    assert_eq!(c["kin"], 3206);
+    assert_eq!(c["near"], 33165);
+    assert_eq!(c["hop"], 7554);
+    assert_eq!(c["kin"], 3212);
     assert_no_leak(&b.records);
     let schema = Schema::default_schema();
     let stats = CorpusStats::from_records(&b.records);
@@ -748,6 +748,21 @@ fn the_open_schema_keeps_what_the_papers_drops() {
         feats(find(r, "ai2thor", "kitchens/0/Spatula|1"))[0],
         "class=spatula"
     );
+    // ConceptNet's "glasses" hold wine, though a person's "glasses" are spectacles to the
+    // schema: the mapping's `[classes]` and `[places_read_as]` read them as the wine
+    // glass at either end, of an AtLocation edge and of a LocatedNear edge both ways.
+    assert_eq!(
+        feats(find(r, "conceptnet", "cn4/glasses/AtLocation/cabinet")),
+        vec!["class=wine glass", "reference object=cabinet"]
+    );
+    assert_eq!(
+        feats(find(r, "conceptnet", "cn4/wine/LocatedNear/glasses")),
+        vec!["class=wine", "reference object=wine glass"]
+    );
+    assert_eq!(
+        feats(find(r, "conceptnet", "cn4/glasses/LocatedNear/wine")),
+        vec!["class=wine glass", "reference object=wine"]
+    );
 }
 
 fn record(
@@ -913,6 +928,14 @@ fn graph_concepts_become_classes_only_as_objects() {
     for name in ["rake", "pavement", "furniture", "computer hacker"] {
         assert!(!added.contains(&name), "{name}");
     }
+    // The shipped `[synonyms_moved]` gives "monitor" to the computer monitor, which no
+    // fixture names: the word stays the TV's, and the report says why.
+    assert!(
+        dropped("a synonym to move whose class no source adds", "monitor"),
+        "{:?}",
+        vocab.dropped
+    );
+    assert!(vocab.synonyms_moved.is_empty());
 }
 
 /// Lotion, placed by no source, is where the other toiletries are: its kind one step up

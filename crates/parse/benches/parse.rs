@@ -53,6 +53,9 @@ fn parsing(c: &mut Criterion) {
     g.bench_function("compound_modifier", |b| {
         b.iter(|| parser.parse(black_box("the shower gel next to the sink")))
     });
+    g.bench_function("listed_plural", |b| {
+        b.iter(|| parser.parse(black_box("my glasses next to the sink")))
+    });
     g.finish();
 }
 

@@ -91,6 +91,10 @@ pub struct Lexicon {
     words: Vec<String>,
     /// Phrases known only through WordNet (not the schema's names and synonyms).
     derived: std::collections::HashSet<String>,
+    /// Surfaces that folding would give another value of their type, kept as written
+    /// (lower case, plural kept): "glasses" are spectacles, though "glass" is the wine
+    /// glass's synonym.
+    exact: HashMap<String, Vec<Feature>>,
 }
 
 impl Lexicon {
@@ -101,6 +105,8 @@ impl Lexicon {
     pub fn with_sources(schema: &Schema, sources: LexiconSources) -> Self {
         // Each phrase's readings, with whether a value's own name gave them.
         let mut named: HashMap<String, Vec<(Feature, bool)>> = HashMap::new();
+        // (surface as written, its folded phrase, the value) where the two differ.
+        let mut unfolded: Vec<(String, String, Feature)> = Vec::new();
         let mut max_len = 1;
         for t in schema.type_ids() {
             for (j, v) in schema.feature_type(t).values.iter().enumerate() {
@@ -111,16 +117,22 @@ impl Lexicon {
                     &[]
                 };
                 for (k, surface) in std::iter::once(&v.name).chain(synonyms).enumerate() {
-                    let toks: Vec<String> = tokenize(surface)
-                        .iter()
-                        .filter(|t| *t != ",")
-                        .map(|t| canon(t))
-                        .collect();
-                    if toks.is_empty() {
+                    let written: Vec<String> =
+                        tokenize(surface).into_iter().filter(|t| t != ",").collect();
+                    if written.is_empty() {
                         continue;
                     }
-                    max_len = max_len.max(toks.len());
-                    let entry = named.entry(toks.join(" ")).or_default();
+                    max_len = max_len.max(written.len());
+                    let folded = written
+                        .iter()
+                        .map(|t| canon(t))
+                        .collect::<Vec<_>>()
+                        .join(" ");
+                    let written = written.join(" ");
+                    if written != folded {
+                        unfolded.push((written, folded.clone(), f));
+                    }
+                    let entry = named.entry(folded).or_default();
                     match entry.iter_mut().find(|(g, _)| *g == f) {
                         Some((_, is_name)) => *is_name |= k == 0,
                         None => entry.push((f, k == 0)),
@@ -132,6 +144,27 @@ impl Lexicon {
         // synonym, plurals folded: "trunk" is the trunk, not the shorts whose synonyms
         // hold "trunks"; "rice cooker" the rice cooker, not an oven called one. Readers
         // and the parser take the first reading of the type they want.
+        // A plural that a value lists, whose folded phrase means another value of the
+        // type only as that value's synonym, means what the list says when written so:
+        // "glasses" are spectacles, though the wine glass lists "glass". One that folds
+        // to another value's name is that value's plural ("weeds" are weed, though a
+        // mourning dress is called so).
+        let mut exact: HashMap<String, Vec<Feature>> = HashMap::new();
+        for (written, folded, f) in unfolded {
+            let Some(readings) = named.get(&folded) else {
+                continue;
+            };
+            let same_type = || readings.iter().filter(|(g, _)| g.type_id == f.type_id);
+            if same_type().any(|(g, is_name)| *is_name && *g != f) {
+                continue;
+            }
+            if same_type().any(|(g, _)| *g != f) {
+                let e = exact.entry(written).or_default();
+                if !e.contains(&f) {
+                    e.push(f);
+                }
+            }
+        }
         let mut phrases: HashMap<String, Vec<Feature>> = named
             .into_iter()
             .map(|(p, mut readings)| {
@@ -206,7 +239,14 @@ impl Lexicon {
             max_len,
             words,
             derived: derived_only,
+            exact,
         }
+    }
+
+    /// The readings of a phrase as written (lower case, plurals kept) that folding would
+    /// lose ("glasses": spectacles); looked up before [`Lexicon::lookup`].
+    pub fn lookup_exact(&self, written_phrase: &str) -> Option<&[Feature]> {
+        self.exact.get(written_phrase).map(|v| v.as_slice())
     }
 
     /// Whether a (canonical) phrase is known only through WordNet's hypernyms, not by a

@@ -241,11 +241,21 @@ impl Parser {
         let Some(t) = self.schema.type_id(type_name) else {
             return Vec::new();
         };
-        let words: Vec<String> = tokenize(name)
-            .iter()
+        let written: Vec<String> = tokenize(name)
+            .into_iter()
             .filter(|w| !is_boundary(w))
-            .map(|w| canon(w))
             .collect();
+        if let Some(fs) = self.lexicon.lookup_exact(&written.join(" ")) {
+            let named: Vec<String> = fs
+                .iter()
+                .filter(|f| f.type_id == t)
+                .map(|&f| self.schema.value_name(f).to_string())
+                .collect();
+            if !named.is_empty() {
+                return named;
+            }
+        }
+        let words: Vec<String> = written.iter().map(|w| canon(w)).collect();
         self.lexicon
             .of_type(&words.join(" "), t)
             .into_iter()
@@ -407,6 +417,14 @@ impl Parser {
         readings.iter().copied().filter(|f| !object(f)).collect()
     }
 
+    /// Whether WordNet has `word` as a thing of its own: a noun whose kin the kin back-off
+    /// reads, or an artifact. Such a word is no typo of a schema word ("strainer" is a
+    /// colander's kin, not "stained" misspelt).
+    fn is_wordnet_thing(&self, word: &str) -> bool {
+        let word = canon(word);
+        self.kin.contains_key(&word) || self.artifacts.contains(&word)
+    }
+
     /// Whether WordNet names an animal or a body part first by this word, or it is an
     /// adjective that names no thing: then it is never guessed as an object ("the cat" is
     /// no mouse, "parrot" no typo of carrot, "old" no mother board).
@@ -475,7 +493,11 @@ impl Parser {
                     continue;
                 }
                 let key: Vec<String> = span.iter().map(|t| canon(t)).collect();
-                if let Some(readings) = self.lexicon.lookup(&key.join(" ")) {
+                let readings = self
+                    .lexicon
+                    .lookup_exact(&span.join(" "))
+                    .or_else(|| self.lexicon.lookup(&key.join(" ")));
+                if let Some(readings) = readings {
                     pending.push((
                         Mention {
                             readings: readings.to_vec(),
@@ -513,10 +535,9 @@ impl Parser {
                             },
                             content_words,
                         ));
-                    } else if let Some(readings) = self
-                        .nearest
-                        .as_ref()
-                        .is_none_or(|n| !n.is_common_word(tok))
+                    } else if let Some(readings) =
+                        (self.nearest.as_ref().is_none_or(|n| !n.is_common_word(tok))
+                            && !self.is_wordnet_thing(tok))
                         .then(|| self.lexicon.correct(&canon(tok)))
                         .flatten()
                         .map(|(_, readings)| self.no_object_guessed(tok, readings))
@@ -994,6 +1015,51 @@ mod tests {
         assert_eq!(p.values_named("cooker", "class"), vec!["oven".to_string()]);
     }
 
+    /// A plural a value lists keeps that reading when written so, though its singular
+    /// folds to another value's synonym: "glasses" are spectacles (WordNet's only sense
+    /// of the word), a "glass" and "wine glasses" the wine glass. A plural that folds to
+    /// another value's name is that value's: "trunks" the trunk, though the shorts list
+    /// "trunks".
+    #[test]
+    fn a_listed_plural_is_read_as_written() {
+        let s = Schema::default_schema();
+        let p = Parser::new(&s);
+        assert_eq!(parse("the glasses"), vec!["class=spectacles"]);
+        assert_eq!(
+            parse("my glasses next to the glass"),
+            vec!["class=spectacles", "reference object=wine glass"]
+        );
+        assert_eq!(parse("the wine glasses"), vec!["class=wine glass"]);
+        assert_eq!(parse("the glass"), vec!["class=wine glass"]);
+        assert_eq!(parse("the trunks"), vec!["class=trunk"]);
+        assert_eq!(parse("the trunk"), vec!["class=trunk"]);
+        // Source names are read the same way.
+        assert_eq!(p.values_named("glasses", "class"), vec!["spectacles"]);
+        assert_eq!(
+            p.values_named("glass", "class").first().map(String::as_str),
+            Some("wine glass")
+        );
+        // The corpus readers' lexicon (the schema alone) holds it too.
+        let readers = Parser::with_sources(&s, crate::LexiconSources::SCHEMA);
+        assert_eq!(readers.values_named("glasses", "class"), vec!["spectacles"]);
+    }
+
+    /// A plural WordNet lists with senses of its own gives its singular, which the parser
+    /// folds it to, no reading: "cords" are corduroy trousers, but "the cord" is a line
+    /// (read by its kin: string, lace, a clothesline), and "bones" (a percussion
+    /// instrument) make no "bone" a cymbal.
+    #[test]
+    fn a_plural_of_its_own_gives_its_singular_no_reading() {
+        let cord = parse("the cord");
+        assert!(
+            ["class=string", "class=lace", "class=clothesline"]
+                .iter()
+                .any(|c| cord == vec![c.to_string()]),
+            "{cord:?}"
+        );
+        assert!(!parse("the bone").iter().any(|f| f == "class=cymbal"));
+    }
+
     #[test]
     fn a_toy_car_is_a_toy() {
         assert_eq!(parse("the toy car"), vec!["class=toy"]);
@@ -1174,10 +1240,11 @@ mod tests {
         assert!(got.features.iter().any(|f| f.feature == yellow), "{got:?}");
     }
 
-    /// A common word is a word, not a typo: without vectors "paint" is one letter from
-    /// "pant(s)"; with vectors that rank it among the common words it is left to the
-    /// vector back-off, which reads it as a class named with "paint". A rare
-    /// misspelling ("spoom") is still corrected.
+    /// A common word is a word, not a typo: "paint" is one letter from "pant(s)". Without
+    /// vectors, WordNet has it as a thing (the kin back-off reads it as acrylic paint, as
+    /// it reads "strainer", two letters from "stained", as a colander); with vectors that
+    /// rank it among the common words it is left to the vector back-off, which reads it
+    /// as a class named with "paint". A rare misspelling ("spoom") is still corrected.
     #[test]
     fn common_words_are_not_typos() {
         let s = Schema::default_schema();
@@ -1191,7 +1258,15 @@ mod tests {
                 .clone();
             (s.value_name(f.feature).to_string(), f.corrected)
         };
-        assert_eq!(class(&Parser::new(&s), "the paint"), ("pants".into(), true));
+        assert_eq!(
+            class(&Parser::new(&s), "the paint"),
+            ("acrylic paint".into(), false)
+        );
+        assert_eq!(
+            class(&Parser::new(&s), "a strainer"),
+            ("colander".into(), false)
+        );
+        assert_eq!(class(&Parser::new(&s), "the spoom"), ("spoon".into(), true));
         let words = vec!["paintbrush".into(), "paint".into(), "pants".into()];
         let data = vec![1.0, 0.0, 0.9, 0.1, 0.0, 1.0];
         let v = crate::vectors::WordVectors::from_parts(words, 2, data);

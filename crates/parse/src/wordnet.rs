@@ -371,6 +371,13 @@ pub fn derive_lexicon(
         if known.lookup(&phrase).is_some() {
             continue;
         }
+        // A plural WordNet lists with senses of its own ("cords", corduroy trousers) would
+        // take its singular's key, which the parser folds every "cord" to; the singular's
+        // own senses (a line, a cable) say what the word means.
+        let folded_lemma = phrase.replace(' ', "_");
+        if folded_lemma != *lemma && wn.senses.contains_key(&folded_lemma) {
+            continue;
+        }
         // Best (fewest steps) value per type over the word's main senses.
         let mut best: BTreeMap<TypeId, Nearest> = BTreeMap::new();
         let main_senses = senses
@@ -491,6 +498,9 @@ pub fn derive_kin(
             || crate::text::is_stopword(&phrase)
             || known.lookup(&phrase).is_some()
             || derived.contains(phrase.as_str())
+            // A plural with senses of its own takes no reading from its singular's key
+            // (as in `derive_lexicon`: "cords" are trousers, a "cord" a line).
+            || (phrase != *lemma && wn.senses.contains_key(&phrase))
         {
             continue;
         }
