@@ -39,6 +39,11 @@ print(m["report"]["best_epoch"], m["threshold"], m["train"]["learning_rate"], m[
         --out models/transformer.json --seed 0 --fresh \
         --checkpoint target/checkpoints/transformer-final --fit-on all --epochs "$epochs" \
         --threshold "$threshold" --learning-rate "$lr" --average-decay "$decay" 2>&1 | tee target/train-transformer-final.log
+      # The shipped Transformer's pins (crates/neural/tests/shipped_transformer.rs): its
+      # distributions on a few evidence sets by the candle reference path, which the
+      # hand-written pass must match.
+      cargo run -q --release -p clarifind-neural --example pin_transformer -- \
+        models/transformer.json crates/neural/tests/fixtures/shipped-transformer.json
       continue ;;
     # The same at LINK's lr 1e-4 on the training split, for comparison (docs/models.md).
     transformer-lr1e-4) $bin train --model transformer --corpus corpus --out target/transformer-lr1e-4.json \

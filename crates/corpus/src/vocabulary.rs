@@ -262,8 +262,6 @@ fn read_name(wn: &WordNet, name: &str, kind: SourceKind) -> Reading {
     }
 }
 
-/// A WordNet sense a class may have: under artifact, food, plant, cleansing agent,
-/// medicine or paper, and not a building or a part of one.
 /// Whether `lemma` is a plural WordNet lists as a word of this sense while its singular
 /// means something else first ("glasses" are spectacles, a "glass" is first the
 /// material): the lexicon reads it as written, so it may name the class though its
@@ -274,6 +272,8 @@ fn own_plural(wn: &WordNet, lemma: &str, sense: u64) -> bool {
     folded != lemma && wn.noun_senses(&folded).first() != Some(&sense)
 }
 
+/// A WordNet sense a class may have: under artifact, food, plant, cleansing agent,
+/// medicine or paper, and not a building or a part of one.
 fn is_object(wn: &WordNet, s: u64) -> bool {
     (wn.in_region(s, "class") || wn.is_below(s, PAPER)) && !not_object(wn, s)
 }

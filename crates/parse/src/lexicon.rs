@@ -140,10 +140,6 @@ impl Lexicon {
                 }
             }
         }
-        // Within a type, a value named by the phrase comes before one that lists it as a
-        // synonym, plurals folded: "trunk" is the trunk, not the shorts whose synonyms
-        // hold "trunks"; "rice cooker" the rice cooker, not an oven called one. Readers
-        // and the parser take the first reading of the type they want.
         // A plural that a value lists, whose folded phrase means another value of the
         // type only as that value's synonym, means what the list says when written so:
         // "glasses" are spectacles, though the wine glass lists "glass". One that folds
@@ -165,6 +161,10 @@ impl Lexicon {
                 }
             }
         }
+        // Within a type, a value named by the phrase comes before one that lists it as a
+        // synonym, plurals folded: "trunk" is the trunk, not the shorts whose synonyms
+        // hold "trunks"; "rice cooker" the rice cooker, not an oven called one. Readers
+        // and the parser take the first reading of the type they want.
         let mut phrases: HashMap<String, Vec<Feature>> = named
             .into_iter()
             .map(|(p, mut readings)| {

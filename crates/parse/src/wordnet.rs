@@ -373,7 +373,9 @@ pub fn derive_lexicon(
         }
         // A plural WordNet lists with senses of its own ("cords", corduroy trousers) would
         // take its singular's key, which the parser folds every "cord" to; the singular's
-        // own senses (a line, a cable) say what the word means.
+        // own senses (a line, a cable) say what the word means. (A spelling that folds to
+        // another lemma, "bow-tie" beside "bow_tie", is skipped the same way: that lemma
+        // gives the same phrase its reading.)
         let folded_lemma = phrase.replace(' ', "_");
         if folded_lemma != *lemma && wn.senses.contains_key(&folded_lemma) {
             continue;
