@@ -249,6 +249,17 @@ impl Lexicon {
         self.exact.get(written_phrase).map(|v| v.as_slice())
     }
 
+    /// The readings of the words `written` (lower case) and `folded` (the same words
+    /// through [`canon`]): as written when folding would lose them, else as folded. Only
+    /// a phrase that folding changed can have a reading as written.
+    pub fn lookup_words(&self, written: &[String], folded: &[String]) -> Option<&[Feature]> {
+        let changed = written.iter().zip(folded).any(|(w, f)| w != f);
+        changed
+            .then(|| self.lookup_exact(&written.join(" ")))
+            .flatten()
+            .or_else(|| self.lookup(&folded.join(" ")))
+    }
+
     /// Whether a (canonical) phrase is known only through WordNet's hypernyms, not by a
     /// schema name or synonym ("bleach" -> white, a colour).
     pub fn is_derived(&self, canon_phrase: &str) -> bool {

@@ -493,11 +493,7 @@ impl Parser {
                     continue;
                 }
                 let key: Vec<String> = span.iter().map(|t| canon(t)).collect();
-                let readings = self
-                    .lexicon
-                    .lookup_exact(&span.join(" "))
-                    .or_else(|| self.lexicon.lookup(&key.join(" ")));
-                if let Some(readings) = readings {
+                if let Some(readings) = self.lexicon.lookup_words(span, &key) {
                     pending.push((
                         Mention {
                             readings: readings.to_vec(),

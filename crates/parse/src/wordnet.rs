@@ -280,6 +280,17 @@ impl WordNet {
 
 /// Which WordNet region a type's values must lie in, so that "mouse" the device is used and
 /// "mouse" the animal is not.
+/// Whether `lemma`, folded to `phrase` as the parser folds what it reads, lands on another
+/// WordNet lemma: a plural with senses of its own ("cords", corduroy trousers) would take
+/// its singular's key, which the parser folds every "cord" to, though the singular's own
+/// senses (a line, a cable) say what the word means. Such a lemma gives the key no
+/// reading; a spelling that folds to another lemma ("bow-tie" beside "bow_tie") is
+/// skipped the same way, that lemma giving the phrase its reading.
+fn folds_onto_another_lemma(wn: &WordNet, lemma: &str, phrase: &str) -> bool {
+    let key = phrase.replace(' ', "_");
+    key != lemma && wn.senses.contains_key(&key)
+}
+
 fn anchors(type_name: &str) -> &'static [&'static str] {
     match type_name {
         // Soap, shampoo and medicine are substances, not artifacts, yet household objects.
@@ -371,13 +382,7 @@ pub fn derive_lexicon(
         if known.lookup(&phrase).is_some() {
             continue;
         }
-        // A plural WordNet lists with senses of its own ("cords", corduroy trousers) would
-        // take its singular's key, which the parser folds every "cord" to; the singular's
-        // own senses (a line, a cable) say what the word means. (A spelling that folds to
-        // another lemma, "bow-tie" beside "bow_tie", is skipped the same way: that lemma
-        // gives the same phrase its reading.)
-        let folded_lemma = phrase.replace(' ', "_");
-        if folded_lemma != *lemma && wn.senses.contains_key(&folded_lemma) {
+        if folds_onto_another_lemma(wn, lemma, &phrase) {
             continue;
         }
         // Best (fewest steps) value per type over the word's main senses.
@@ -500,9 +505,7 @@ pub fn derive_kin(
             || crate::text::is_stopword(&phrase)
             || known.lookup(&phrase).is_some()
             || derived.contains(phrase.as_str())
-            // A plural with senses of its own takes no reading from its singular's key
-            // (as in `derive_lexicon`: "cords" are trousers, a "cord" a line).
-            || (phrase != *lemma && wn.senses.contains_key(&phrase))
+            || folds_onto_another_lemma(wn, lemma, &phrase)
         {
             continue;
         }
