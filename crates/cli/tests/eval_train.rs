@@ -438,7 +438,7 @@ fn eval_everyday_counts_plausible_rooms_and_refuses_a_bad_list() {
     let probes = tmp.path().join("p.tsv");
     std::fs::write(
         &probes,
-        "# object\trooms\tcategory\nfork\tkitchen|dining room\ttableware\ntoothbrush\tbathroom\ttoiletries\nqwzxv\tgarage\ttools\n",
+        "# object\trooms\tcategory\nfork\tkitchen|dining room\ttableware\ntoothbrush\tbathroom\ttoiletries\nqwzxv\tgarage\ttools\nnightstand\tbedroom\tfurniture\n",
     )
     .unwrap();
     let everyday = |extra: &[&Path]| {
@@ -460,9 +460,15 @@ fn eval_everyday_counts_plausible_rooms_and_refuses_a_bad_list() {
     let o = everyday(&[Path::new("--out"), &md]);
     let (out, err) = text(&o);
     assert!(o.status.success(), "{out}\n{err}");
-    // Two of three understood; the fork's first room is a plausible one.
+    // Three of four understood; the fork's first room is a plausible one, and the
+    // nightstand, which the schema has only as a location (the bedside table), is ranked
+    // by that location.
     assert!(
-        out.contains("| cooccur-product | all | 3 | 2 (0.67) |"),
+        out.contains("| cooccur-product | all | 4 | 3 (0.75) |"),
+        "{out}"
+    );
+    assert!(
+        out.contains("| cooccur-product | furniture | 1 | 1 (1.00) | 1 (1.00) | 1 (1.00) |"),
         "{out}"
     );
     assert!(

@@ -75,10 +75,12 @@ pub fn read_probes(text: &str, rooms: &[&str]) -> Result<Vec<Probe>, ProbeError>
 #[derive(Debug, Clone, PartialEq)]
 pub struct ProbeResult {
     pub probe: Probe,
-    /// The class "the <object>" was read as, and how when not by a word list
-    /// ("typo", "word vectors"); `None` when no class was understood.
+    /// The class "the <object>" was read as (or, for furniture the schema has only as a
+    /// place, the location), and how when not by a word list ("typo", "word vectors",
+    /// [`FURNITURE_AS_PLACE`]); `None` when nothing was understood.
     pub read_as: Option<(String, Option<&'static str>)>,
-    /// Rooms ranked by the model from the class alone (empty when not understood).
+    /// Rooms ranked by the model from the class (or the location) alone, empty when
+    /// not understood.
     pub ranked: Vec<(String, f64)>,
 }
 
@@ -91,6 +93,9 @@ impl ProbeResult {
             .map(|i| i + 1)
     }
 }
+
+/// How a probe is read when the schema has the thing only as a location (furniture).
+pub const FURNITURE_AS_PLACE: &str = "a location";
 
 /// Asks `model` for the room of "the <object>" of every probe, with only the class the
 /// parser reads as evidence, and the reference object it reads from a compound's modifier
@@ -112,7 +117,20 @@ pub fn run_probes(
     for p in probes {
         let description = format!("the {}", p.object);
         let parsed = parser.parse_lenient(&description);
-        let found = parsed.features.iter().find(|f| f.feature.type_id == class);
+        // Furniture the schema has only as a place ("the nightstand", "the coffee
+        // table") is the object itself: its room is ranked from that place, as `ask`
+        // ranks it. Only a name read whole counts so: "the yoga mat" is no floor.
+        let found = parsed
+            .features
+            .iter()
+            .find(|f| f.feature.type_id == class)
+            .or_else(|| {
+                parsed
+                    .features
+                    .iter()
+                    .find(|f| f.feature.type_id == schema.location())
+                    .filter(|_| parsed.unrecognized.is_empty())
+            });
         let Some(found) = found else {
             out.push(ProbeResult {
                 probe: p.clone(),
@@ -123,6 +141,8 @@ pub fn run_probes(
         };
         let how = if found.corrected {
             Some("typo")
+        } else if found.feature.type_id != class {
+            Some(FURNITURE_AS_PLACE)
         } else {
             found.backoff
         };

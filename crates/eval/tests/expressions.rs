@@ -223,6 +223,9 @@ fn parser_precision_and_recall_on_the_hand_labels() {
     let text = std::fs::read_to_string(fixture_dir().join("../expression-labels.tsv")).unwrap();
     let labels = read_labels(&text, &schema).unwrap();
     assert!(labels.len() >= 150);
+    // With every list the schema's synonym "tv remote" is read as the remote kept by the
+    // TV too (a compound synonym keeps its modifier), which the labels do not state: two
+    // readings counted false (0.978 before the 2026-12-18 evening build).
     let full = score_parser(&Parser::new(&schema), &ds, &labels).unwrap();
     assert!(full.overall.precision >= 0.97, "{:?}", full.overall);
     assert!(full.overall.recall >= 0.98, "{:?}", full.overall);

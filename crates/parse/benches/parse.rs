@@ -3,8 +3,10 @@
 //! lexicon, the kin back-off, the words never guessed as objects) against one with the
 //! schema's own words only (`LexiconSources::SCHEMA`, what the corpus readers use), and
 //! parsing a description that needs the kin back-off ("a dirty mop next to the sink") or
-//! reads a compound's modifier ("the shower gel next to the sink") against one every list
-//! reads alike ("the silver fork next to the sink"); the kin, not-objects and artifacts
+//! reads a compound's modifier ("the shower gel next to the sink", and in a compound the
+//! schema lists as a synonym, "the toilet brush next to the sink") or a WordNet compound
+//! by its kin ("the nail polish next to the sink") against one every list reads alike
+//! ("the silver fork next to the sink"); the kin, not-objects and artifacts
 //! lists are also read on their own.
 //! `cargo bench -p clarifind-parse`.
 
@@ -55,6 +57,12 @@ fn parsing(c: &mut Criterion) {
     });
     g.bench_function("listed_plural", |b| {
         b.iter(|| parser.parse(black_box("my glasses next to the sink")))
+    });
+    g.bench_function("compound_kin", |b| {
+        b.iter(|| parser.parse(black_box("the nail polish next to the sink")))
+    });
+    g.bench_function("compound_synonym", |b| {
+        b.iter(|| parser.parse(black_box("the toilet brush next to the sink")))
     });
     g.finish();
 }

@@ -91,6 +91,9 @@ pub struct Lexicon {
     words: Vec<String>,
     /// Phrases known only through WordNet (not the schema's names and synonyms).
     derived: std::collections::HashSet<String>,
+    /// Phrases of several words the WordNet lexicon reads, also where the schema names
+    /// them ([`Lexicon::is_wordnet_compound`]).
+    wordnet_compounds: std::collections::HashSet<String>,
     /// Surfaces that folding would give another value of their type, kept as written
     /// (lower case, plural kept): "glasses" are spectacles, though "glass" is the wine
     /// glass's synonym.
@@ -173,11 +176,15 @@ impl Lexicon {
             })
             .collect();
         let mut derived_only: std::collections::HashSet<String> = Default::default();
+        let mut wordnet_compounds: std::collections::HashSet<String> = Default::default();
         if sources.wordnet {
             // Derived words only fill gaps: a word the schema lists keeps its meanings.
             let derived = crate::wordnet::parse_tsv(shipped_wordnet(schema), schema);
             let mut added: HashMap<String, Vec<Feature>> = HashMap::new();
             for (phrase, f) in derived {
+                if phrase.contains(' ') {
+                    wordnet_compounds.insert(phrase.clone());
+                }
                 if phrases.contains_key(&phrase) || crate::text::is_stopword(&phrase) {
                     continue;
                 }
@@ -239,6 +246,7 @@ impl Lexicon {
             max_len,
             words,
             derived: derived_only,
+            wordnet_compounds,
             exact,
         }
     }
@@ -264,6 +272,13 @@ impl Lexicon {
     /// schema name or synonym ("bleach" -> white, a colour).
     pub fn is_derived(&self, canon_phrase: &str) -> bool {
         self.derived.contains(canon_phrase)
+    }
+
+    /// Whether a (canonical) phrase of several words is a WordNet compound that the
+    /// WordNet lexicon reads, whether or not the schema names it too ("alarm clock", a
+    /// kind of clock).
+    pub fn is_wordnet_compound(&self, canon_phrase: &str) -> bool {
+        self.wordnet_compounds.contains(canon_phrase)
     }
 
     pub fn max_len(&self) -> usize {

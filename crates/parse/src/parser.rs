@@ -139,6 +139,8 @@ struct Mention {
     last_content: bool,
     /// The tokens it was read from.
     tokens: std::ops::Range<usize>,
+    /// Read through a back-off ([`Found::backoff`]): a compound by its WordNet kin.
+    backoff: Option<&'static str>,
 }
 
 struct Segment {
@@ -387,6 +389,57 @@ impl Parser {
         self.artifacts.contains(&canon(word))
     }
 
+    /// A compound the schema lists as a synonym of its head noun's class keeps what its
+    /// modifier names: "toilet brush" is one of the brush's names (the corpus reads a
+    /// toilet brush, a pastry brush and a brush as one class), and the toilet is what
+    /// this brush is kept by, as in a compound the schema lacks ("shower gel"). The
+    /// modifier is the artifact word right before the class's name, as written, not
+    /// corrected and read by no other type ("pastry", a food, says what the brush is for,
+    /// not where it is).
+    fn synonym_modifier(&self, class: Feature, m: &Mention) -> Option<Found> {
+        let reference = self.reference?;
+        if m.corrected || !m.text.contains(char::is_whitespace) {
+            return None;
+        }
+        let name: Vec<String> = self
+            .schema
+            .value_name(class)
+            .split_whitespace()
+            .map(canon)
+            .collect();
+        let words: Vec<&str> = m.text.split_whitespace().collect();
+        // WordNet's own compounds are kinds of their head, named for what they are or do
+        // ("alarm clock", "pill bottle"): the lexicon reads them whole, and where the
+        // schema lacks them the compound reading never sees them either.
+        let folded: Vec<String> = words.iter().map(|w| canon(w)).collect();
+        if self.lexicon.is_wordnet_compound(&folded.join(" ")) {
+            return None;
+        }
+        let before = words.len().checked_sub(name.len() + 1)?;
+        let named = words[before + 1..]
+            .iter()
+            .map(|w| canon(w))
+            .eq(name.iter().cloned());
+        let modifier = words[before];
+        if !named || !self.is_compound_modifier(modifier) {
+            return None;
+        }
+        // As in a compound the schema lacks, a word another type reads keeps that
+        // reading: a "glass lantern" is a glass one, not one by a glass.
+        let readings = self.lexicon.lookup(&canon(modifier))?;
+        let object = |f: &Feature| f.type_id == reference || Some(f.type_id) == self.class;
+        if !readings.iter().all(object) {
+            return None;
+        }
+        let f = readings.iter().copied().find(|f| f.type_id == reference)?;
+        (self.schema.value_name(f) != self.schema.value_name(class)).then(|| Found {
+            feature: f,
+            text: m.text.clone(),
+            corrected: false,
+            backoff: Some(COMPOUND_MODIFIER),
+        })
+    }
+
     /// The one class whose name of several words ends with `word` ("dish sponge" for
     /// "sponge"), if exactly one does.
     fn class_headed_by(&self, class: TypeId, word: &str) -> Option<ValueId> {
@@ -432,10 +485,40 @@ impl Parser {
         self.not_objects.contains(&canon(word))
     }
 
+    /// A compound of several words that WordNet has as one thing and no word list names
+    /// ("nail polish", "extension cord"), read as its kin when no word list reads its
+    /// head noun, the last word: the polish and the cord are nothing to the schema, and
+    /// reading the compound as "nail" or as the cord's own kin (a clothesline) would lose
+    /// what it is. A head the schema reads keeps its reading ("air mattress": a
+    /// mattress; "bath mat": a mat, by the bath).
+    fn compound_kin(&self, folded: &[String]) -> Option<Feature> {
+        let class = self.class?;
+        let head = folded.last()?;
+        // Checked for every span the word lists miss: the cheap refusals first (a
+        // stopword scan costs more than the two hash lookups).
+        if !(2..=crate::wordnet::KIN_WORDS).contains(&folded.len())
+            || self.kin.is_empty()
+            || self.lexicon.lookup(head).is_some()
+        {
+            return None;
+        }
+        let phrase = folded.join(" ");
+        let kin = self.kin.get(&phrase)?;
+        if folded.iter().any(|w| is_stopword(w)) {
+            return None; // "a line" is a dress to WordNet, not in "a line of cups"
+        }
+        self.nearest_kin(&phrase, kin)
+            .map(|v| Feature::new(class, v))
+    }
+
     /// The class a word is read as through its WordNet kin: the nearest kin, and among
     /// equally near ones the nearest in word vectors (without vectors, the first).
     fn kin_of(&self, word: &str) -> Option<ValueId> {
-        let kin = self.kin.get(&canon(word))?;
+        self.nearest_kin(word, self.kin.get(&canon(word))?)
+    }
+
+    /// Of a word's kin (nearest first), the one [`Parser::kin_of`] reads it as.
+    fn nearest_kin(&self, word: &str, kin: &[(ValueId, usize)]) -> Option<ValueId> {
         let nearest = kin.first()?.1;
         let tied: Vec<ValueId> = kin
             .iter()
@@ -486,28 +569,38 @@ impl Parser {
                 continue;
             }
             let mut matched = 0;
-            let max = self.lexicon.max_len().min(tokens.len() - i);
+            let max = self
+                .lexicon
+                .max_len()
+                .max(crate::wordnet::KIN_WORDS)
+                .min(tokens.len() - i);
             for len in (1..=max).rev() {
                 let span = &tokens[i..i + len];
                 if span.iter().any(|t| is_boundary(t)) {
                     continue;
                 }
                 let key: Vec<String> = span.iter().map(|t| canon(t)).collect();
-                if let Some(readings) = self.lexicon.lookup_words(span, &key) {
-                    pending.push((
-                        Mention {
-                            readings: readings.to_vec(),
-                            text: span.join(" "),
-                            corrected: false,
-                            last_content: false,
-                            tokens: i..i + len,
-                        },
-                        content_words,
-                    ));
-                    content_words += 1;
-                    matched = len;
-                    break;
-                }
+                let (readings, backoff) = match self.lexicon.lookup_words(span, &key) {
+                    Some(readings) => (readings.to_vec(), None),
+                    None => match self.compound_kin(&key) {
+                        Some(f) => (vec![f], Some("WordNet kin")),
+                        None => continue,
+                    },
+                };
+                pending.push((
+                    Mention {
+                        readings,
+                        text: span.join(" "),
+                        corrected: false,
+                        last_content: false,
+                        tokens: i..i + len,
+                        backoff,
+                    },
+                    content_words,
+                ));
+                content_words += 1;
+                matched = len;
+                break;
             }
             if matched == 0 {
                 let tok = &tokens[i];
@@ -528,6 +621,7 @@ impl Parser {
                                 corrected: false,
                                 last_content: false,
                                 tokens: i..i + 1,
+                                backoff: None,
                             },
                             content_words,
                         ));
@@ -546,6 +640,7 @@ impl Parser {
                                 corrected: true,
                                 last_content: false,
                                 tokens: i..i + 1,
+                                backoff: None,
                             },
                             content_words,
                         ));
@@ -574,7 +669,7 @@ impl Parser {
                     feature: f,
                     text: m.text.clone(),
                     corrected: m.corrected,
-                    backoff: None,
+                    backoff: m.backoff,
                 });
             }
         };
@@ -614,6 +709,9 @@ impl Parser {
                         if head == Some((si, mi)) {
                             if let Some(f) = m.readings.iter().copied().find(is_class) {
                                 push(out, f, m);
+                                if let Some(r) = self.synonym_modifier(f, m) {
+                                    modifiers.push(r);
+                                }
                             }
                             continue;
                         }
@@ -976,15 +1074,77 @@ mod tests {
         let apple = p.parse("the apple laptop").unwrap();
         assert_eq!(apple.ignored.len(), 1, "{:?}", apple.ignored);
         // The corpus readers' parser guesses nothing: no WordNet lists, no modifier.
-        let plain = Parser::with_sources(
-            &s,
-            LexiconSources {
-                schema_synonyms: true,
-                wordnet: false,
-            },
-        );
+        let plain = Parser::with_sources(&s, LexiconSources::SCHEMA);
         let got = plain.parse("the shower gel").unwrap();
         assert!(got.features.iter().all(|f| f.backoff.is_none()));
+    }
+
+    /// A compound the open schema folds into its head's class ("toilet brush", one of the
+    /// brush's synonyms) keeps its modifier as what the thing is kept by, like a compound
+    /// the schema lacks; a food ("pastry brush"), a word another type reads and WordNet's
+    /// own compounds ("alarm clock", a kind of clock) do not.
+    #[test]
+    fn a_compound_synonym_keeps_what_its_modifier_names() {
+        assert_eq!(
+            parse("the toilet brush"),
+            vec!["class=brush", "reference object=toilet"]
+        );
+        assert_eq!(
+            parse("the dirty shampoo bottle"),
+            vec![
+                "class=bottle",
+                "cleanliness=dirty",
+                "reference object=shampoo"
+            ]
+        );
+        assert_eq!(parse("the pastry brush"), vec!["class=brush"]);
+        assert_eq!(parse("the alarm clock"), vec!["class=clock"]);
+        // A synonym that starts with another type's word reads whole: no glass by it.
+        assert_eq!(parse("the glass lantern"), vec!["class=lantern"]);
+        assert_eq!(parse("the brush"), vec!["class=brush"]);
+        let s = Schema::default_schema();
+        let p = Parser::new(&s);
+        let got = p.parse("the toilet brush").unwrap();
+        assert_eq!(got.features[1].backoff, Some(COMPOUND_MODIFIER));
+        assert_eq!(got.features[1].text, "toilet brush");
+        let plain = Parser::with_sources(&s, LexiconSources::SCHEMA);
+        assert_eq!(plain.parse("the toilet brush").unwrap().features.len(), 1);
+    }
+
+    /// A compound WordNet has as one thing, that no word list names and whose head noun
+    /// the schema does not read, is read as the compound's kin, not as its first word or
+    /// its head's kin; a head the schema reads keeps its reading.
+    #[test]
+    fn a_wordnet_compound_with_an_unknown_head_is_read_by_its_kin() {
+        let s = Schema::default_schema();
+        let p = Parser::new(&s);
+        // Nail polish is a cosmetic, as lipstick and mascara are (without word vectors
+        // the first by name); "nail" alone is a class, "polish" nothing.
+        let got = p.parse("the red nail polish").unwrap();
+        let class = got
+            .features
+            .iter()
+            .find(|f| s.type_name(f.feature.type_id) == "class")
+            .unwrap();
+        assert_eq!(s.value_name(class.feature), "lipstick");
+        assert_eq!(class.backoff, Some("WordNet kin"));
+        assert_eq!(class.text, "nail polish");
+        assert_eq!(
+            parse("the red nail polish"),
+            vec!["class=lipstick", "colour=red"]
+        );
+        assert!(got.unrecognized.is_empty(), "{:?}", got.unrecognized);
+        // The extension cord is an electric cord, a conductor as a cable is; the cord
+        // alone is a line, a clothesline's kin.
+        assert_eq!(parse("the extension cord"), vec!["class=cable"]);
+        assert_eq!(parse("the cord"), vec!["class=clothesline"]);
+        // "mat" is a place to the schema (the floor): the bath mat is read word by word.
+        assert_eq!(parse("the bath mat"), vec!["class=bath", "location=floor"]);
+        // The corpus readers' parser has no kin.
+        let plain = Parser::with_sources(&s, LexiconSources::SCHEMA);
+        assert!(plain.parse("the nail polish").unwrap().features[0]
+            .backoff
+            .is_none());
     }
 
     /// A phrase that is one value's name and, plurals folded, another's synonym of the same

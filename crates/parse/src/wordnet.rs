@@ -445,6 +445,8 @@ pub const KIN_STEPS: usize = 3;
 /// A kind with more classes than this below it is too broad to read a word by: "device"
 /// holds half the appliances, so "charger" (a device) is no kin of any one of them.
 pub const KIN_MAX: usize = 6;
+/// The most words a compound read by its kin may have ("first aid kit").
+pub const KIN_WORDS: usize = 3;
 /// The object sense a word is read by must be among its first this many senses ("ruler"
 /// the measuring stick is the second, after the person who rules).
 pub const KIN_SENSES: usize = 3;
@@ -497,10 +499,16 @@ pub fn derive_kin(
     }
     let mut out = Vec::new();
     for (lemma, word_senses) in &wn.senses {
-        if !lemma.chars().all(char::is_alphabetic) {
-            continue; // one-word nouns only: the parser backs off word by word
+        // One-word nouns, and compounds of up to KIN_WORDS words ("shaving cream",
+        // "first-aid kit"), which the parser reads as one thing before their head noun.
+        let words: Vec<String> = tokenize(&lemma.replace('_', " "))
+            .iter()
+            .map(|w| canon(w))
+            .collect();
+        if words.len() > KIN_WORDS || words.iter().any(|w| !w.chars().all(char::is_alphabetic)) {
+            continue;
         }
-        let phrase = canon(lemma);
+        let phrase = words.join(" ");
         if phrase.is_empty()
             || crate::text::is_stopword(&phrase)
             || known.lookup(&phrase).is_some()
@@ -1015,7 +1023,14 @@ mod tests {
     #[test]
     fn kin_are_classes_of_the_nearest_narrow_kind() {
         let schema = Schema::default_schema();
-        let wn = kin_wordnet();
+        let mut wn = kin_wordnet();
+        // Compounds: one of two words (the parser reads it whole), one of four (too long).
+        wn.parse_data(
+            "00000050 06 n 01 swivel_blorf 0 001 @ 00000002 n 0000 | x\n00000051 06 n 01 big_old_swivel_blorf 0 001 @ 00000002 n 0000 | x",
+        )
+        .unwrap();
+        wn.parse_index("big_old_swivel_blorf n 1 0 1 0 00000051\nswivel_blorf n 1 0 1 0 00000050")
+            .unwrap();
         let senses = SenseOverrides::default();
         let lexicon = derive_lexicon(&wn, &schema, &senses).unwrap();
         let kin = derive_kin(&wn, &schema, &senses, &lexicon).unwrap();
@@ -1029,6 +1044,8 @@ mod tests {
         assert_eq!(of("blorftseat"), vec![("chair".to_string(), 2)]);
         let e = kin.iter().find(|e| e.phrase == "blorftseat").unwrap();
         assert_eq!(e.path, "blorftseat > seat < chair");
+        assert_eq!(of("swivel blorf"), vec![("chair".to_string(), 2)]);
+        assert!(of("big old swivel blorf").is_empty());
         // Its first sense a person, its second a seat: read as the seat.
         assert_eq!(of("plonk"), vec![("chair".to_string(), 2)]);
         // An animal first: no object, whatever its later senses.
