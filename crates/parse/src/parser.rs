@@ -490,7 +490,7 @@ impl Parser {
     /// head noun, the last word: the polish and the cord are nothing to the schema, and
     /// reading the compound as "nail" or as the cord's own kin (a clothesline) would lose
     /// what it is. A head the schema reads keeps its reading ("air mattress": a
-    /// mattress; "bath mat": a mat, by the bath).
+    /// mattress, the bed; "bath mat": word by word, the bath and the floor "mat" names).
     fn compound_kin(&self, folded: &[String]) -> Option<Feature> {
         let class = self.class?;
         let head = folded.last()?;

@@ -466,9 +466,10 @@ pub struct KinEntry {
     pub path: String,
 }
 
-/// The kin back-off of the parser (`data/lexicon/wordnet-kin.tsv`): for a one-word noun
-/// that neither the schema nor the derived lexicon (`lexicon`, from [`derive_lexicon`])
-/// knows, the classes that share its nearest WordNet kind. The word's sense is its first
+/// The kin back-off of the parser (`data/lexicon/wordnet-kin.tsv`): for a noun of one word,
+/// or a compound of at most [`KIN_WORDS`], that neither the schema nor the derived lexicon
+/// (`lexicon`, from [`derive_lexicon`]) knows, the classes that share its nearest WordNet
+/// kind. The word's sense is its first
 /// object sense (artifact, food, plant, ...) among its first [`KIN_SENSES`], unless an
 /// animal or body-part sense comes before it; the kind is the nearest hypernym, at most
 /// [`KIN_UP`] steps up (the word itself first), with at least one and at most [`KIN_MAX`]
@@ -499,8 +500,8 @@ pub fn derive_kin(
     }
     let mut out = Vec::new();
     for (lemma, word_senses) in &wn.senses {
-        // One-word nouns, and compounds of up to KIN_WORDS words ("shaving cream",
-        // "first-aid kit"), which the parser reads as one thing before their head noun.
+        // One-word nouns, and compounds of up to KIN_WORDS words ("nail polish",
+        // "extension cord"), which the parser reads as one thing before their words.
         let words: Vec<String> = tokenize(&lemma.replace('_', " "))
             .iter()
             .map(|w| canon(w))
