@@ -35,6 +35,10 @@ pub const KIND_MODIFIERS: &[&str] = &["toy"];
 /// "dish" of "dish soap".
 pub const COMPOUND_MODIFIER: &str = "compound modifier";
 
+/// The [`Found::backoff`] of a class read as a word's or a compound's WordNet kin ("mop":
+/// a broom; "nail polish": lipstick).
+const WORDNET_KIN: &str = "WordNet kin";
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 enum SegmentKind {
@@ -319,7 +323,7 @@ impl Parser {
             .find_map(|(i, w)| self.kin_of(w).map(|v| (i, v)));
         if let Some((i, v)) = kin {
             let word = parsed.unrecognized.remove(i);
-            read_as_class(parsed, word, v, "WordNet kin");
+            read_as_class(parsed, word, v, WORDNET_KIN);
             return;
         }
         if let Some(n) = &self.nearest {
@@ -407,26 +411,22 @@ impl Parser {
             .split_whitespace()
             .map(canon)
             .collect();
-        let words: Vec<&str> = m.text.split_whitespace().collect();
+        let folded: Vec<String> = m.text.split_whitespace().map(canon).collect();
         // WordNet's own compounds are kinds of their head, named for what they are or do
         // ("alarm clock", "pill bottle"): the lexicon reads them whole, and where the
         // schema lacks them the compound reading never sees them either.
-        let folded: Vec<String> = words.iter().map(|w| canon(w)).collect();
         if self.lexicon.is_wordnet_compound(&folded.join(" ")) {
             return None;
         }
-        let before = words.len().checked_sub(name.len() + 1)?;
-        let named = words[before + 1..]
-            .iter()
-            .map(|w| canon(w))
-            .eq(name.iter().cloned());
-        let modifier = words[before];
-        if !named || !self.is_compound_modifier(modifier) {
+        let before = folded.len().checked_sub(name.len() + 1)?;
+        let modifier = &folded[before];
+        // `artifacts` is keyed by the folded word, as `modifier` already is.
+        if folded[before + 1..] != name[..] || !self.artifacts.contains(modifier) {
             return None;
         }
         // As in a compound the schema lacks, a word another type reads keeps that
         // reading: a "glass lantern" is a glass one, not one by a glass.
-        let readings = self.lexicon.lookup(&canon(modifier))?;
+        let readings = self.lexicon.lookup(modifier)?;
         let object = |f: &Feature| f.type_id == reference || Some(f.type_id) == self.class;
         if !readings.iter().all(object) {
             return None;
@@ -583,7 +583,7 @@ impl Parser {
                 let (readings, backoff) = match self.lexicon.lookup_words(span, &key) {
                     Some(readings) => (readings.to_vec(), None),
                     None => match self.compound_kin(&key) {
-                        Some(f) => (vec![f], Some("WordNet kin")),
+                        Some(f) => (vec![f], Some(WORDNET_KIN)),
                         None => continue,
                     },
                 };
