@@ -64,6 +64,12 @@ fn parsing(c: &mut Criterion) {
     g.bench_function("compound_synonym", |b| {
         b.iter(|| parser.parse(black_box("the toilet brush next to the sink")))
     });
+    g.bench_function("joined_spelling", |b| {
+        b.iter(|| parser.parse(black_box("the nail file next to the sink")))
+    });
+    g.bench_function("split_spelling", |b| {
+        b.iter(|| parser.parse(black_box("the hairspray next to the sink")))
+    });
     g.finish();
 }
 

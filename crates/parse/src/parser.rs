@@ -39,6 +39,14 @@ pub const COMPOUND_MODIFIER: &str = "compound modifier";
 /// a broom; "nail polish": lipstick).
 const WORDNET_KIN: &str = "WordNet kin";
 
+/// The [`Found::backoff`] of a compound read through its other spelling: "nail file" as
+/// WordNet's "nailfile", "hairspray" as its "hair spray".
+pub const OTHER_SPELLING: &str = "its other spelling";
+
+/// A closed compound is split only into parts of at least this many letters: "hairspray"
+/// is hair and spray, but no two-letter part ("ot", "an") is a word of its own.
+const SPLIT_PART_MIN: usize = 3;
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 enum SegmentKind {
@@ -176,6 +184,11 @@ pub struct Parser {
     /// with the WordNet word lists: the corpus readers' parser guesses nothing, so that no
     /// guess becomes training data.
     head_nouns: bool,
+    /// The other-spelling readings ([`Parser::joined_compound`], [`Parser::split_compound`]):
+    /// with the WordNet word lists too, for the same reason. (The corpus readers would
+    /// otherwise read TidyBot's "keychain" as the key chain: a change of the corpus, left
+    /// for the next time the models are trained.)
+    spellings: bool,
 }
 
 impl Parser {
@@ -215,6 +228,7 @@ impl Parser {
                 Default::default()
             }),
             head_nouns: sources.wordnet,
+            spellings: sources.wordnet,
         }
     }
 
@@ -315,11 +329,27 @@ impl Parser {
                 },
             );
         };
+        // English compounds are head-final: an unknown word right before another unknown
+        // word modifies it, and is no guess at the object ("the spirit level" is a level,
+        // whatever the spirit is near to; "the blorft airpods" are airpods).
+        let before_unknown = |word: &str| {
+            tokens
+                .iter()
+                .rposition(|t| t == word)
+                .and_then(|i| tokens.get(i + 1))
+                .is_some_and(|next| parsed.unrecognized.contains(next))
+        };
+        let guessable: Vec<bool> = parsed
+            .unrecognized
+            .iter()
+            .map(|w| !before_unknown(w))
+            .collect();
         let kin = parsed
             .unrecognized
             .iter()
             .enumerate()
             .rev()
+            .filter(|(i, _)| guessable[*i])
             .find_map(|(i, w)| self.kin_of(w).map(|v| (i, v)));
         if let Some((i, v)) = kin {
             let word = parsed.unrecognized.remove(i);
@@ -332,7 +362,7 @@ impl Parser {
                 .iter()
                 .enumerate()
                 .rev()
-                .filter(|(_, w)| !self.is_no_object(w))
+                .filter(|(i, w)| guessable[*i] && !self.is_no_object(w))
                 .find_map(|(i, w)| n.nearest(w).map(|(v, _)| (i, v)));
             if let Some((i, v)) = found {
                 let word = parsed.unrecognized.remove(i);
@@ -511,6 +541,83 @@ impl Parser {
             .map(|v| Feature::new(class, v))
     }
 
+    /// A two-word compound the word lists miss, read as WordNet writes it, one word: "nail
+    /// file" is its "nailfile" (a file, a tool), not a nail; "chess board" its
+    /// "chessboard". The one-word form's kin count only when no word list reads the head
+    /// noun, as for [`Parser::compound_kin`]: a "pot holder" is a holder kept by a pot,
+    /// where WordNet's "potholder" (a pad) has only distant kin.
+    fn joined_compound(
+        &self,
+        written: &[String],
+        folded: &[String],
+    ) -> Option<(Vec<Feature>, &'static str)> {
+        let ([first, _], [modifier, head]) = (written, folded) else {
+            return None;
+        };
+        if !self.spellings {
+            return None;
+        }
+        // Checked for every two-word span the word lists miss, so the cheap refusal first:
+        // a first word read as an attribute ("silver", "dirty") describes the second.
+        if self.lexicon.lookup(modifier).is_some_and(|readings| {
+            readings
+                .iter()
+                .all(|f| self.attributes.contains(&f.type_id))
+        }) {
+            return None;
+        }
+        // The head's plural folds as a word's would ("nail files"); the first word stays as
+        // written ("clothes pin" is WordNet's "clothespin").
+        let joined = format!("{first}{head}");
+        if let Some(readings) = self.lexicon.lookup(&joined) {
+            return Some((readings.to_vec(), OTHER_SPELLING));
+        }
+        let class = self.class?;
+        let kin = self.kin.get(&joined)?;
+        if self.lexicon.lookup(head).is_some() || folded.iter().any(|w| is_stopword(w)) {
+            return None;
+        }
+        let v = self.nearest_kin(&joined, kin)?;
+        Some((vec![Feature::new(class, v)], WORDNET_KIN))
+    }
+
+    /// A one-word compound the word lists miss, read as WordNet or a word list writes it,
+    /// two words: "hairspray" is "hair spray" (a toiletry: kin of hair gel), "nightlight"
+    /// "night light". Not a word WordNet has whole ("potholder" is read by its own kin),
+    /// and the head's kin count only when no word list reads the head, as above. Of
+    /// several splits the one with the longer head is taken.
+    fn split_compound(&self, written: &str) -> Option<(Vec<Feature>, &'static str)> {
+        if !self.spellings {
+            return None;
+        }
+        let chars: Vec<(usize, char)> = written.char_indices().collect();
+        if chars.len() < 2 * SPLIT_PART_MIN
+            || !chars.iter().all(|(_, c)| c.is_alphabetic())
+            || self.is_wordnet_thing(written)
+        {
+            return None;
+        }
+        for &(at, _) in &chars[SPLIT_PART_MIN..=chars.len() - SPLIT_PART_MIN] {
+            let (first, head) = (canon(&written[..at]), canon(&written[at..]));
+            if is_stopword(&first) || is_stopword(&head) {
+                continue;
+            }
+            let phrase = format!("{first} {head}");
+            if let Some(readings) = self.lexicon.lookup(&phrase) {
+                return Some((readings.to_vec(), OTHER_SPELLING));
+            }
+            let kin = self.class.and_then(|_| self.kin.get(&phrase));
+            if let (Some(class), Some(kin)) = (self.class, kin) {
+                if self.lexicon.lookup(&head).is_none() {
+                    if let Some(v) = self.nearest_kin(&phrase, kin) {
+                        return Some((vec![Feature::new(class, v)], WORDNET_KIN));
+                    }
+                }
+            }
+        }
+        None
+    }
+
     /// The class a word is read as through its WordNet kin: the nearest kin, and among
     /// equally near ones the nearest in word vectors (without vectors, the first).
     fn kin_of(&self, word: &str) -> Option<ValueId> {
@@ -584,7 +691,10 @@ impl Parser {
                     Some(readings) => (readings.to_vec(), None),
                     None => match self.compound_kin(&key) {
                         Some(f) => (vec![f], Some(WORDNET_KIN)),
-                        None => continue,
+                        None => match self.joined_compound(span, &key) {
+                            Some((readings, how)) => (readings, Some(how)),
+                            None => continue,
+                        },
                     },
                 };
                 pending.push((
@@ -622,6 +732,18 @@ impl Parser {
                                 last_content: false,
                                 tokens: i..i + 1,
                                 backoff: None,
+                            },
+                            content_words,
+                        ));
+                    } else if let Some((readings, how)) = self.split_compound(tok) {
+                        pending.push((
+                            Mention {
+                                readings,
+                                text: tok.clone(),
+                                corrected: false,
+                                last_content: false,
+                                tokens: i..i + 1,
+                                backoff: Some(how),
                             },
                             content_words,
                         ));
@@ -1033,6 +1155,74 @@ mod tests {
         // A known class is never replaced by a guess.
         let got = p.parse("the blorft fork").unwrap();
         assert!(got.features.iter().all(|f| f.backoff.is_none()));
+        // Compounds are head-final: an unknown word before another unknown word is no
+        // guess at the object, whatever the vectors say of it ("zzz" lies nowhere).
+        assert!(matches!(
+            p.parse("the blorft zzz"),
+            Err(ParseError::NothingKnown { .. })
+        ));
+        let got = p.parse("the zzz blorft").unwrap();
+        assert_eq!(s.value_name(got.features[0].feature), "remote");
+        assert_eq!(got.features[0].text, "blorft");
+        assert_eq!(got.unrecognized, vec!["zzz".to_string()]);
+    }
+
+    /// A compound is read whichever way it is written: two words as WordNet's one ("nail
+    /// file", its "nailfile": a file, a tool, not a nail), one word as the two a list or
+    /// WordNet has ("hairspray": WordNet's "hair spray", a toiletry). The output says so.
+    #[test]
+    fn a_compound_is_read_in_its_other_spelling() {
+        let s = Schema::default_schema();
+        let p = Parser::new(&s);
+        let class_of = |text: &str| {
+            let got = p.parse(text).unwrap();
+            let f = got
+                .features
+                .iter()
+                .find(|f| s.type_name(f.feature.type_id) == "class")
+                .cloned()
+                .unwrap_or_else(|| panic!("{text}: no class in {:?}", got.features));
+            (
+                s.value_name(f.feature).to_string(),
+                f.text,
+                f.backoff,
+                got.unrecognized,
+            )
+        };
+        let (class, text, how, unknown) = class_of("the nail file");
+        assert_eq!(class, "tool");
+        assert_eq!((text.as_str(), how), ("nail file", Some(OTHER_SPELLING)));
+        assert!(unknown.is_empty(), "{unknown:?}");
+        // WordNet's "hair spray" is a toiletry; its kin are the toiletries the schema has.
+        let (class, text, how, unknown) = class_of("the hairspray");
+        assert!(
+            ["deodorant", "hair gel", "lotion", "perfume", "sunscreen"].contains(&class.as_str()),
+            "{class}"
+        );
+        assert_eq!((text.as_str(), how), ("hairspray", Some(WORDNET_KIN)));
+        assert!(unknown.is_empty(), "{unknown:?}");
+        // A head the schema reads keeps its reading: "pot holder" is a holder by a pot,
+        // though WordNet's "potholder" is a pad.
+        assert_eq!(
+            parse("the pot holder"),
+            vec!["class=holder", "reference object=pot"]
+        );
+        // A word WordNet has whole is read as itself, not split ("potholder" by its own
+        // kin), and nonsense splits into nothing ("blorftzap").
+        let (_, text, how, _) = class_of("the potholder");
+        assert_eq!((text.as_str(), how), ("potholder", Some(WORDNET_KIN)));
+        assert!(matches!(
+            p.parse("the blorftzap"),
+            Err(ParseError::NothingKnown { .. })
+        ));
+        // The corpus readers' parser reads names as the word lists write them.
+        let plain = Parser::with_sources(&s, LexiconSources::SCHEMA);
+        assert!(plain.parse("the hairspray").is_err());
+        assert!(plain
+            .parse_lenient("the nail file")
+            .features
+            .iter()
+            .all(|f| f.backoff.is_none()));
     }
 
     /// A compound the schema lacks is its head noun kept by its modifier, when the
