@@ -15,7 +15,11 @@
 //! positive part of a pointwise association, as co-occurrence counts become PPMI): the
 //! annotators judged each pair alone and accepted most things nearly everywhere (a hat in
 //! a kitchen's top cabinet for 7 of 10; garage receptacles average 6.8 votes, kitchen ones
-//! 4.1). Measured on validation it predicted the other sources no better, so the shipped
+//! 4.1). Each object's instances are then scaled to the mass its raw votes give it, so the
+//! baseline moves where an object is and not how much of the source it is. Read raw, the
+//! garage comes first for most objects, and a class's first room is the other sources'
+//! first for 8% of the classes they share (33% at b = 1; `scripts/source-agreement.py`);
+//! the models trained on the sharper reading did no better end to end, so the shipped
 //! mapping reads the raw votes (b = 0; docs/corpus-sources.md).
 //!
 //! Receptacles map to a location, and those that are themselves reference objects (bed,
@@ -105,6 +109,7 @@ pub fn read(
         std::collections::HashMap::new();
     let mut rooms_of: Vec<(String, String)> = Vec::new();
     let mut only_class = 0usize;
+    let mut raw_mass: Vec<(String, String, f64)> = Vec::new();
     let mut out = Vec::new();
     for (obj, room, recep, vote) in &rows {
         let (obj, room, recep) = (obj.as_str(), room.as_str(), recep.as_str());
@@ -121,10 +126,10 @@ pub fn read(
         let mean = votes_at
             .get(&(room.to_string(), recep.to_string()))
             .map_or(0.0, |(sum, n)| sum / n);
-        let weight = (vote - baseline_share * mean) / annotators;
-        if weight <= 0.0 {
+        if *vote <= 0.0 {
             continue;
         }
+        let weight = (vote - baseline_share * mean) / annotators;
         let mut f = Vec::new();
         match mapping.get("rooms", room) {
             Some(r) => f.push(("room".to_string(), r.to_string())),
@@ -161,6 +166,11 @@ pub fn read(
             only_class += 1;
             continue;
         }
+        // What the object's raw votes weigh here, shared as its weight will be.
+        raw_mass.push((obj.to_string(), schema_room.clone(), vote / annotators));
+        if weight <= 0.0 {
+            continue;
+        }
         rooms_of.push((obj.to_string(), schema_room));
         out.push(RawRecord {
             source: SOURCE,
@@ -171,8 +181,28 @@ pub fn read(
         });
     }
     bar.finish();
+    let shared = |key: &(String, String)| receptacles.get(key).copied().unwrap_or(1.0).max(1.0);
     for (r, key) in out.iter_mut().zip(&rooms_of) {
-        r.weight /= receptacles.get(key).copied().unwrap_or(1.0).max(1.0);
+        r.weight /= shared(key);
+    }
+    // Above the receptacle's mean the votes say where an object is, not how much of the
+    // source it is: each object keeps the mass its raw votes give it, so the source's share
+    // of the corpus, and the classes' shares within it, stay what the source weight sets.
+    if baseline_share > 0.0 {
+        let mut raw_total: std::collections::HashMap<&str, f64> = std::collections::HashMap::new();
+        for (obj, room, w) in &raw_mass {
+            *raw_total.entry(obj.as_str()).or_default() += w / shared(&(obj.clone(), room.clone()));
+        }
+        let mut kept: std::collections::HashMap<String, f64> = std::collections::HashMap::new();
+        for r in &out {
+            *kept.entry(r.group.clone()).or_default() += r.weight;
+        }
+        for r in out.iter_mut() {
+            let k = kept.get(&r.group).copied().unwrap_or(0.0);
+            if k > 0.0 {
+                r.weight *= raw_total.get(r.group.as_str()).copied().unwrap_or(0.0) / k;
+            }
+        }
     }
     if only_class > 0 {
         report.skip(format!(

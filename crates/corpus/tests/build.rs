@@ -463,7 +463,9 @@ fn bad_input_is_reported_and_the_build_goes_on() {
 
 /// With `receptacle_baseline = 1` a Housekeep vote counts by how far it stands above the
 /// receptacle's mean over every object of the source (the plate's rows set the means in the
-/// fixture), then is shared among the object's receptacles in that room as before.
+/// fixture), is shared among the object's receptacles in that room as before, and each
+/// object's instances are then scaled to the mass its raw votes give it: the baseline
+/// changes where an object is, not how much of the source it is.
 #[test]
 fn housekeep_votes_can_count_above_the_receptacle_mean() {
     let raw = raw_dir("baseline");
@@ -491,22 +493,25 @@ fn housekeep_votes_can_count_above_the_receptacle_mean() {
     let b = build(&Schema::paper(), &options, &Progress::hidden()).unwrap();
     let r = &b.records;
     let w = source_weight("housekeep");
-    // Kitchen counter: fork 9, plate 1, mean 5: (9 - 5) / 10 = 0.4, halved over the fork's
-    // two readable kitchen receptacles; kitchen table: fork 5, plate 1, mean 3.
-    assert!((find(r, "housekeep", "fork/kitchen/counter").weight - 0.4 / 2.0 * w).abs() < 1e-12);
-    assert!((find(r, "housekeep", "fork/kitchen/table").weight - 0.2 / 2.0 * w).abs() < 1e-12);
-    // Bedroom table: the fork's 0.5 is below the mean of 1.75, so no instance.
+    // The fork's raw mass: kitchen counter 9 and table 5 votes, halved over its two
+    // readable kitchen receptacles, and 0.5 at the bedroom table: 0.45 + 0.25 + 0.05 = 0.75.
+    // Above the means: counter 9 against (9 + 1) / 2 = 5, (9 - 5) / 10 / 2 = 0.2; table 5
+    // against 3, 0.1; the bedroom table's 0.5 is below its mean of 1.75, so no instance.
+    // Scaled by 0.75 / 0.3 = 2.5.
+    let weight = |id: &str| find(r, "housekeep", id).weight;
+    assert!((weight("fork/kitchen/counter") - 0.5 * w).abs() < 1e-12);
+    assert!((weight("fork/kitchen/table") - 0.25 * w).abs() < 1e-12);
     assert!(!r
         .iter()
         .any(|x| x.source == "housekeep" && x.source_id == "fork/bedroom/table"));
-    // Office shelf: mug 6, plate 0; bed: laptop 7, plate 1.
-    assert!((find(r, "housekeep", "mug/home_office/shelf").weight - 0.3 * w).abs() < 1e-12);
-    assert!((find(r, "housekeep", "laptop/bedroom/bed").weight - 0.3 * w).abs() < 1e-12);
-    // One living room: coffee table 7.5 against 5.5, television-room shelf 3 against 2.
-    let vase = find(r, "housekeep", "vase/living_room/coffee_table");
-    assert!((vase.weight - 0.2 / 2.0 * w).abs() < 1e-12);
-    let vase_tv = find(r, "housekeep", "vase/television_room/shelf");
-    assert!((vase_tv.weight - 0.1 / 2.0 * w).abs() < 1e-12);
+    // One row each, above its mean (office shelf: mug 6, plate 0; bed: laptop 7, plate
+    // 1): the raw mass, as without the baseline.
+    assert!((weight("mug/home_office/shelf") - 0.6 * w).abs() < 1e-12);
+    assert!((weight("laptop/bedroom/bed") - 0.7 * w).abs() < 1e-12);
+    // One living room: coffee table 7.5 against 5.5 (0.2 / 2), television-room shelf 3
+    // against 2 (0.1 / 2); raw 0.375 + 0.15, so scaled by 0.525 / 0.15 = 3.5.
+    assert!((weight("vase/living_room/coffee_table") - 0.35 * w).abs() < 1e-12);
+    assert!((weight("vase/television_room/shelf") - 0.175 * w).abs() < 1e-12);
     assert_eq!(b.report.instances["housekeep"], 6);
     let _ = std::fs::remove_dir_all(&raw);
 }
