@@ -718,35 +718,24 @@ impl Parser {
                     let ish = self
                         .colour
                         .and_then(|c| self.lexicon.ish_colour(&canon(tok), c));
+                    // A mention of this one word, read one of the ways below.
+                    let word = |readings, corrected, backoff| Mention {
+                        readings,
+                        text: tok.clone(),
+                        corrected,
+                        last_content: false,
+                        tokens: i..i + 1,
+                        backoff,
+                    };
                     if let Some(readings) = ish {
                         let readings: Vec<Feature> = readings
                             .iter()
                             .copied()
                             .filter(|f| Some(f.type_id) == self.colour)
                             .collect();
-                        pending.push((
-                            Mention {
-                                readings,
-                                text: tok.clone(),
-                                corrected: false,
-                                last_content: false,
-                                tokens: i..i + 1,
-                                backoff: None,
-                            },
-                            content_words,
-                        ));
+                        pending.push((word(readings, false, None), content_words));
                     } else if let Some((readings, how)) = self.split_compound(tok) {
-                        pending.push((
-                            Mention {
-                                readings,
-                                text: tok.clone(),
-                                corrected: false,
-                                last_content: false,
-                                tokens: i..i + 1,
-                                backoff: Some(how),
-                            },
-                            content_words,
-                        ));
+                        pending.push((word(readings, false, Some(how)), content_words));
                     } else if let Some(readings) =
                         (self.nearest.as_ref().is_none_or(|n| !n.is_common_word(tok))
                             && !self.is_wordnet_thing(tok))
@@ -755,17 +744,7 @@ impl Parser {
                         .map(|(_, readings)| self.no_object_guessed(tok, readings))
                         .filter(|readings| !readings.is_empty())
                     {
-                        pending.push((
-                            Mention {
-                                readings,
-                                text: tok.clone(),
-                                corrected: true,
-                                last_content: false,
-                                tokens: i..i + 1,
-                                backoff: None,
-                            },
-                            content_words,
-                        ));
+                        pending.push((word(readings, true, None), content_words));
                     } else if !unrecognized.contains(tok) {
                         unrecognized.push(tok.clone());
                     }
