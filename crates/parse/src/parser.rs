@@ -541,11 +541,12 @@ impl Parser {
             .map(|v| Feature::new(class, v))
     }
 
-    /// A two-word compound the word lists miss, read as WordNet writes it, one word: "nail
-    /// file" is its "nailfile" (a file, a tool), not a nail; "chess board" its
-    /// "chessboard". The one-word form's kin count only when no word list reads the head
+    /// A two-word compound the word lists miss, read as WordNet or a word list writes it,
+    /// one word: "nail file" is WordNet's "nailfile" (a file, a tool), not a nail; "tea
+    /// pot" the teapot. The one-word form's kin count only when no word list reads the head
     /// noun, as for [`Parser::compound_kin`]: a "pot holder" is a holder kept by a pot,
-    /// where WordNet's "potholder" (a pad) has only distant kin.
+    /// where WordNet's "potholder" (a pad) has only distant kin, and "chess board" stays
+    /// the board.
     fn joined_compound(
         &self,
         written: &[String],
@@ -582,10 +583,11 @@ impl Parser {
     }
 
     /// A one-word compound the word lists miss, read as WordNet or a word list writes it,
-    /// two words: "hairspray" is "hair spray" (a toiletry: kin of hair gel), "nightlight"
-    /// "night light". Not a word WordNet has whole ("potholder" is read by its own kin),
-    /// and the head's kin count only when no word list reads the head, as above. Of
-    /// several splits the one with the longer head is taken.
+    /// two words: "hairspray" is WordNet's "hair spray" (a toiletry, read by its kin),
+    /// "lunchbox" the open vocabulary's "lunch box". Not a word WordNet has whole
+    /// ("potholder" is read by its own kin), and the two words' kin count only when no word
+    /// list reads the head, as above ("nightlight": "light" is read, so not WordNet's
+    /// "night light"). Of several splits the one with the longer head is taken.
     fn split_compound(&self, written: &str) -> Option<(Vec<Feature>, &'static str)> {
         if !self.spellings {
             return None;
@@ -606,8 +608,7 @@ impl Parser {
             if let Some(readings) = self.lexicon.lookup(&phrase) {
                 return Some((readings.to_vec(), OTHER_SPELLING));
             }
-            let kin = self.class.and_then(|_| self.kin.get(&phrase));
-            if let (Some(class), Some(kin)) = (self.class, kin) {
+            if let (Some(class), Some(kin)) = (self.class, self.kin.get(&phrase)) {
                 if self.lexicon.lookup(&head).is_none() {
                     if let Some(v) = self.nearest_kin(&phrase, kin) {
                         return Some((vec![Feature::new(class, v)], WORDNET_KIN));
