@@ -11,7 +11,9 @@ its scenes, TidyBot, ConceptNet, COCO: everything but SOURCE, the derived `near`
 
 - agree@1: the share of classes whose first room under SOURCE is the others' first room;
 - mass@1: the mean share of the others' weight on SOURCE's first room;
-- overlap: the mean of sum_r p_source(r) p_others(r), both distributions normalised.
+- overlap: the mean of sum_r p_source(r) p_others(r), both distributions normalised;
+
+and, below, how often each room comes first among all the classes SOURCE places.
 
 The corpus validation split cannot judge a source's reading of a class: it splits by
 object, so a class's instances, the source's among them, are all on one side. This does,
@@ -81,6 +83,13 @@ def main():
         # The other sources as the first corpus has them: the judge stays the same.
         n, a, m, o = score(mine, first_others, classes, rooms)
         print(f"| {corpus} | {n} | {a:.3f} | {m:.3f} | {o:.3f} |")
+    print()
+    for corpus, (mine, _) in zip(corpora, read_in):
+        firsts = collections.Counter(
+            max(sorted(d), key=lambda r: d[r]) for d in mine.values() if sum(d.values()) > 0
+        )
+        rooms_first = ", ".join(f"{r} {k}" for r, k in firsts.most_common())
+        print(f"{corpus}: first room of {sum(firsts.values())} {source} classes: {rooms_first}")
 
 
 if __name__ == "__main__":

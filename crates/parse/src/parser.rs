@@ -608,12 +608,8 @@ impl Parser {
             if let Some(readings) = self.lexicon.lookup(&phrase) {
                 return Some((readings.to_vec(), OTHER_SPELLING));
             }
-            if let (Some(class), Some(kin)) = (self.class, self.kin.get(&phrase)) {
-                if self.lexicon.lookup(&head).is_none() {
-                    if let Some(v) = self.nearest_kin(&phrase, kin) {
-                        return Some((vec![Feature::new(class, v)], WORDNET_KIN));
-                    }
-                }
+            if let Some(f) = self.compound_kin(&[first, head]) {
+                return Some((vec![f], WORDNET_KIN));
             }
         }
         None
