@@ -41,6 +41,15 @@ pub fn run(args: ServeArgs) -> Result<()> {
         .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .try_init();
     let model = crate::models::load(args.model.as_deref())?;
+    let vectors = crate::models::word_vectors()?;
+    match &vectors {
+        Some(_) => {
+            tracing::info!("word vectors loaded: unknown words back off to the nearest class")
+        }
+        None => tracing::info!(
+            "no word vectors (scripts/fetch-glove.sh): unknown words back off through WordNet only"
+        ),
+    }
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()
@@ -57,7 +66,12 @@ pub fn run(args: ServeArgs) -> Result<()> {
             max_description: args.max_description,
             ..clarifind_server::Limits::default()
         };
-        let state = Arc::new(clarifind_server::AppState::new(model, store, limits)?);
+        let mut state = clarifind_server::AppState::new(model, store, limits)?;
+        // Loaded once for every request: a service meets the same words `ask` does.
+        if let Some(v) = vectors {
+            state = state.with_word_vectors(v);
+        }
+        let state = Arc::new(state);
         clarifind_server::serve(state, args.addr)
             .await
             .with_context(|| format!("cannot serve on {}", args.addr))

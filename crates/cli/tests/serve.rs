@@ -38,6 +38,36 @@ fn serve_answers_and_shuts_down_on_sigterm() {
     assert_eq!(r.status().as_u16(), 201);
     let body: serde_json::Value = r.json().unwrap();
     assert_eq!(body["understood"][1]["value"], "skillet", "{body}");
+    // With the word vectors fetched (CI fetches them) the service reads a word no list
+    // names as `ask` does, and what the object is by stays a reference object.
+    if clarifind_parse::vectors::default_dir().is_some() {
+        let r = c
+            .post(format!("{base}/v1/sessions"))
+            .body(r#"{"description": "the ipad on the desk"}"#)
+            .send()
+            .unwrap();
+        assert_eq!(r.status().as_u16(), 201);
+        let body: serde_json::Value = r.json().unwrap();
+        let understood: Vec<String> = body["understood"]
+            .as_array()
+            .unwrap_or_else(|| panic!("{body}"))
+            .iter()
+            .map(|f| {
+                format!(
+                    "{}={}",
+                    f["type"].as_str().unwrap_or(""),
+                    f["value"].as_str().unwrap_or("")
+                )
+            })
+            .collect();
+        assert_eq!(
+            understood,
+            ["class=tablet", "reference object=desk"],
+            "{body}"
+        );
+    } else if std::env::var("CI").is_ok() {
+        panic!("CI must fetch the GloVe vectors (scripts/fetch-glove.sh)");
+    }
     let health: serde_json::Value = c
         .get(format!("{base}/healthz"))
         .send()

@@ -310,7 +310,7 @@ impl Parser {
     /// With no class found, the last unknown word that WordNet places beside a class (its
     /// kin) is read as that class: "the mop" is a broom's kin, a cleaning implement. Else
     /// the last unknown word that lies near a class in the vector space is read as that
-    /// class: in "the airpods on the desk" it is the object.
+    /// class: in "the ipad on the desk" it is the object.
     fn back_off(&self, tokens: &[String], parsed: &mut Parsed) {
         let Some(class) = self.class else {
             return;
@@ -330,14 +330,22 @@ impl Parser {
             );
         };
         // English compounds are head-final: an unknown word right before another unknown
-        // word modifies it, and is no guess at the object ("the spirit level" is a level,
-        // whatever the spirit is near to; "the blorft airpods" are airpods).
+        // word, or before a word read as a thing or a place, modifies it, and is no guess
+        // at the object ("the spirit level" is a level, whatever the spirit is near to;
+        // "the blorft ipad" is an ipad; "the drying rack" is a rack, the shelf, not a
+        // thing "drying" lies near).
+        let names_a_thing = |next: &str| {
+            parsed.features.iter().any(|f| {
+                !self.attributes.contains(&f.feature.type_id)
+                    && f.text.split_whitespace().next() == Some(next)
+            })
+        };
         let before_unknown = |word: &str| {
             tokens
                 .iter()
                 .rposition(|t| t == word)
                 .and_then(|i| tokens.get(i + 1))
-                .is_some_and(|next| parsed.unrecognized.contains(next))
+                .is_some_and(|next| parsed.unrecognized.contains(next) || names_a_thing(next))
         };
         let guessable: Vec<bool> = parsed
             .unrecognized
@@ -376,7 +384,8 @@ impl Parser {
         // read as that class (the other reading stays); a head shared by several classes
         // (table, glass) says none of them, and one after a word nothing reads may be the
         // head of a compound the schema does not know ("yoga mat" is no place mat), so it
-        // is left as it was.
+        // is left as it was. A reference object is what the object is by, never the object:
+        // in "the ipad on the desk" the desk is no reception desk.
         let after_unknown = |word: &str| {
             tokens
                 .iter()
@@ -384,8 +393,9 @@ impl Parser {
                 .and_then(|i| i.checked_sub(1))
                 .is_some_and(|i| parsed.unrecognized.contains(&tokens[i]))
         };
+        let reference = self.reference;
         let head = if self.head_nouns {
-            last_plain_word(parsed, |w| {
+            last_plain_word_but(parsed, reference, |w| {
                 if after_unknown(w) {
                     None
                 } else {
@@ -952,11 +962,21 @@ fn last_plain_word(
     parsed: &Parsed,
     read: impl Fn(&str) -> Option<ValueId>,
 ) -> Option<(String, ValueId)> {
+    last_plain_word_but(parsed, None, read)
+}
+
+/// [`last_plain_word`] among the words not read as a value of type `skip`.
+fn last_plain_word_but(
+    parsed: &Parsed,
+    skip: Option<TypeId>,
+    read: impl Fn(&str) -> Option<ValueId>,
+) -> Option<(String, ValueId)> {
     parsed
         .features
         .iter()
         .rev()
         .filter(|f| !f.text.contains(char::is_whitespace) && !f.corrected && f.backoff.is_none())
+        .filter(|f| Some(f.feature.type_id) != skip)
         .find_map(|f| read(&f.text).map(|v| (f.text.clone(), v)))
 }
 
@@ -1141,6 +1161,16 @@ mod tests {
         assert_eq!(s.value_name(got.features[0].feature), "remote");
         assert_eq!(got.features[0].text, "blorft");
         assert_eq!(got.unrecognized, vec!["zzz".to_string()]);
+        // Nor is one before a word read as a place or a thing: "the blorft rack" is a rack
+        // (the shelf), whatever a blorft is.
+        let got = p.parse("the blorft rack").unwrap();
+        let read: Vec<&str> = got
+            .features
+            .iter()
+            .map(|f| s.value_name(f.feature))
+            .collect();
+        assert_eq!(read, vec!["shelf"]);
+        assert_eq!(got.unrecognized, vec!["blorft".to_string()]);
     }
 
     /// A compound is read whichever way it is written: two words as WordNet's one ("nail
@@ -1433,7 +1463,8 @@ mod tests {
     /// A word taken as another type's value that ends exactly one class's name names that
     /// class when the description has none: "sponge" (a material) is the dish sponge,
     /// "rug" (the floor) the throw rug; the first reading stays, a class elsewhere in the
-    /// description keeps the word what it was, and a head of several classes is none.
+    /// description keeps the word what it was, a head of several classes is none, and a
+    /// reference object is never the object.
     #[test]
     fn a_word_that_heads_one_class_name_is_that_class_when_none_is_named() {
         let s = Schema::default_schema();
@@ -1480,6 +1511,17 @@ mod tests {
                 "location=floor",
                 "reference object=sink"
             ]
+        );
+        // What the object is by is never the object: "bed" ends one class name (sofa bed),
+        // "desk" one (reception desk), but after "next to" and "on" they are reference
+        // objects, and the object stays unknown.
+        assert_eq!(
+            read("the blorft next to the bed"),
+            vec!["reference object=bed"]
+        );
+        assert_eq!(
+            read("the blorft on the desk"),
+            vec!["reference object=desk"]
         );
         // The corpus readers' parser (schema words only) guesses nothing.
         let readers = Parser::with_sources(&s, LexiconSources::SCHEMA);

@@ -1,8 +1,9 @@
 //! Word vectors (GloVe 6B 50-d, fetched by `scripts/fetch-glove.sh`): the last back-off for
-//! an object word that no source and no WordNet entry names ("the airpods", "the
-//! chromecast"). The word is read as the class whose name lies nearest in the vector
-//! space (cosine similarity of the word's vector and the mean vector of the class name's
-//! words), when that similarity reaches [`MIN_SIMILARITY`]; the output says so.
+//! an object word that no source and no WordNet entry names ("the ipad", "the vaseline";
+//! GloVe's text is older than "airpods" or "chromecast", which stay unread). The word is
+//! read as the class whose name lies nearest in the vector space (cosine similarity of the
+//! word's vector and the mean vector of the class name's words), when that similarity
+//! reaches [`MIN_SIMILARITY`]; the output says so.
 
 use clarifind_core::{Schema, TypeId, ValueId};
 use std::collections::HashMap;

@@ -79,6 +79,13 @@ impl AppState {
             limits,
         })
     }
+
+    /// The same state whose parser also reads a word no list names by its nearest class in
+    /// word vectors ("the ipad" is a tablet), as `clarifind ask` does.
+    pub fn with_word_vectors(mut self, vectors: clarifind_parse::vectors::WordVectors) -> Self {
+        self.parser = Arc::new(Parser::new(self.model.schema()).with_vectors(vectors));
+        self
+    }
 }
 
 const REQUEST_ID: HeaderName = HeaderName::from_static("x-request-id");
