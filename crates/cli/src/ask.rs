@@ -110,15 +110,17 @@ pub fn run(args: AskArgs) -> Result<()> {
     let schema = model.schema().clone();
     let mut parser = Parser::new(&schema);
     // Word vectors are optional (scripts/fetch-glove.sh) and 80 MB: loaded only when the
-    // description names no known class (a word no list knows, or a noun read only as an
-    // attribute, "the bleach", may name one), or a word was read as a typo (the vectors
-    // tell a typo from a word: "paint" is not "pants").
+    // description names no class a word list reads as written (a word no list knows, or a
+    // noun read only as an attribute, "the bleach", may name one; of a word's equally near
+    // WordNet kin the vectors choose: "hairspray" is hair gel, not the first, deodorant),
+    // or a word was read as a typo (the vectors tell a typo from a word: "paint" is not
+    // "pants").
     let first = parser.parse_lenient(&args.description);
     let class = schema.type_id("class");
     let sure_class = first
         .features
         .iter()
-        .any(|f| Some(f.feature.type_id) == class && !f.corrected);
+        .any(|f| Some(f.feature.type_id) == class && !f.corrected && f.backoff.is_none());
     let typo = first.features.iter().any(|f| f.corrected);
     if !sure_class || typo {
         if let Some(v) = crate::models::word_vectors()? {

@@ -270,6 +270,31 @@ fn unknown_words_are_read_through_wordnet_and_the_output_says_so() {
         "{out}"
     );
     assert!(out.contains("Room: "), "{out}");
+    // Of equally near kin the word vectors choose, so `ask` loads them for a class read
+    // through a back-off too: WordNet's "hair spray" is a toiletry like the deodorant (the
+    // first of its kin) and the hair gel, nearest in the vectors.
+    if clarifind_parse::vectors::default_dir().is_some() {
+        let o = bin()
+            .current_dir(root())
+            .args([
+                "ask",
+                "the hairspray",
+                "--policy",
+                "none",
+                "--model",
+                "models/cooccur.json",
+            ])
+            .output()
+            .unwrap();
+        let (out, err) = text(&o);
+        assert!(o.status.success(), "{out}\n{err}");
+        assert!(
+            out.contains(r#"class=hair gel (read "hairspray" as hair gel by WordNet kin)"#),
+            "{out}"
+        );
+    } else if std::env::var("CI").is_ok() {
+        panic!("CI must fetch the GloVe vectors (scripts/fetch-glove.sh)");
+    }
     // An animal is never guessed as an object.
     fails_with(
         &["ask", "the cat", "--model", m],
