@@ -105,7 +105,13 @@ pub fn run(a: ExpressionArgs) -> Result<()> {
     let schema = Schema::default_schema();
     let dataset = ExpressionDataset::load(&a.data, &schema, &FeatureMapping::shipped())
         .with_context(|| "cannot read the Expression Dataset (pass --data DIR)".to_string())?;
-    let parser = Arc::new(Parser::new(&schema));
+    // The descriptions are read as `ask` reads them, with the word vectors when they are
+    // fetched (a word no list knows, "the ipad", is then the tablet).
+    let mut parser = Parser::new(&schema);
+    if let Some(v) = crate::models::word_vectors()? {
+        parser = parser.with_vectors(v);
+    }
+    let parser = Arc::new(parser);
     eprintln!(
         "{} objects, {} expressions kept by the upstream filter ({} dropped)",
         dataset.objects.len(),
@@ -204,6 +210,9 @@ pub fn run(a: ExpressionArgs) -> Result<()> {
             let sc = model.schema().clone();
             let ds = ExpressionDataset::load(&a.data, &sc, &FeatureMapping::shipped())
                 .with_context(|| format!("cannot read the Expression Dataset for {label}"))?;
+            // The paper's 49 classes are read without vectors, as they have no WordNet kin:
+            // among so few a word's nearest class is a stranger (the NaLP and TuckER+ rows
+            // would move by up to 0.01 with them).
             own = (ds, Arc::new(Parser::new(&sc)));
             (&own.0, &own.1)
         };
@@ -225,7 +234,7 @@ pub fn run(a: ExpressionArgs) -> Result<()> {
         }
     }
     bar.finish_and_clear();
-    let md = markdown(&results, &dataset, &a);
+    let md = markdown(&results, &dataset, &a, parser.has_vectors());
     print!("{md}");
     if let Some(p) = &a.out {
         std::fs::write(p, &md).with_context(|| format!("cannot write {}", p.display()))?;
@@ -258,13 +267,14 @@ fn markdown(
     results: &[(String, ConditionResult)],
     dataset: &ExpressionDataset,
     a: &ExpressionArgs,
+    vectors: bool,
 ) -> String {
     let mut md = String::new();
     let n_room = results.first().map(|r| r.1.room.n).unwrap_or(0);
     let n_loc = results.first().map(|r| r.1.location.n).unwrap_or(0);
     let _ = writeln!(
         md,
-        "Expression Dataset `{}`: {} objects, {} expressions (room scored on {n_room}, location on {n_loc}); {}; at most {} questions.\n",
+        "Expression Dataset `{}`: {} objects, {} expressions (room scored on {n_room}, location on {n_loc}); {}; at most {} questions; word vectors {}.\n",
         a.data.display(),
         dataset.objects.len(),
         dataset.kept(),
@@ -273,7 +283,12 @@ fn markdown(
         } else {
             "paper protocol: stated rooms/locations not used"
         },
-        a.max_questions
+        a.max_questions,
+        if vectors {
+            "loaded (open vocabulary)"
+        } else {
+            "not fetched (scripts/fetch-glove.sh)"
+        }
     );
     let _ = writeln!(
         md,
