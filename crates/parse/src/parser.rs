@@ -17,7 +17,9 @@
 //!    the object is kept by: a reference object ("shower gel": gel by a shower).
 //! 4. In spatial segments ("on the counter", "next to the sink") rooms and locations are
 //!    read as such, and the segment's head noun as a reference object; after "with", only
-//!    a head noun counts ("with the knife": reference; "with an orange lid": ignored).
+//!    a head noun counts ("with the knife": reference; "with an orange lid": ignored);
+//!    after "for", only an artifact's name, as for a compound's modifier ("the remote for
+//!    the tv": by the tv; "the pot for pasta": ignored).
 //!
 //! Everything not used is reported, so the caller can say what was not understood.
 
@@ -30,6 +32,10 @@ use serde::Serialize;
 /// a toy hammer and a toy spatula are toys (and are kept with the toys), not a car, a
 /// hammer or a spatula. (TidyBot's scenarios name 20 such toys.)
 pub const KIND_MODIFIERS: &[&str] = &["toy"];
+
+/// Pronouns that, after a function word the schema also names ("can", "will"), make it a
+/// verb: "can you find the remote" asks for a remote, not a can.
+const SUBJECT_PRONOUNS: &[&str] = &["you", "i", "we", "he", "she", "they", "it", "u"];
 
 /// The [`Found::backoff`] of a reference object read from a compound's modifier: the
 /// "dish" of "dish soap".
@@ -59,6 +65,9 @@ enum SegmentKind {
     Place,
     /// "with", "without": parts or accompanying objects.
     With,
+    /// "for": what the object is used with ("the remote for the tv"), as a compound's
+    /// modifier is ("the tv remote").
+    For,
 }
 
 const MARKERS: &[(&str, SegmentKind)] = &[
@@ -92,6 +101,7 @@ const MARKERS: &[(&str, SegmentKind)] = &[
     ("from", SegmentKind::Place),
     ("with", SegmentKind::With),
     ("without", SegmentKind::With),
+    ("for", SegmentKind::For),
     ("that", SegmentKind::Relative),
     ("which", SegmentKind::Relative),
     ("who", SegmentKind::Relative),
@@ -693,6 +703,16 @@ impl Parser {
                 if span.iter().any(|t| is_boundary(t)) {
                     continue;
                 }
+                // "can you look for the remote": a function word that is also a class
+                // name ("can") is the verb when a subject pronoun follows it.
+                if len == 1
+                    && is_stopword(&span[0])
+                    && tokens
+                        .get(i + 1)
+                        .is_some_and(|t| SUBJECT_PRONOUNS.contains(&t.as_str()))
+                {
+                    continue;
+                }
                 let key: Vec<String> = span.iter().map(|t| canon(t)).collect();
                 let (readings, backoff) = match self.lexicon.lookup_words(span, &key) {
                     Some(readings) => (readings.to_vec(), None),
@@ -782,9 +802,10 @@ impl Parser {
             }
         };
         // The object's head noun: the last class word of the first main segment with one,
-        // else of the first relative clause with one; but a toy car is a toy (a class word
-        // of KIND_MODIFIERS earlier in the segment names the kind).
-        let head = [SegmentKind::Main, SegmentKind::Relative]
+        // else of the first relative clause with one, else of the first "for" segment ("I
+        // am looking for my keys"); but a toy car is a toy (a class word of KIND_MODIFIERS
+        // earlier in the segment names the kind).
+        let head = [SegmentKind::Main, SegmentKind::Relative, SegmentKind::For]
             .iter()
             .find_map(|&kind| {
                 segments.iter().enumerate().find_map(|(si, s)| {
@@ -813,7 +834,27 @@ impl Parser {
                 // after "next to" a location word names a reference object ("next to the sink").
                 let targets: Vec<Feature> = m.readings.iter().copied().filter(is_target).collect();
                 match seg.kind {
-                    SegmentKind::Main | SegmentKind::Relative => {
+                    SegmentKind::For if head.is_some_and(|(hs, _)| hs != si) => {
+                        // "the remote for the tv", "the key for the car": the head noun
+                        // after "for", an artifact, is what the object is used with and
+                        // kept by, as a compound's modifier is; a room or a place is
+                        // where ("a towel for the kitchen"); a food or a creature says
+                        // nothing of where ("the pot for pasta", "the food for the cat").
+                        if !targets.is_empty() {
+                            for f in targets {
+                                push(out, f, m);
+                            }
+                            continue;
+                        }
+                        if m.last_content && !m.corrected && self.is_compound_modifier(&m.text) {
+                            if let Some(f) = m.readings.iter().copied().find(is_ref) {
+                                push(out, f, m);
+                                continue;
+                            }
+                        }
+                        ignore(out, "says what the object is for, not the object");
+                    }
+                    SegmentKind::Main | SegmentKind::Relative | SegmentKind::For => {
                         if head == Some((si, mi)) {
                             if let Some(f) = m.readings.iter().copied().find(is_class) {
                                 push(out, f, m);
@@ -1233,6 +1274,50 @@ mod tests {
 
     /// A compound the schema lacks is its head noun kept by its modifier, when the
     /// modifier is an artifact written right before it: "shower gel" is gel by a shower.
+    /// What an object is for is kept by it, as a compound's modifier is: "the remote for
+    /// the tv" is the tv remote, not the tv. A food or a creature says nothing of where;
+    /// with no object before "for" the object is after it ("looking for my keys"); and
+    /// "can you ..." asks, it names no can.
+    #[test]
+    fn what_an_object_is_for_is_what_it_is_kept_by() {
+        let s = Schema::default_schema();
+        let p = Parser::new(&s);
+        let read = |text: &str| -> Vec<String> {
+            let mut v: Vec<String> = p
+                .parse(text)
+                .unwrap()
+                .features
+                .iter()
+                .map(|f| {
+                    format!(
+                        "{}={}",
+                        s.type_name(f.feature.type_id),
+                        s.value_name(f.feature)
+                    )
+                })
+                .collect();
+            v.sort();
+            v
+        };
+        assert_eq!(
+            read("the remote for the tv"),
+            ["class=remote", "reference object=tv"]
+        );
+        assert_eq!(
+            read("the key for the car"),
+            ["class=key", "reference object=car"]
+        );
+        assert_eq!(
+            read("a towel for the kitchen"),
+            ["class=towel", "room=kitchen"]
+        );
+        assert_eq!(read("the big pot we use for pasta"), ["class=pot"]);
+        assert_eq!(read("the food for the cat"), ["class=food"]);
+        assert_eq!(read("I am looking for my keys"), ["class=key"]);
+        assert_eq!(read("can you look for the remote"), ["class=remote"]);
+        assert_eq!(read("can you bring me the can"), ["class=can"]);
+    }
+
     /// A food or a brand says nothing of where ("apple laptop"), nor a word further off
     /// ("the sofa and pillow") or a typo's guess.
     #[test]
