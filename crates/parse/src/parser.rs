@@ -106,6 +106,15 @@ const MARKERS: &[(&str, SegmentKind)] = &[
     ("which", SegmentKind::Relative),
     ("who", SegmentKind::Relative),
     ("it is", SegmentKind::Relative),
+    // A subject pronoun after the object starts a relative clause without "that" ("the
+    // pan I cooked eggs in": a pan, not eggs); before it, the object is still found, in
+    // the clause ("I need the red cup").
+    ("i", SegmentKind::Relative),
+    ("you", SegmentKind::Relative),
+    ("we", SegmentKind::Relative),
+    ("he", SegmentKind::Relative),
+    ("she", SegmentKind::Relative),
+    ("they", SegmentKind::Relative),
     ("its", SegmentKind::Relative),
 ];
 
@@ -1276,8 +1285,8 @@ mod tests {
     /// modifier is an artifact written right before it: "shower gel" is gel by a shower.
     /// What an object is for is kept by it, as a compound's modifier is: "the remote for
     /// the tv" is the tv remote, not the tv. A food or a creature says nothing of where;
-    /// with no object before "for" the object is after it ("looking for my keys"); and
-    /// "can you ..." asks, it names no can.
+    /// with no object before "for" the object is after it ("looking for my keys");
+    /// "can you ..." asks, it names no can; and "the pan I cooked eggs in" is a pan.
     #[test]
     fn what_an_object_is_for_is_what_it_is_kept_by() {
         let s = Schema::default_schema();
@@ -1316,6 +1325,10 @@ mod tests {
         assert_eq!(read("I am looking for my keys"), ["class=key"]);
         assert_eq!(read("can you look for the remote"), ["class=remote"]);
         assert_eq!(read("can you bring me the can"), ["class=can"]);
+        // A subject pronoun starts a relative clause without "that": the eggs are what
+        // was cooked, the pan is the object.
+        assert_eq!(read("the pan I cooked eggs in"), ["class=pan"]);
+        assert_eq!(read("I need the red cup"), ["class=cup", "colour=red"]);
     }
 
     /// A food or a brand says nothing of where ("apple laptop"), nor a word further off
