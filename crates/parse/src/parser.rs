@@ -715,10 +715,10 @@ impl Parser {
                 // "can you look for the remote": a function word that is also a class
                 // name ("can") is the verb when a subject pronoun follows it.
                 if len == 1
-                    && is_stopword(&span[0])
                     && tokens
                         .get(i + 1)
                         .is_some_and(|t| SUBJECT_PRONOUNS.contains(&t.as_str()))
+                    && is_stopword(&span[0])
                 {
                     continue;
                 }
@@ -996,13 +996,18 @@ fn is_followed_by_ref(seg: &Segment, mi: usize, is_ref: &dyn Fn(&Feature) -> boo
 }
 
 fn marker_at(tokens: &[String], i: usize) -> Option<(usize, SegmentKind)> {
-    for (phrase, kind) in MARKERS {
-        let words: Vec<&str> = phrase.split(' ').collect();
-        if i + words.len() <= tokens.len() && words.iter().zip(&tokens[i..]).all(|(w, t)| w == t) {
-            return Some((words.len(), *kind));
-        }
-    }
-    None
+    // Checked at every token against every marker: compared word by word in place, as
+    // collecting each marker's words first cost an allocation per marker and token.
+    MARKERS.iter().find_map(|(phrase, kind)| {
+        let mut len = 0;
+        phrase
+            .split(' ')
+            .all(|w| {
+                len += 1;
+                tokens.get(i + len - 1).is_some_and(|t| t == w)
+            })
+            .then_some((len, *kind))
+    })
 }
 
 /// The last feature read from one word as written (not a typo's correction, not itself a
