@@ -5,8 +5,9 @@ use anyhow::{Context, Result};
 use clarifind_core::Schema;
 use clarifind_parse::lexicon::PAPER_SCHEMA_NAME;
 use clarifind_parse::wordnet::{
-    artifacts_to_text, derive_artifacts, derive_kin, derive_lexicon, derive_not_objects,
-    kin_to_tsv, not_objects_to_text, to_tsv, SenseOverrides, WordNet,
+    adjectival_to_text, artifacts_to_text, derive_adjectival, derive_artifacts, derive_kin,
+    derive_lexicon, derive_not_objects, kin_to_tsv, not_objects_to_text, to_tsv, SenseOverrides,
+    WordNet,
 };
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -88,6 +89,18 @@ pub fn run(cmd: LexiconCommand) -> Result<()> {
         "{} artifact words (compound modifiers read as reference objects) written to {}",
         artifacts.len(),
         artifacts_out.display()
+    );
+    let adjectival = derive_adjectival(&wn, &artifacts);
+    let adjectival_out = a.out.with_file_name("wordnet-adjectival.txt");
+    std::fs::write(
+        &adjectival_out,
+        adjectival_to_text(&adjectival, &a.wordnet_dir.display().to_string()),
+    )
+    .with_context(|| format!("cannot write {}", adjectival_out.display()))?;
+    println!(
+        "{} of them mostly adjectives (never read as a compound's modifier) written to {}",
+        adjectival.len(),
+        adjectival_out.display()
     );
     // The paper's schema has no kin back-off (clarifind_parse::lexicon::shipped_kin).
     if schema.name() != PAPER_SCHEMA_NAME {

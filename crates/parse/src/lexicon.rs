@@ -30,6 +30,10 @@ pub const SHIPPED_NOT_OBJECTS: &str = include_str!("../../../data/lexicon/wordne
 /// schema.
 pub const SHIPPED_ARTIFACTS: &str = include_str!("../../../data/lexicon/wordnet-artifacts.txt");
 
+/// The artifact words mostly used as adjectives, never read as a compound's modifier
+/// ([`crate::wordnet::derive_adjectival`]), for every schema.
+pub const SHIPPED_ADJECTIVAL: &str = include_str!("../../../data/lexicon/wordnet-adjectival.txt");
+
 /// The shipped kin back-off for `schema` (empty for the paper's).
 pub fn shipped_kin(schema: &Schema) -> &'static str {
     if schema.name() == PAPER_SCHEMA_NAME {

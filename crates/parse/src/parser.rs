@@ -199,6 +199,9 @@ pub struct Parser {
     /// Words that, right before the head noun, name what the object is kept by or used
     /// with (`data/lexicon/wordnet-artifacts.txt`; empty without the WordNet word lists).
     artifacts: std::sync::Arc<std::collections::HashSet<String>>,
+    /// Artifact words mostly used as adjectives, which describe the head noun and name
+    /// nothing it is kept by (`data/lexicon/wordnet-adjectival.txt`: "spare", "portable").
+    adjectival: std::sync::Arc<std::collections::HashSet<String>>,
     /// The head-noun reading ([`Parser::class_headed_by`]). Like the kin back-off it comes
     /// with the WordNet word lists: the corpus readers' parser guesses nothing, so that no
     /// guess becomes training data.
@@ -243,6 +246,11 @@ impl Parser {
             }),
             artifacts: std::sync::Arc::new(if sources.wordnet {
                 crate::wordnet::parse_artifacts(crate::lexicon::SHIPPED_ARTIFACTS)
+            } else {
+                Default::default()
+            }),
+            adjectival: std::sync::Arc::new(if sources.wordnet {
+                crate::wordnet::parse_artifacts(crate::lexicon::SHIPPED_ADJECTIVAL)
             } else {
                 Default::default()
             }),
@@ -449,7 +457,13 @@ impl Parser {
     /// Whether `word`, written right before an object's name the schema lacks, is read as
     /// what the object is kept by or used with (see [`COMPOUND_MODIFIER`]).
     pub fn is_compound_modifier(&self, word: &str) -> bool {
-        self.artifacts.contains(&canon(word))
+        self.names_a_keeper(&canon(word))
+    }
+
+    /// [`Parser::is_compound_modifier`] of a folded word: an artifact's name that is not
+    /// mostly an adjective ("the spare batteries" are spare ones, not kept by a spare tire).
+    fn names_a_keeper(&self, folded: &str) -> bool {
+        self.artifacts.contains(folded) && !self.adjectival.contains(folded)
     }
 
     /// A compound the schema lists as a synonym of its head noun's class keeps what its
@@ -480,7 +494,7 @@ impl Parser {
         let before = folded.len().checked_sub(name.len() + 1)?;
         let modifier = &folded[before];
         // `artifacts` is keyed by the folded word, as `modifier` already is.
-        if folded[before + 1..] != name[..] || !self.artifacts.contains(modifier) {
+        if folded[before + 1..] != name[..] || !self.names_a_keeper(modifier) {
             return None;
         }
         // As in a compound the schema lacks, a word another type reads keeps that
@@ -1334,6 +1348,29 @@ mod tests {
         // was cooked, the pan is the object.
         assert_eq!(read("the pan I cooked eggs in"), ["class=pan"]);
         assert_eq!(read("I need the red cup"), ["class=cup", "colour=red"]);
+    }
+
+    /// An artifact word people mostly use as an adjective describes the head noun and
+    /// names nothing it is kept by: the spare batteries are no batteries by a spare tire,
+    /// the portable heater none by a portable typewriter; "shower gel" keeps its shower.
+    #[test]
+    fn a_word_mostly_used_as_an_adjective_is_no_compound_modifier() {
+        let s = Schema::default_schema();
+        let p = Parser::new(&s);
+        let refs = |text: &str| -> Vec<String> {
+            p.parse(text)
+                .unwrap()
+                .features
+                .iter()
+                .filter(|f| s.type_name(f.feature.type_id) == "reference object")
+                .map(|f| s.value_name(f.feature).to_string())
+                .collect()
+        };
+        assert!(refs("the spare batteries").is_empty());
+        assert!(refs("the portable heater").is_empty());
+        assert!(refs("the automatic door").is_empty());
+        assert_eq!(refs("the shower gel"), ["shower"]);
+        assert!(!p.is_compound_modifier("spare") && p.is_compound_modifier("dish"));
     }
 
     /// A food or a brand says nothing of where ("apple laptop"), nor a word further off

@@ -54,6 +54,11 @@ pub struct WordNet {
     pub synsets: HashMap<u64, Synset>,
     pub senses: BTreeMap<String, Vec<u64>>,
     pub adjectives: HashSet<String>,
+    /// How often each lemma's noun senses and adjective senses were tagged in WordNet's
+    /// sense-tagged texts (the `tagsense_cnt` of `index.noun` and `index.adj`): whether
+    /// people mostly use a word as a thing or to describe one ("spare", "portable").
+    pub noun_tags: HashMap<String, u32>,
+    pub adjective_tags: HashMap<String, u32>,
 }
 
 impl WordNet {
@@ -72,14 +77,20 @@ impl WordNet {
         Ok(wn)
     }
 
-    /// The lemmas of `index.adj` (the first field of each line after the licence).
+    /// The lemmas of `index.adj` (the first field of each line after the licence), with
+    /// their tagged-sense counts.
     fn parse_adjectives(&mut self, text: &str) {
-        self.adjectives.extend(
-            text.lines()
-                .filter(|l| !l.starts_with("  ") && !l.is_empty())
-                .filter_map(|l| l.split_whitespace().next())
-                .map(str::to_string),
-        );
+        for line in text
+            .lines()
+            .filter(|l| !l.starts_with("  ") && !l.is_empty())
+        {
+            let f: Vec<&str> = line.split_whitespace().collect();
+            let Some(lemma) = f.first() else { continue };
+            self.adjectives.insert(lemma.to_string());
+            if let Some(tags) = tagsense_count(&f) {
+                self.adjective_tags.insert(lemma.to_string(), tags);
+            }
+        }
     }
 
     fn parse_data(&mut self, text: &str) -> Result<(), WordNetError> {
@@ -168,6 +179,9 @@ impl WordNet {
                 .collect();
             self.senses
                 .insert(f[0].to_string(), offsets.map_err(|_| bad("bad offset"))?);
+            if let Some(tags) = tagsense_count(&f) {
+                self.noun_tags.insert(f[0].to_string(), tags);
+            }
         }
         Ok(())
     }
@@ -653,6 +667,44 @@ pub fn derive_artifacts(wn: &WordNet) -> Vec<String> {
 /// noun.artifact (wndb(5)).
 const ARTIFACT_LEXFILE: u8 = 6;
 
+/// The `tagsense_cnt` field of an index line split at whitespace (wndb(5): lemma, pos,
+/// synset_cnt, p_cnt, p_cnt pointer symbols, sense_cnt, tagsense_cnt, offsets).
+fn tagsense_count(fields: &[&str]) -> Option<u32> {
+    let p_cnt: usize = fields.get(3)?.parse().ok()?;
+    fields.get(5 + p_cnt)?.parse().ok()
+}
+
+/// Artifact words ([`derive_artifacts`]) that people use more often to describe a thing
+/// than to name one: their adjective senses were tagged more often than their noun senses
+/// in WordNet's sense-tagged texts (`data/lexicon/wordnet-adjectival.txt`). Before another
+/// object's name they describe it and say nothing of what it is kept by: "the spare
+/// batteries" are no batteries by a spare tire, "the portable heater" no heater by a
+/// portable typewriter.
+pub fn derive_adjectival(wn: &WordNet, artifacts: &[String]) -> Vec<String> {
+    let tags = |m: &HashMap<String, u32>, w: &str| m.get(w).copied().unwrap_or(0);
+    let mut out: Vec<String> = artifacts
+        .iter()
+        .filter(|w| tags(&wn.adjective_tags, w) > tags(&wn.noun_tags, w))
+        .cloned()
+        .collect();
+    out.sort();
+    out
+}
+
+/// The adjectival list as shipped: one word a line.
+pub fn adjectival_to_text(words: &[String], wordnet_dir: &str) -> String {
+    generated_file(
+        &[
+            "Artifact words that WordNet's sense-tagged texts use more often as adjectives than as",
+            "nouns: before another object's name the parser reads them as describing it, never as",
+            "what it is kept by (\"the spare batteries\").",
+        ],
+        wordnet_dir,
+        None,
+        words.iter().cloned(),
+    )
+}
+
 /// The artifacts list as shipped: one word a line.
 pub fn artifacts_to_text(words: &[String], wordnet_dir: &str) -> String {
     generated_file(
@@ -1119,6 +1171,13 @@ mod shipped {
             artifacts_to_text(&derive_artifacts(&wn), "/usr/share/wordnet")
                 == crate::lexicon::SHIPPED_ARTIFACTS,
             "data/lexicon/wordnet-artifacts.txt is stale: run `clarifind lexicon wordnet` (scripts/regenerate.sh)"
+        );
+        assert!(
+            adjectival_to_text(
+                &derive_adjectival(&wn, &derive_artifacts(&wn)),
+                "/usr/share/wordnet"
+            ) == crate::lexicon::SHIPPED_ADJECTIVAL,
+            "data/lexicon/wordnet-adjectival.txt is stale: run `clarifind lexicon wordnet` (scripts/regenerate.sh)"
         );
         assert!(
             kin_to_tsv(&kin, "/usr/share/wordnet") == crate::lexicon::SHIPPED_KIN,
