@@ -66,42 +66,35 @@ pub fn run(cmd: LexiconCommand) -> Result<()> {
     }
     println!("\n{} entries written to {}", entries.len(), a.out.display());
     // Schema-independent: the same file whichever schema is derived for.
+    // The word lists beside the lexicon: each written, and counted on stdout.
+    let source = a.wordnet_dir.display().to_string();
+    let write_list = |name: &str, words: &[String], text: String, what: &str| -> Result<()> {
+        let out = a.out.with_file_name(name);
+        std::fs::write(&out, text).with_context(|| format!("cannot write {}", out.display()))?;
+        println!("{} {what} written to {}", words.len(), out.display());
+        Ok(())
+    };
     let not_objects = derive_not_objects(&wn);
-    let not_objects_out = a.out.with_file_name("wordnet-not-objects.txt");
-    std::fs::write(
-        &not_objects_out,
-        not_objects_to_text(&not_objects, &a.wordnet_dir.display().to_string()),
-    )
-    .with_context(|| format!("cannot write {}", not_objects_out.display()))?;
-    println!(
-        "{} words never guessed as objects written to {}",
-        not_objects.len(),
-        not_objects_out.display()
-    );
+    write_list(
+        "wordnet-not-objects.txt",
+        &not_objects,
+        not_objects_to_text(&not_objects, &source),
+        "words never guessed as objects",
+    )?;
     let artifacts = derive_artifacts(&wn);
-    let artifacts_out = a.out.with_file_name("wordnet-artifacts.txt");
-    std::fs::write(
-        &artifacts_out,
-        artifacts_to_text(&artifacts, &a.wordnet_dir.display().to_string()),
-    )
-    .with_context(|| format!("cannot write {}", artifacts_out.display()))?;
-    println!(
-        "{} artifact words (compound modifiers read as reference objects) written to {}",
-        artifacts.len(),
-        artifacts_out.display()
-    );
+    write_list(
+        "wordnet-artifacts.txt",
+        &artifacts,
+        artifacts_to_text(&artifacts, &source),
+        "artifact words (compound modifiers read as reference objects)",
+    )?;
     let adjectival = derive_adjectival(&wn, &artifacts);
-    let adjectival_out = a.out.with_file_name("wordnet-adjectival.txt");
-    std::fs::write(
-        &adjectival_out,
-        adjectival_to_text(&adjectival, &a.wordnet_dir.display().to_string()),
-    )
-    .with_context(|| format!("cannot write {}", adjectival_out.display()))?;
-    println!(
-        "{} of them mostly adjectives (never read as a compound's modifier) written to {}",
-        adjectival.len(),
-        adjectival_out.display()
-    );
+    write_list(
+        "wordnet-adjectival.txt",
+        &adjectival,
+        adjectival_to_text(&adjectival, &source),
+        "of them mostly adjectives (never read as a compound's modifier)",
+    )?;
     // The paper's schema has no kin back-off (clarifind_parse::lexicon::shipped_kin).
     if schema.name() != PAPER_SCHEMA_NAME {
         let kin = derive_kin(&wn, &schema, &senses, &entries)?;

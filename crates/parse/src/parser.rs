@@ -1308,25 +1308,7 @@ mod tests {
     /// "can you ..." asks, it names no can; and "the pan I cooked eggs in" is a pan.
     #[test]
     fn what_an_object_is_for_is_what_it_is_kept_by() {
-        let s = Schema::default_schema();
-        let p = Parser::new(&s);
-        let read = |text: &str| -> Vec<String> {
-            let mut v: Vec<String> = p
-                .parse(text)
-                .unwrap()
-                .features
-                .iter()
-                .map(|f| {
-                    format!(
-                        "{}={}",
-                        s.type_name(f.feature.type_id),
-                        s.value_name(f.feature)
-                    )
-                })
-                .collect();
-            v.sort();
-            v
-        };
+        let read = parse;
         assert_eq!(
             read("the remote for the tv"),
             ["class=remote", "reference object=tv"]
