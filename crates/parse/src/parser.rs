@@ -420,9 +420,8 @@ impl Parser {
                 .and_then(|i| i.checked_sub(1))
                 .is_some_and(|i| parsed.unrecognized.contains(&tokens[i]))
         };
-        let reference = self.reference;
         let head = if self.head_nouns {
-            last_plain_word_but(parsed, reference, |w| {
+            last_plain_word(parsed, self.reference, |w| {
                 if after_unknown(w) {
                     None
                 } else {
@@ -442,7 +441,7 @@ impl Parser {
         // A noun that WordNet reads only as an attribute names a thing too: bleach is
         // white, but "the bleach" is bleach. With no class anywhere, the last such word is
         // also read as the class nearest to it (the attribute stays).
-        let noun = last_plain_word(parsed, |w| {
+        let noun = last_plain_word(parsed, None, |w| {
             if self.lexicon.is_derived(&canon(w)) {
                 n.nearest(w).map(|(v, _)| v)
             } else {
@@ -1025,17 +1024,9 @@ fn marker_at(tokens: &[String], i: usize) -> Option<(usize, SegmentKind)> {
 }
 
 /// The last feature read from one word as written (not a typo's correction, not itself a
-/// back-off) that `read` takes for a class, with its word: what the head-noun and the
-/// attribute-noun readings look at.
+/// back-off, not a value of type `skip`) that `read` takes for a class, with its word: what
+/// the head-noun and the attribute-noun readings look at.
 fn last_plain_word(
-    parsed: &Parsed,
-    read: impl Fn(&str) -> Option<ValueId>,
-) -> Option<(String, ValueId)> {
-    last_plain_word_but(parsed, None, read)
-}
-
-/// [`last_plain_word`] among the words not read as a value of type `skip`.
-fn last_plain_word_but(
     parsed: &Parsed,
     skip: Option<TypeId>,
     read: impl Fn(&str) -> Option<ValueId>,

@@ -1073,6 +1073,24 @@ mod tests {
         assert!(back.contains(&crate::text::canon("cups")));
     }
 
+    /// An artifact word is adjectival when its adjective senses were tagged more often
+    /// than its noun senses: "plonk" (noun 1, adjective 3) is, "chair" (noun 2, adjective
+    /// 2, a tie) is not, nor "murk" (adjective 5), which is no artifact.
+    #[test]
+    fn artifacts_tagged_more_as_adjectives_are_adjectival() {
+        let mut wn = kin_wordnet();
+        wn.parse_index("plonk n 1 0 1 1 00000001\nchair n 1 0 1 2 00000002")
+            .unwrap();
+        wn.parse_adjectives("  1 licence line\nplonk a 1 0 1 3 00000003\nchair a 1 0 1 2 00000004\nmurk a 1 0 1 5 00000005\n");
+        assert_eq!(wn.noun_tags.get("plonk"), Some(&1));
+        assert_eq!(wn.adjective_tags.get("murk"), Some(&5));
+        let artifacts = vec!["chair".to_string(), "plonk".to_string()];
+        assert_eq!(
+            derive_adjectival(&wn, &artifacts),
+            vec!["plonk".to_string()]
+        );
+    }
+
     #[test]
     fn kin_are_classes_of_the_nearest_narrow_kind() {
         let schema = Schema::default_schema();
