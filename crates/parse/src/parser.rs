@@ -585,10 +585,9 @@ impl Parser {
 
     /// A two-word compound the word lists miss, read as WordNet or a word list writes it,
     /// one word: "nail file" is WordNet's "nailfile" (a file, a tool), not a nail; "tea
-    /// pot" the teapot. The one-word form's kin count only when no word list reads the head
-    /// noun, as for [`Parser::compound_kin`]: a "pot holder" is a holder kept by a pot,
-    /// where WordNet's "potholder" (a pad) has only distant kin, and "chess board" stays
-    /// the board.
+    /// pot" the teapot, "pot holder" the potholder, a pad. The one-word form's kin count
+    /// only when no word list reads the head noun, as for [`Parser::compound_kin`]: "chess
+    /// board" stays the board, though WordNet's "chessboard" lies beside the dartboard.
     fn joined_compound(
         &self,
         written: &[String],
@@ -1267,16 +1266,20 @@ mod tests {
         );
         assert_eq!((text.as_str(), how), ("hairspray", Some(WORDNET_KIN)));
         assert!(unknown.is_empty(), "{unknown:?}");
-        // A head the schema reads keeps its reading: "pot holder" is a holder by a pot,
-        // though WordNet's "potholder" is a pad.
+        // The one-word spelling's own reading counts even where the schema reads the head:
+        // WordNet's "potholder" is a pad (the soft pad, the class's household sense), so
+        // "the pot holder" is one, not a holder by a pot.
+        assert_eq!(parse("the pot holder"), vec!["class=pad"]);
+        // Its kin do not: "chess board" stays the board, though WordNet's "chessboard"
+        // lies beside the dartboard.
+        assert_eq!(parse("the chess board"), vec!["class=board"]);
+        // A word WordNet has whole is read as itself, not split ("potholder" is the pad,
+        // no pot and holder), and nonsense splits into nothing ("blorftzap").
+        let (class, text, how, _) = class_of("the potholder");
         assert_eq!(
-            parse("the pot holder"),
-            vec!["class=holder", "reference object=pot"]
+            (class.as_str(), text.as_str(), how),
+            ("pad", "potholder", None)
         );
-        // A word WordNet has whole is read as itself, not split ("potholder" by its own
-        // kin), and nonsense splits into nothing ("blorftzap").
-        let (_, text, how, _) = class_of("the potholder");
-        assert_eq!((text.as_str(), how), ("potholder", Some(WORDNET_KIN)));
         assert!(matches!(
             p.parse("the blorftzap"),
             Err(ParseError::NothingKnown { .. })
@@ -1571,6 +1574,26 @@ mod tests {
             paper.parse("the mop"),
             Err(ParseError::NothingKnown { .. })
         ));
+    }
+
+    /// The shipped WordNet lexicon reads each class in the sense a house has
+    /// (data/lexicon/wordnet-senses.toml, and a food before a plant): the iron is the
+    /// smoothing iron, so a steam iron is one and a putter (a golf club) is not; gloves are
+    /// handwear, so mittens are gloves; a cushion is the soft one, so a throw pillow is one.
+    #[test]
+    fn classes_are_read_in_their_household_sense() {
+        let s = Schema::default_schema();
+        let p = Parser::new(&s);
+        let class_of = |text: &str| {
+            let got = p.parse(text).unwrap();
+            s.value_name(got.features[0].feature).to_string()
+        };
+        assert_eq!(class_of("the steam iron"), "iron");
+        assert_eq!(class_of("the flatiron"), "iron");
+        assert_eq!(class_of("the putter"), "golf club");
+        assert_eq!(class_of("the mittens"), "gloves");
+        assert_eq!(class_of("a throw pillow"), "cushion");
+        assert_eq!(class_of("the washing machine"), "washer");
     }
 
     /// A word taken as another type's value that ends exactly one class's name names that

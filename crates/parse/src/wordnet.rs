@@ -797,6 +797,25 @@ pub fn parse_kin_tsv(text: &str, schema: &Schema) -> HashMap<String, Vec<(ValueI
 
 /// The synsets that stand for schema values (a value's chosen sense, or the most frequent
 /// sense of its name inside the type's region): synset -> the values it stands for.
+/// Of a value name's senses inside its type's region (most frequent first), the one it
+/// names in a house: the first, but a food before a plant. WordNet often lists the plant
+/// first ("banana" the treelike herb, "carrot" the plant, "apricot" the tree), while what
+/// is fetched in a house is the fruit or the vegetable; their hyponyms and kin differ.
+fn household_sense(wn: &WordNet, in_region: &[u64]) -> Option<u64> {
+    let lexfile = |s: &u64| wn.synsets.get(s).map(|x| x.lexfile);
+    let first = in_region.first()?;
+    if lexfile(first) == Some(PLANT_LEXFILE) {
+        if let Some(food) = in_region.iter().find(|s| lexfile(s) == Some(FOOD_LEXFILE)) {
+            return Some(*food);
+        }
+    }
+    Some(*first)
+}
+
+/// noun.food and noun.plant (wndb(5)).
+const FOOD_LEXFILE: u8 = 13;
+const PLANT_LEXFILE: u8 = 20;
+
 fn value_roots(
     wn: &WordNet,
     schema: &Schema,
@@ -823,12 +842,17 @@ fn value_roots(
                 let lemma = v.name.to_lowercase().replace(' ', "_");
                 // The most frequent sense inside the type's region: "glass" the drinking
                 // vessel for a class, "glass" the substance for a material.
-                let first = wn.senses_of(&lemma).iter().copied().find(|&s| {
-                    wn.ancestors(s, 16)
-                        .iter()
-                        .any(|(a, _)| anchor_sets.contains(a))
-                });
-                chosen.extend(first);
+                let in_region: Vec<u64> = wn
+                    .senses_of(&lemma)
+                    .iter()
+                    .copied()
+                    .filter(|&s| {
+                        wn.ancestors(s, 16)
+                            .iter()
+                            .any(|(a, _)| anchor_sets.contains(a))
+                    })
+                    .collect();
+                chosen.extend(household_sense(wn, &in_region));
             }
             for s in chosen {
                 let e = roots.entry(s).or_default();
@@ -1089,6 +1113,22 @@ mod tests {
             derive_adjectival(&wn, &artifacts),
             vec!["plonk".to_string()]
         );
+    }
+
+    /// A value's household sense is its first inside the region, unless that is a plant
+    /// and a food follows: the banana is the fruit, not the treelike herb; a plant with no
+    /// food sense stays the plant, and an artifact first stays first.
+    #[test]
+    fn a_food_sense_goes_before_a_plant_sense() {
+        let mut wn = WordNet::default();
+        wn.parse_data(
+            "00000001 20 n 01 banana 0 000 | the herb\n00000002 13 n 01 banana 0 000 | the fruit\n00000003 06 n 01 zorb 0 000 | a thing\n00000004 20 n 01 fern 0 000 | a plant",
+        )
+        .unwrap();
+        assert_eq!(household_sense(&wn, &[1, 2]), Some(2));
+        assert_eq!(household_sense(&wn, &[3, 2]), Some(3));
+        assert_eq!(household_sense(&wn, &[4, 3]), Some(4));
+        assert_eq!(household_sense(&wn, &[]), None);
     }
 
     #[test]

@@ -28,14 +28,18 @@ fn brand_names_back_off_to_their_kind() {
         assert_eq!(f.backoff, Some("word vectors"));
     }
     // A word WordNet places beside several classes is read as the one nearest in the
-    // vector space. (A spork lies nowhere near a fork in the vectors, 0.6 from an arepa,
-    // but WordNet files it under cutlery.)
-    for (word, class) in [("mop", "broom"), ("makeup", "lipstick"), ("spork", "fork")] {
+    // vector space.
+    for (word, class) in [("mop", "broom"), ("makeup", "lipstick")] {
         let got = p.parse(&format!("the {word}")).unwrap();
         let f = &got.features[0];
         assert_eq!(s.value_name(f.feature), class, "{word}");
         assert_eq!(f.backoff, Some("WordNet kin"));
     }
+    // A word WordNet files under a class is that class, whatever the vectors say: a spork
+    // lies nowhere near a fork in them (0.6 from an arepa), but it is cutlery.
+    let got = p.parse("the spork").unwrap();
+    assert_eq!(s.value_name(got.features[0].feature), "cutlery");
+    assert_eq!(got.features[0].backoff, None);
     // Too rare for a trustworthy vector, or nothing near enough: still not understood,
     // never a wild guess.
     // Nor are animals and body parts, whatever lies near them ("cat" 0.7 from mouse).
