@@ -14,7 +14,9 @@
 //!    (its head noun: "glass bottle" is a bottle); earlier words take their attribute
 //!    reading ("glass" -> material). Attributes come from main and relative clauses. An
 //!    artifact's name right before the head noun, in a compound the schema lacks, is what
-//!    the object is kept by: a reference object ("shower gel": gel by a shower).
+//!    the object is kept by: a reference object ("shower gel": gel by a shower). A class
+//!    word right before "of", ahead of the head noun, says what holds the object ("a glass
+//!    of water" is water, not made of glass); what it is "made of" is its material.
 //! 4. In spatial segments ("on the counter", "next to the sink") rooms and locations are
 //!    read as such, and the segment's head noun as a reference object; after "with", only
 //!    a head noun counts ("with the knife": reference; "with an orange lid": ignored);
@@ -102,6 +104,11 @@ const MARKERS: &[(&str, SegmentKind)] = &[
     ("with", SegmentKind::With),
     ("without", SegmentKind::With),
     ("for", SegmentKind::For),
+    // "a cup made of glass": what it is made of is more about the object, never the
+    // object ("glass" is a class too).
+    ("made of", SegmentKind::Relative),
+    ("made out of", SegmentKind::Relative),
+    ("made from", SegmentKind::Relative),
     ("that", SegmentKind::Relative),
     ("which", SegmentKind::Relative),
     ("who", SegmentKind::Relative),
@@ -329,7 +336,7 @@ impl Parser {
         let tokens = tokenize(text);
         let mut parsed = Parsed::default();
         let segments = self.segments(&tokens, &mut parsed.unrecognized);
-        self.interpret(&segments, &mut parsed);
+        self.interpret(&tokens, &segments, &mut parsed);
         self.back_off(&tokens, &mut parsed);
         parsed
     }
@@ -806,7 +813,7 @@ impl Parser {
         segments
     }
 
-    fn interpret(&self, segments: &[Segment], out: &mut Parsed) {
+    fn interpret(&self, tokens: &[String], segments: &[Segment], out: &mut Parsed) {
         let schema = &self.schema;
         let is_class = |f: &Feature| Some(f.type_id) == self.class;
         let is_ref = |f: &Feature| Some(f.type_id) == self.reference;
@@ -883,6 +890,17 @@ impl Parser {
                                     modifiers.push(r);
                                 }
                             }
+                            continue;
+                        }
+                        // "a glass of water", "a box of tissues": a class word right before
+                        // "of", ahead of the head noun, says what holds the object or how
+                        // much of it there is, and is neither its material nor another
+                        // object.
+                        let holds_the_object = tokens.get(m.tokens.end).is_some_and(|t| t == "of")
+                            && m.readings.iter().any(is_class)
+                            && head.is_some_and(|(hs, hm)| hs == si && hm > mi);
+                        if holds_the_object {
+                            ignore(out, "says what holds the object, not what it is");
                             continue;
                         }
                         let attrs: Vec<Feature> =
@@ -1574,6 +1592,37 @@ mod tests {
             paper.parse("the mop"),
             Err(ParseError::NothingKnown { .. })
         ));
+    }
+
+    /// "A glass of water" is water: the word before "of" says what holds it, and is no
+    /// material ("glass") or second object; what it is "made of" is its material, never
+    /// the object ("a cup made of glass" is a cup).
+    #[test]
+    fn what_holds_the_object_and_what_it_is_made_of() {
+        assert_eq!(parse("bring me a glass of water"), vec!["class=water"]);
+        assert_eq!(parse("a box of tissues"), vec!["class=tissue"]);
+        let s = Schema::default_schema();
+        let got = Parser::new(&s).parse("a glass of milk").unwrap();
+        assert!(
+            got.ignored
+                .iter()
+                .any(|w| w.starts_with("'glass' (says what holds")),
+            "{:?}",
+            got.ignored
+        );
+        // Not before "of", the same word is still the material it names.
+        assert_eq!(
+            parse("the glass bottle"),
+            vec!["class=bottle", "material=glass"]
+        );
+        assert_eq!(
+            parse("a cup made of glass"),
+            vec!["class=cup", "material=glass"]
+        );
+        assert_eq!(
+            parse("the plate made out of plastic"),
+            vec!["class=plate", "material=plastic"]
+        );
     }
 
     /// The shipped WordNet lexicon reads each class in the sense a house has
