@@ -77,6 +77,10 @@ const MARKERS: &[(&str, SegmentKind)] = &[
     ("next to", SegmentKind::Near),
     ("close to", SegmentKind::Near),
     ("in front of", SegmentKind::Near),
+    ("to the left of", SegmentKind::Near),
+    ("to the right of", SegmentKind::Near),
+    ("left of", SegmentKind::Near),
+    ("right of", SegmentKind::Near),
     ("on top of", SegmentKind::Place),
     ("in between", SegmentKind::Near),
     ("near", SegmentKind::Near),
@@ -603,7 +607,8 @@ impl Parser {
         let ([first, _], [modifier, head]) = (written, folded) else {
             return None;
         };
-        if !self.spellings {
+        // Function words join into no compound: "hand it to me" names no tome.
+        if !self.spellings || is_stopword(modifier) || is_stopword(head) {
             return None;
         }
         // Checked for every two-word span the word lists miss, so the cheap refusal first:
@@ -1028,16 +1033,36 @@ fn is_followed_by_ref(seg: &Segment, mi: usize, is_ref: &dyn Fn(&Feature) -> boo
 fn marker_at(tokens: &[String], i: usize) -> Option<(usize, SegmentKind)> {
     // Checked at every token against every marker: compared word by word in place, as
     // collecting each marker's words first cost an allocation per marker and token.
-    MARKERS.iter().find_map(|(phrase, kind)| {
-        let mut len = 0;
-        phrase
-            .split(' ')
-            .all(|w| {
-                len += 1;
-                tokens.get(i + len - 1).is_some_and(|t| t == w)
-            })
-            .then_some((len, *kind))
-    })
+    MARKERS
+        .iter()
+        .find_map(|(phrase, kind)| {
+            let mut len = 0;
+            phrase
+                .split(' ')
+                .all(|w| {
+                    len += 1;
+                    tokens.get(i + len - 1).is_some_and(|t| t == w)
+                })
+                .then_some((len, *kind))
+        })
+        .or_else(|| purpose_at(tokens, i).then_some((1, SegmentKind::For)))
+}
+
+/// Words after which a "to" is no infinitive: a place ("to the left of the sink"), a
+/// person ("hand it to me") or "to be".
+const NOT_AN_INFINITIVE: &[&str] = &[
+    "the", "a", "an", "my", "your", "his", "her", "our", "their", "its", "this", "that", "these",
+    "those", "me", "him", "us", "them", "you", "it", "be", "left", "right",
+];
+
+/// Whether a "to" starts a purpose ("the pot to make soup in", "a knife to cut the bread"):
+/// then what follows says what the object is for, as after "for" ("next to", "close to"
+/// are markers of their own and matched first).
+fn purpose_at(tokens: &[String], i: usize) -> bool {
+    tokens[i] == "to"
+        && tokens
+            .get(i + 1)
+            .is_some_and(|next| !is_boundary(next) && !NOT_AN_INFINITIVE.contains(&next.as_str()))
 }
 
 /// The last feature read from one word as written (not a typo's correction, not itself a
@@ -1623,6 +1648,33 @@ mod tests {
             parse("the plate made out of plastic"),
             vec!["class=plate", "material=plastic"]
         );
+    }
+
+    /// A "to" before a verb says what the object is for, as "for" does: "the big pot to
+    /// make soup" is a pot (a food says nothing of where), "a cloth to clean the table" a
+    /// cloth by the table. Before a place or a person it is none ("to the left of the
+    /// sink" is beside the sink, "to me" no tome), and "to be" describes.
+    #[test]
+    fn a_purpose_after_to_is_what_the_object_is_for() {
+        assert_eq!(parse("I need the big pot to make soup"), vec!["class=pot"]);
+        assert_eq!(parse("a knife to cut the bread"), vec!["class=knife"]);
+        assert_eq!(
+            parse("the cup to the left of the sink"),
+            vec!["class=cup", "reference object=sink"]
+        );
+        assert_eq!(
+            parse("the mug right of the kettle"),
+            vec!["class=cup", "reference object=kettle"]
+        );
+        assert_eq!(
+            parse("decor that appears to be bricks"),
+            vec!["class=decor"]
+        );
+        let s = Schema::default_schema();
+        assert!(matches!(
+            Parser::new(&s).parse("hand it to me"),
+            Err(ParseError::NothingKnown { .. })
+        ));
     }
 
     /// The shipped WordNet lexicon reads each class in the sense a house has
