@@ -715,7 +715,21 @@ impl Parser {
                 i += 1;
                 continue;
             }
-            if let Some((len, kind)) = marker_at(tokens, i) {
+            // "the cup and the saucer", "a pen or a pencil": a second thing named after the
+            // object is one beside it, as after "with"; after any other marker it is more
+            // of the same ("with a pillow and a blanket", "on the table or the chair").
+            let another = coordinated_at(tokens, i).then(|| {
+                let kind = segments.last().map_or(SegmentKind::Main, |s| s.kind);
+                (
+                    1,
+                    if kind == SegmentKind::Main {
+                        SegmentKind::With
+                    } else {
+                        kind
+                    },
+                )
+            });
+            if let Some((len, kind)) = marker_at(tokens, i).or(another) {
                 close(&mut segments, &mut pending, content_words);
                 content_words = 0;
                 segments.push(Segment {
@@ -1047,6 +1061,22 @@ fn marker_at(tokens: &[String], i: usize) -> Option<(usize, SegmentKind)> {
         })
         .or_else(|| purpose_at(tokens, i).then_some((1, SegmentKind::For)))
 }
+
+/// Whether an "and" or an "or" joins a second noun phrase ("and the saucer", "or a
+/// pencil"), not a second word of the same one ("the salt and pepper shaker", "black and
+/// white").
+fn coordinated_at(tokens: &[String], i: usize) -> bool {
+    matches!(tokens[i].as_str(), "and" | "or")
+        && tokens
+            .get(i + 1)
+            .is_some_and(|next| DETERMINERS.contains(&next.as_str()))
+}
+
+/// Words that start a noun phrase.
+const DETERMINERS: &[&str] = &[
+    "the", "a", "an", "my", "your", "his", "her", "our", "their", "its", "this", "that", "these",
+    "those", "some",
+];
 
 /// Words after which a "to" is no infinitive: a place ("to the left of the sink"), a
 /// person ("hand it to me") or "to be".
@@ -1675,6 +1705,39 @@ mod tests {
             Parser::new(&s).parse("hand it to me"),
             Err(ParseError::NothingKnown { .. })
         ));
+    }
+
+    /// A second noun phrase after "and" or "or" is a thing beside the object, as after
+    /// "with" ("the cup and the saucer" is the cup), or more of the same after another
+    /// marker ("with a pillow and a blanket": both beside it); without a determiner the
+    /// words are one phrase ("the salt and pepper shaker", "a black and white mug", whose
+    /// colours are no photograph).
+    #[test]
+    fn a_second_thing_after_and_is_beside_the_object() {
+        assert_eq!(
+            parse("the cup and the saucer"),
+            vec!["class=cup", "reference object=saucer"]
+        );
+        assert_eq!(
+            parse("a pen or a pencil"),
+            vec!["class=pen", "reference object=pencil"]
+        );
+        assert_eq!(
+            parse("a loveseat with a pillow and a blanket"),
+            vec![
+                "class=couch",
+                "reference object=blanket",
+                "reference object=pillow"
+            ]
+        );
+        assert_eq!(
+            parse("the salt and pepper shaker"),
+            vec!["class=pepper shaker"]
+        );
+        assert_eq!(
+            parse("a black and white mug"),
+            vec!["class=cup", "colour=black", "colour=white"]
+        );
     }
 
     /// The shipped WordNet lexicon reads each class in the sense a house has

@@ -396,6 +396,18 @@ pub fn derive_lexicon(
         if known.lookup(&phrase).is_some() {
             continue;
         }
+        // A phrase of colour and material words alone describes and names no object ("a
+        // black and white mug" is black and white, not WordNet's "black and white", a
+        // photograph); it may still be a colour ("blue green"), and the half and half a
+        // cream.
+        let describes = |w: &String| {
+            w == "and"
+                || known.lookup(w).is_some_and(|fs| {
+                    fs.iter()
+                        .all(|f| matches!(schema.type_name(f.type_id), "colour" | "material"))
+                })
+        };
+        let describes_only = phrase_tokens.len() > 1 && phrase_tokens.iter().all(describes);
         if folds_onto_another_lemma(wn, lemma, &phrase) {
             continue;
         }
@@ -433,6 +445,13 @@ pub fn derive_lexicon(
         for (t, n) in best {
             // Equally close to two values of one type: ambiguous, so not used.
             if n.values.len() != 1 {
+                continue;
+            }
+            if describes_only
+                && !schema.is_target(t)
+                && schema.feature_type(t).name != "colour"
+                && schema.feature_type(t).name != "material"
+            {
                 continue;
             }
             out.push(DerivedEntry {
