@@ -6,8 +6,8 @@ use clarifind_core::Schema;
 use clarifind_parse::lexicon::PAPER_SCHEMA_NAME;
 use clarifind_parse::wordnet::{
     adjectival_to_text, artifacts_to_text, derive_adjectival, derive_artifacts, derive_kin,
-    derive_lexicon, derive_not_objects, kin_to_tsv, not_objects_to_text, to_tsv, SenseOverrides,
-    WordNet,
+    derive_lexicon, derive_not_objects, derive_things, kin_to_tsv, not_objects_to_text,
+    things_to_text, to_tsv, SenseOverrides, WordNet,
 };
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -94,6 +94,13 @@ pub fn run(cmd: LexiconCommand) -> Result<()> {
         &adjectival,
         adjectival_to_text(&adjectival, &source),
         "of them mostly adjectives (never read as a compound's modifier)",
+    )?;
+    let things = derive_things(&wn);
+    write_list(
+        "wordnet-things.txt",
+        &things,
+        things_to_text(&things, &source),
+        "words with a thing sense (never read as typos)",
     )?;
     // The paper's schema has no kin back-off (clarifind_parse::lexicon::shipped_kin).
     if schema.name() != PAPER_SCHEMA_NAME {

@@ -30,6 +30,10 @@ pub const SHIPPED_NOT_OBJECTS: &str = include_str!("../../../data/lexicon/wordne
 /// schema.
 pub const SHIPPED_ARTIFACTS: &str = include_str!("../../../data/lexicon/wordnet-artifacts.txt");
 
+/// One-word nouns with a made-thing, food or substance sense, never read as typos
+/// ([`crate::wordnet::derive_things`]), for every schema.
+pub const SHIPPED_THINGS: &str = include_str!("../../../data/lexicon/wordnet-things.txt");
+
 /// The artifact words mostly used as adjectives, never read as a compound's modifier
 /// ([`crate::wordnet::derive_adjectival`]), for every schema.
 pub const SHIPPED_ADJECTIVAL: &str = include_str!("../../../data/lexicon/wordnet-adjectival.txt");

@@ -210,6 +210,9 @@ pub struct Parser {
     /// Words that, right before the head noun, name what the object is kept by or used
     /// with (`data/lexicon/wordnet-artifacts.txt`; empty without the WordNet word lists).
     artifacts: std::sync::Arc<std::collections::HashSet<String>>,
+    /// Words with a made-thing, food or substance sense (`data/lexicon/wordnet-things.txt`),
+    /// never read as a typo of a schema word: "cutter" is no butter.
+    things: std::sync::Arc<std::collections::HashSet<String>>,
     /// Artifact words mostly used as adjectives, which describe the head noun and name
     /// nothing it is kept by (`data/lexicon/wordnet-adjectival.txt`: "spare", "portable").
     adjectival: std::sync::Arc<std::collections::HashSet<String>>,
@@ -257,6 +260,11 @@ impl Parser {
             }),
             artifacts: std::sync::Arc::new(if sources.wordnet {
                 crate::wordnet::parse_artifacts(crate::lexicon::SHIPPED_ARTIFACTS)
+            } else {
+                Default::default()
+            }),
+            things: std::sync::Arc::new(if sources.wordnet {
+                crate::wordnet::parse_artifacts(crate::lexicon::SHIPPED_THINGS)
             } else {
                 Default::default()
             }),
@@ -554,11 +562,14 @@ impl Parser {
     }
 
     /// Whether WordNet has `word` as a thing of its own: a noun whose kin the kin back-off
-    /// reads, or an artifact. Such a word is no typo of a schema word ("strainer" is a
-    /// colander's kin, not "stained" misspelt).
+    /// reads, an artifact, or a word with any made-thing, food or substance sense. Such a
+    /// word is no typo of a schema word ("strainer" is a colander's kin, not "stained"
+    /// misspelt; "cutter" is no butter).
     fn is_wordnet_thing(&self, word: &str) -> bool {
         let word = canon(word);
-        self.kin.contains_key(&word) || self.artifacts.contains(&word)
+        self.kin.contains_key(&word)
+            || self.artifacts.contains(&word)
+            || self.things.contains(&word)
     }
 
     /// Whether WordNet names an animal or a body part first by this word, or it is an
@@ -1931,6 +1942,14 @@ mod tests {
             ("colander".into(), false)
         );
         assert_eq!(class(&Parser::new(&s), "the spoom"), ("spoon".into(), true));
+        // A word with a made-thing sense anywhere in WordNet is no typo either: the pizza
+        // cutter is no butter (the pizza is the one class named), the stain remover no
+        // stair.
+        assert_eq!(
+            class(&Parser::new(&s), "the pizza cutter"),
+            ("pizza".into(), false)
+        );
+        assert!(Parser::new(&s).parse("the stain remover").is_err());
         let words = vec!["paintbrush".into(), "paint".into(), "pants".into()];
         let data = vec![1.0, 0.0, 0.9, 0.1, 0.0, 1.0];
         let v = crate::vectors::WordVectors::from_parts(words, 2, data);

@@ -686,6 +686,44 @@ pub fn derive_artifacts(wn: &WordNet) -> Vec<String> {
 /// noun.artifact (wndb(5)).
 const ARTIFACT_LEXFILE: u8 = 6;
 
+/// noun.substance (wndb(5)): soap, polish, glue.
+const SUBSTANCE_LEXFILE: u8 = 27;
+
+/// One-word nouns any of whose senses (not an instance) is a made thing, a food or a
+/// substance: words in their own right, never read as a typo of a schema word ("the pizza
+/// cutter" names no butter, "the stain remover" no stair). Natural objects are left out,
+/// so "sliver" is still the silver it is misspelt for.
+pub fn derive_things(wn: &WordNet) -> Vec<String> {
+    let mut out: Vec<String> = wn
+        .senses
+        .iter()
+        .filter(|(lemma, _)| lemma.chars().all(char::is_alphabetic))
+        .filter(|(_, senses)| {
+            senses
+                .iter()
+                .filter_map(|s| wn.synsets.get(s))
+                .filter(|x| !x.instance)
+                .any(|x| [ARTIFACT_LEXFILE, FOOD_LEXFILE, SUBSTANCE_LEXFILE].contains(&x.lexfile))
+        })
+        .map(|(lemma, _)| lemma.clone())
+        .collect();
+    out.sort();
+    out
+}
+
+/// The things list as shipped: one word a line.
+pub fn things_to_text(words: &[String], wordnet_dir: &str) -> String {
+    generated_file(
+        &[
+            "One-word nouns one of whose WordNet senses is a made thing, a food or a substance: words in",
+            "their own right, which the parser never reads as a typo of a schema word (\"cutter\" is no butter).",
+        ],
+        wordnet_dir,
+        None,
+        words.iter().cloned(),
+    )
+}
+
 /// The `tagsense_cnt` field of an index line split at whitespace (wndb(5): lemma, pos,
 /// synset_cnt, p_cnt, p_cnt pointer symbols, sense_cnt, tagsense_cnt, offsets).
 fn tagsense_count(fields: &[&str]) -> Option<u32> {
@@ -1134,6 +1172,21 @@ mod tests {
         );
     }
 
+    /// Things are words with a made-thing, food or substance sense anywhere among their
+    /// senses: "chair"; "plonk" (a person first, an artifact second) and "glimmet" (an
+    /// animal first) too; not "murk" (an attribute).
+    #[test]
+    fn words_with_a_thing_sense_are_things() {
+        let wn = kin_wordnet();
+        let words = derive_things(&wn);
+        for w in ["chair", "plonk", "glimmet", "cup"] {
+            assert!(words.contains(&w.to_string()), "{w} is a thing");
+        }
+        assert!(!words.contains(&"murk".to_string()));
+        let back = crate::wordnet::parse_artifacts(&things_to_text(&words, "test"));
+        assert!(back.contains("plonk") && !back.contains("murk"));
+    }
+
     /// A value's household sense is its first inside the region, unless that is a plant
     /// and a food follows: the banana is the fruit, not the treelike herb; a plant with no
     /// food sense stays the plant, and an artifact first stays first.
@@ -1248,6 +1301,11 @@ mod shipped {
             artifacts_to_text(&derive_artifacts(&wn), "/usr/share/wordnet")
                 == crate::lexicon::SHIPPED_ARTIFACTS,
             "data/lexicon/wordnet-artifacts.txt is stale: run `clarifind lexicon wordnet` (scripts/regenerate.sh)"
+        );
+        assert!(
+            things_to_text(&derive_things(&wn), "/usr/share/wordnet")
+                == crate::lexicon::SHIPPED_THINGS,
+            "data/lexicon/wordnet-things.txt is stale: run `clarifind lexicon wordnet` (scripts/regenerate.sh)"
         );
         assert!(
             adjectival_to_text(
