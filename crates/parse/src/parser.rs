@@ -1056,13 +1056,19 @@ fn is_followed_by_ref(seg: &Segment, mi: usize, is_ref: &dyn Fn(&Feature) -> boo
 }
 
 fn marker_at(tokens: &[String], i: usize) -> Option<(usize, SegmentKind)> {
-    // Checked at every token against every marker: compared word by word in place, as
-    // collecting each marker's words first cost an allocation per marker and token.
+    // Checked at every token against every marker: compared in place, as collecting each
+    // marker's words first cost an allocation per marker and token, and most markers are
+    // refused by their first word alone, a prefix comparison.
+    let first = tokens[i].as_str();
     MARKERS
         .iter()
         .find_map(|(phrase, kind)| {
-            let mut len = 0;
-            phrase
+            let rest = phrase.strip_prefix(first)?;
+            if rest.is_empty() {
+                return Some((1, *kind));
+            }
+            let mut len = 1;
+            rest.strip_prefix(' ')?
                 .split(' ')
                 .all(|w| {
                     len += 1;
