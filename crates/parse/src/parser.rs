@@ -1095,11 +1095,10 @@ const DETERMINERS: &[&str] = &[
     "those", "some",
 ];
 
-/// Words after which a "to" is no infinitive: a place ("to the left of the sink"), a
-/// person ("hand it to me") or "to be".
+/// Words after which a "to" is no infinitive, besides a determiner's noun phrase ("to the
+/// left of the sink"): a person ("hand it to me"), a side, or "to be".
 const NOT_AN_INFINITIVE: &[&str] = &[
-    "the", "a", "an", "my", "your", "his", "her", "our", "their", "its", "this", "that", "these",
-    "those", "me", "him", "us", "them", "you", "it", "be", "left", "right",
+    "me", "him", "us", "them", "you", "it", "be", "left", "right",
 ];
 
 /// Whether a "to" starts a purpose ("the pot to make soup in", "a knife to cut the bread"):
@@ -1107,9 +1106,10 @@ const NOT_AN_INFINITIVE: &[&str] = &[
 /// are markers of their own and matched first).
 fn purpose_at(tokens: &[String], i: usize) -> bool {
     tokens[i] == "to"
-        && tokens
-            .get(i + 1)
-            .is_some_and(|next| !is_boundary(next) && !NOT_AN_INFINITIVE.contains(&next.as_str()))
+        && tokens.get(i + 1).is_some_and(|next| {
+            let next = next.as_str();
+            !is_boundary(next) && !DETERMINERS.contains(&next) && !NOT_AN_INFINITIVE.contains(&next)
+        })
 }
 
 /// The last feature read from one word as written (not a typo's correction, not itself a

@@ -665,17 +665,23 @@ const THING_LEXFILES: &[u8] = &[6, 13, 17, 20, 27];
 /// ("apple pie", "apple laptop"); a document or a person what it is about or for ("note
 /// book", "baby shampoo"): those say nothing of where it is.
 pub fn derive_artifacts(wn: &WordNet) -> Vec<String> {
+    one_word_nouns_of(wn, 2, &[ARTIFACT_LEXFILE])
+}
+
+/// One-word nouns (sorted) one of whose first `senses` senses, instances left out, lies in
+/// one of `lexfiles`.
+fn one_word_nouns_of(wn: &WordNet, senses: usize, lexfiles: &[u8]) -> Vec<String> {
     let mut out: Vec<String> = wn
         .senses
         .iter()
         .filter(|(lemma, _)| lemma.chars().all(char::is_alphabetic))
-        .filter(|(_, senses)| {
-            senses
+        .filter(|(_, of_lemma)| {
+            of_lemma
                 .iter()
                 .filter_map(|s| wn.synsets.get(s))
                 .filter(|x| !x.instance)
-                .take(2)
-                .any(|x| x.lexfile == ARTIFACT_LEXFILE)
+                .take(senses)
+                .any(|x| lexfiles.contains(&x.lexfile))
         })
         .map(|(lemma, _)| lemma.clone())
         .collect();
@@ -694,21 +700,11 @@ const SUBSTANCE_LEXFILE: u8 = 27;
 /// cutter" names no butter, "the stain remover" no stair). Natural objects are left out,
 /// so "sliver" is still the silver it is misspelt for.
 pub fn derive_things(wn: &WordNet) -> Vec<String> {
-    let mut out: Vec<String> = wn
-        .senses
-        .iter()
-        .filter(|(lemma, _)| lemma.chars().all(char::is_alphabetic))
-        .filter(|(_, senses)| {
-            senses
-                .iter()
-                .filter_map(|s| wn.synsets.get(s))
-                .filter(|x| !x.instance)
-                .any(|x| [ARTIFACT_LEXFILE, FOOD_LEXFILE, SUBSTANCE_LEXFILE].contains(&x.lexfile))
-        })
-        .map(|(lemma, _)| lemma.clone())
-        .collect();
-    out.sort();
-    out
+    one_word_nouns_of(
+        wn,
+        usize::MAX,
+        &[ARTIFACT_LEXFILE, FOOD_LEXFILE, SUBSTANCE_LEXFILE],
+    )
 }
 
 /// The things list as shipped: one word a line.
