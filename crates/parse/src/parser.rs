@@ -729,7 +729,12 @@ impl Parser {
             // "the cup and the saucer", "a pen or a pencil": a second thing named after the
             // object is one beside it, as after "with"; after any other marker it is more
             // of the same ("with a pillow and a blanket", "on the table or the chair").
-            let another = coordinated_at(tokens, i).then(|| {
+            // Only once the phrase before has named a thing: "a red and a blue cup" is one
+            // cup.
+            let named_a_thing = pending
+                .iter()
+                .any(|(m, _)| m.readings.iter().any(|f| Some(f.type_id) == self.class));
+            let another = (named_a_thing && coordinated_at(tokens, i)).then(|| {
                 let kind = segments.last().map_or(SegmentKind::Main, |s| s.kind);
                 (
                     1,
@@ -1754,6 +1759,10 @@ mod tests {
         assert_eq!(
             parse("a black and white mug"),
             vec!["class=cup", "colour=black", "colour=white"]
+        );
+        assert_eq!(
+            parse("a red and a blue cup"),
+            vec!["class=cup", "colour=blue", "colour=red"]
         );
     }
 
