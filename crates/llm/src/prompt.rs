@@ -189,6 +189,22 @@ pub fn build(schema: &Schema, evidence: &Evidence, query: TypeId, order: &[usize
     Prompt { messages }
 }
 
+/// The most answers a question of the "Clar" prompt lists. The paper lists every answer,
+/// and its largest type, the 49 COCO classes, is listed in full; the open vocabulary's
+/// classes and reference objects (over a thousand each) are said to be names instead, as
+/// listing them would take some 8,000 tokens, more than a small model's context and
+/// minutes of CPU time per choice.
+pub const MAX_LISTED_ANSWERS: usize = 49;
+
+/// A question's possible answers as the "Clar" prompt lists them.
+fn answers_line(values: &[&str]) -> String {
+    if values.len() <= MAX_LISTED_ANSWERS {
+        values.join(", ")
+    } else {
+        format!("a name, one of {}", values.len())
+    }
+}
+
 /// The prompt of the "Clar" policy: the model sees every question it may ask with its
 /// possible answers and picks one, or the last option, to predict now.
 pub fn build_choice(
@@ -218,7 +234,7 @@ pub fn build_choice(
             "{}. Ask \"{}\" (answers: {})\n",
             letter(i),
             ft.question,
-            answers.join(", ")
+            answers_line(&answers)
         ));
     }
     user.push_str(&format!("{}. Predict now\n", letter(candidates.len())));

@@ -150,6 +150,43 @@ fn prompt_lists_options_and_answers_as_turns() {
     assert!(u.contains("Question: cleanliness\nAnswer: dirty\n"), "{u}");
 }
 
+/// The "Clar" prompt lists every answer of the paper's types (its 49 classes included, as
+/// the paper does) and says the open vocabulary's thousand-odd classes are names.
+#[test]
+fn the_choice_prompt_lists_short_answer_sets_in_full() {
+    let paper = Schema::paper();
+    let class = paper.type_id("class").unwrap();
+    let e = Evidence::new().with_description("the silver fork");
+    let u = build_choice(&paper, &e, paper.room(), &[class]).user_text();
+    let all: Vec<&str> = paper
+        .feature_type(class)
+        .values
+        .iter()
+        .map(|v| v.name.as_str())
+        .collect();
+    assert_eq!(all.len(), 49);
+    assert!(u.contains(&format!("(answers: {})", all.join(", "))), "{u}");
+
+    let open = Schema::default_schema();
+    let class = open.type_id("class").unwrap();
+    let reference = open.type_id("reference object").unwrap();
+    let n = open.num_values(class);
+    assert!(n > 49, "{n}");
+    let u = build_choice(&open, &e, open.room(), &[class, reference]).user_text();
+    assert!(
+        u.contains(&format!(
+            "A. Ask \"What kind of object is it?\" (answers: a name, one of {n})\n"
+        )),
+        "{u}"
+    );
+    assert!(
+        u.contains("B. Ask \"What is it next to?\" (answers: a name, one of "),
+        "{u}"
+    );
+    // A few hundred characters, where the full lists were tens of thousands.
+    assert!(u.len() < 1_000, "{}", u.len());
+}
+
 #[test]
 fn the_transcript_for_completion_endpoints_ends_at_the_assistant_turn() {
     let p = Prompt {
