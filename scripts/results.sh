@@ -54,6 +54,10 @@ $bin eval everyday --probes data/probes/everyday-second.tsv \
 $bin eval everyday --probes data/probes/everyday-third.tsv \
   $(for m in ensemble cooccur cooccur-mean transformer; do [ -f "models/$m.json" ] && echo --model "models/$m.json"; done) \
   --out target/everyday-third.md >/dev/null
+# A fourth, written and committed before any model was run on it: the fresh measure.
+$bin eval everyday --probes data/probes/everyday-fourth.tsv \
+  $(for m in ensemble cooccur cooccur-mean transformer; do [ -f "models/$m.json" ] && echo --model "models/$m.json"; done) \
+  --out target/everyday-fourth.md >/dev/null
 $bin eval parser --data "$data" --lexicon all --out target/parser.md >/dev/null
 $bin eval parser --data "$data" --lexicon names-wordnet --out target/parser-general.md >/dev/null
 
@@ -67,7 +71,7 @@ def put(doc, name, path):
     if n != 1:
         raise SystemExit(f"docs/results.md has no {name} markers")
     return new
-for name in ["validation", "test", "leave-out", "compounds", "compounds-test", "everyday", "everyday-second", "everyday-third", "expressions", "expressions-stated", "parser", "parser-general"]:
+for name in ["validation", "test", "leave-out", "compounds", "compounds-test", "everyday", "everyday-second", "everyday-third", "everyday-fourth", "expressions", "expressions-stated", "parser", "parser-general"]:
     doc = put(doc, name, f"target/{name}.md")
 open("docs/results.md", "w").write(doc)
 PY

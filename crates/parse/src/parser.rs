@@ -1249,7 +1249,7 @@ mod tests {
     fn typos_and_unknown_words_are_reported() {
         let s = Schema::default_schema();
         let p = Parser::new(&s)
-            .parse("the sliver laptopp with stickers")
+            .parse("the sliver laptopp with blorfts")
             .unwrap();
         let got: Vec<_> = p
             .features
@@ -1258,7 +1258,7 @@ mod tests {
             .collect();
         assert!(got.contains(&("laptop", true)), "{got:?}");
         assert!(
-            p.unrecognized.contains(&"stickers".to_string()),
+            p.unrecognized.contains(&"blorfts".to_string()),
             "{:?}",
             p.unrecognized
         );
@@ -1784,6 +1784,18 @@ mod tests {
         assert_eq!(class_of("the mittens"), "gloves");
         assert_eq!(class_of("a throw pillow"), "cushion");
         assert_eq!(class_of("the washing machine"), "washer");
+        // Words read in the sense a house has, not WordNet's first: the toy, the spice,
+        // the vegetable (its plant sense first), the faucet.
+        assert_eq!(class_of("the kite"), "toy");
+        assert_eq!(class_of("the cinnamon"), "spice");
+        assert_eq!(class_of("the parsnip"), "vegetable");
+        assert_eq!(class_of("the tap"), "faucet");
+        // Classes whose names WordNet files outside the made things (toilet tissue is a
+        // paper, a credit card a document) still read their own synonyms and, for a
+        // paper, its hyponyms.
+        assert_eq!(class_of("the toilet roll"), "toilet paper");
+        assert_eq!(class_of("the charge card"), "credit card");
+        assert_eq!(class_of("the electrical outlet"), "wall socket");
     }
 
     /// A word taken as another type's value that ends exactly one class's name names that

@@ -361,9 +361,10 @@ pub struct DerivedEntry {
 }
 
 /// Maps WordNet nouns onto schema values: a word is taken when one of its two most frequent
-/// senses is, or lies at most three hypernym steps below, a sense of a schema value's name
-/// or synonym in the type's region, and no other value of that type is as close. Words the
-/// schema already knows are left out.
+/// senses (for a class or a reference object, its two [`household_senses`]) is, or lies at
+/// most three hypernym steps below, a sense of a schema value's name or synonym in the
+/// type's region, and no other value of that type is as close. Words the schema already
+/// knows are left out.
 pub fn derive_lexicon(
     wn: &WordNet,
     schema: &Schema,
@@ -378,7 +379,11 @@ pub fn derive_lexicon(
             wordnet: false,
         },
     );
-    let roots = value_roots(wn, schema, senses)?;
+    let (roots, own_synsets) = all_value_roots(wn, schema, senses)?;
+    let thing_types: Vec<TypeId> = ["class", "reference object"]
+        .iter()
+        .filter_map(|t| schema.type_id(t))
+        .collect();
     let mut out = Vec::new();
     for (lemma, senses) in &wn.senses {
         let phrase_tokens: Vec<String> = tokenize(&lemma.replace('_', " "))
@@ -411,18 +416,38 @@ pub fn derive_lexicon(
         if folds_onto_another_lemma(wn, lemma, &phrase) {
             continue;
         }
-        // Best (fewest steps) value per type over the word's main senses.
+        // Best (fewest steps) value per type over the word's main senses: for the types
+        // that name things, its household senses.
         let mut best: BTreeMap<TypeId, Nearest> = BTreeMap::new();
-        let main_senses = senses
+        let plain: Vec<u64> = senses
             .iter()
             .copied()
             .filter(|s| wn.synsets.get(s).is_some_and(|x| !x.instance))
-            .take(WORD_SENSES);
+            .take(WORD_SENSES)
+            .collect();
+        let household = household_senses(wn, lemma, senses);
+        let mut main_senses = household.clone();
+        main_senses.extend(plain.iter().filter(|s| !household.contains(s)));
         for s in main_senses {
             let anc = wn.ancestors(s, MAX_STEPS);
             for (a, d) in &anc {
-                let Some(fs) = roots.get(a) else { continue };
+                let fs = match (roots.get(a), *d == 0) {
+                    (Some(fs), _) => fs,
+                    (None, true) => match own_synsets.get(a) {
+                        Some(fs) => fs,
+                        None => continue,
+                    },
+                    (None, false) => continue,
+                };
                 for &f in fs {
+                    let allowed = if thing_types.contains(&f.type_id) {
+                        &household
+                    } else {
+                        &plain
+                    };
+                    if !allowed.contains(&s) {
+                        continue;
+                    }
                     let e = best.entry(f.type_id).or_insert(Nearest {
                         steps: usize::MAX,
                         values: Vec::new(),
@@ -865,6 +890,44 @@ fn household_sense(wn: &WordNet, in_region: &[u64]) -> Option<u64> {
     Some(*first)
 }
 
+/// The senses a word is read by as a thing (a class or a reference object): of its first
+/// [`KIN_SENSES`] senses (instances left out), the first [`WORD_SENSES`] once the made
+/// things, foods and substances are put before the rest, each group in WordNet's order;
+/// senses that WordNet's sense-tagged texts attest keep their place ahead of those that
+/// were never tagged. A robot is asked to find things: "the kite" is the toy (WordNet's
+/// third sense, after two kinds of bank check, none of them tagged), "the cinnamon" the
+/// spice (its third, after the bark and the tree); "the material" stays the stuff a thing
+/// is made of (tagged), not a fabric.
+fn household_senses(wn: &WordNet, lemma: &str, senses: &[u64]) -> Vec<u64> {
+    let first: Vec<u64> = senses
+        .iter()
+        .copied()
+        .filter(|s| wn.synsets.get(s).is_some_and(|x| !x.instance))
+        .take(KIN_SENSES)
+        .collect();
+    let lexfile = |s: &u64| wn.synsets.get(s).map(|x| x.lexfile);
+    // An animal or a body part first is what the word means ("the neck" of a bottle is no
+    // cut of meat), as for the kin and the words never guessed as objects.
+    let tagged = if first
+        .first()
+        .and_then(lexfile)
+        .is_some_and(|l| NOT_OBJECT_LEXFILES.contains(&l))
+    {
+        first.len()
+    } else {
+        (wn.noun_tags.get(lemma).copied().unwrap_or(0) as usize).min(first.len())
+    };
+    let is_thing = |s: &u64| {
+        lexfile(s).is_some_and(|l| [ARTIFACT_LEXFILE, FOOD_LEXFILE, SUBSTANCE_LEXFILE].contains(&l))
+    };
+    let (mut out, untagged) = (first[..tagged].to_vec(), &first[tagged..]);
+    let (things, rest): (Vec<u64>, Vec<u64>) = untagged.iter().copied().partition(is_thing);
+    out.extend(things);
+    out.extend(rest);
+    out.truncate(WORD_SENSES);
+    out
+}
+
 /// noun.food and noun.plant (wndb(5)).
 const FOOD_LEXFILE: u8 = 13;
 const PLANT_LEXFILE: u8 = 20;
@@ -874,7 +937,22 @@ fn value_roots(
     schema: &Schema,
     senses: &SenseOverrides,
 ) -> Result<HashMap<u64, Vec<Feature>>, WordNetError> {
+    Ok(all_value_roots(wn, schema, senses)?.0)
+}
+
+/// Value roots as [`value_roots`] gives them, and the synsets of class and reference-object
+/// names of several words that have no sense inside the region: "toilet paper" is a paper,
+/// not an artifact, yet its synset's other lemmas ("toilet roll", "bathroom tissue") name
+/// the class. Those stand for their value only as themselves, never for their hyponyms:
+/// "card game" and "legal document" head hundreds of games and writs no robot is sent for.
+type ValueRoots = HashMap<u64, Vec<Feature>>;
+fn all_value_roots(
+    wn: &WordNet,
+    schema: &Schema,
+    senses: &SenseOverrides,
+) -> Result<(ValueRoots, ValueRoots), WordNetError> {
     let mut roots: HashMap<u64, Vec<Feature>> = HashMap::new();
+    let mut own_synsets: HashMap<u64, Vec<Feature>> = HashMap::new();
     for t in schema.type_ids() {
         let ft = schema.feature_type(t);
         let anchor_sets: Vec<u64> = anchors(&ft.name)
@@ -906,6 +984,23 @@ fn value_roots(
                     })
                     .collect();
                 chosen.extend(household_sense(wn, &in_region));
+                if in_region.is_empty()
+                    && v.name.contains(' ')
+                    && matches!(ft.name.as_str(), "class" | "reference object")
+                {
+                    if let Some(&own) = wn.senses_of(&lemma).first() {
+                        // A made thing, a food or a substance by its lexicographer file
+                        // (toilet tissue, steel wool) reads its hyponyms too.
+                        let thing = wn.synsets.get(&own).is_some_and(|x| {
+                            [ARTIFACT_LEXFILE, FOOD_LEXFILE, SUBSTANCE_LEXFILE].contains(&x.lexfile)
+                        });
+                        let map = if thing { &mut roots } else { &mut own_synsets };
+                        let e = map.entry(own).or_default();
+                        if !e.contains(&f) {
+                            e.push(f);
+                        }
+                    }
+                }
             }
             for s in chosen {
                 let e = roots.entry(s).or_default();
@@ -915,7 +1010,7 @@ fn value_roots(
             }
         }
     }
-    Ok(roots)
+    Ok((roots, own_synsets))
 }
 
 fn path_between(wn: &WordNet, from: u64, to: u64) -> String {
@@ -1197,6 +1292,28 @@ mod tests {
         assert_eq!(household_sense(&wn, &[3, 2]), Some(3));
         assert_eq!(household_sense(&wn, &[4, 3]), Some(4));
         assert_eq!(household_sense(&wn, &[]), None);
+    }
+
+    /// A word read as a thing by its first two senses once made things, foods and
+    /// substances come first, among its first three; tagged senses keep their place, and
+    /// an animal or body part first leaves the order alone.
+    #[test]
+    fn a_word_is_read_as_a_thing_by_its_household_senses() {
+        let mut wn = WordNet::default();
+        wn.parse_data(
+            "00000001 10 n 01 kite 0 000 | a bank check\n00000002 10 n 01 kite 0 000 | another check\n00000003 06 n 01 kite 0 000 | the toy\n00000004 05 n 01 kite 0 000 | the hawk\n00000005 20 n 01 cinnamon 0 000 | the tree\n00000006 13 n 01 cinnamon 0 000 | the spice\n00000007 08 n 01 neck 0 000 | the body part",
+        )
+        .unwrap();
+        assert_eq!(household_senses(&wn, "kite", &[1, 2, 3, 4]), vec![3, 1]);
+        // Only the first three senses are looked at: the toy fourth is not reached.
+        assert_eq!(household_senses(&wn, "kite", &[1, 2, 4, 3]), vec![1, 2]);
+        assert_eq!(household_senses(&wn, "cinnamon", &[5, 1, 6]), vec![6, 5]);
+        assert_eq!(household_senses(&wn, "neck", &[7, 1, 6]), vec![7, 1]);
+        // Both checks attested in the tagged texts: they stay first.
+        wn.noun_tags.insert("kite".into(), 2);
+        assert_eq!(household_senses(&wn, "kite", &[1, 2, 3, 4]), vec![1, 2]);
+        wn.noun_tags.insert("kite".into(), 1);
+        assert_eq!(household_senses(&wn, "kite", &[1, 2, 3, 4]), vec![1, 3]);
     }
 
     #[test]
