@@ -419,12 +419,7 @@ pub fn derive_lexicon(
         // Best (fewest steps) value per type over the word's main senses: for the types
         // that name things, its household senses.
         let mut best: BTreeMap<TypeId, Nearest> = BTreeMap::new();
-        let plain: Vec<u64> = senses
-            .iter()
-            .copied()
-            .filter(|s| wn.synsets.get(s).is_some_and(|x| !x.instance))
-            .take(WORD_SENSES)
-            .collect();
+        let plain = first_senses(wn, senses, WORD_SENSES);
         let household = household_senses(wn, lemma, senses);
         let mut main_senses = household.clone();
         main_senses.extend(plain.iter().filter(|s| !household.contains(s)));
@@ -890,6 +885,16 @@ fn household_sense(wn: &WordNet, in_region: &[u64]) -> Option<u64> {
     Some(*first)
 }
 
+/// A word's first `n` senses, instances (a named person or place) left out.
+fn first_senses(wn: &WordNet, senses: &[u64], n: usize) -> Vec<u64> {
+    senses
+        .iter()
+        .copied()
+        .filter(|s| wn.synsets.get(s).is_some_and(|x| !x.instance))
+        .take(n)
+        .collect()
+}
+
 /// The senses a word is read by as a thing (a class or a reference object): of its first
 /// [`KIN_SENSES`] senses (instances left out), the first [`WORD_SENSES`] once the made
 /// things, foods and substances are put before the rest, each group in WordNet's order;
@@ -899,12 +904,7 @@ fn household_sense(wn: &WordNet, in_region: &[u64]) -> Option<u64> {
 /// spice (its third, after the bark and the tree); "the material" stays the stuff a thing
 /// is made of (tagged), not a fabric.
 fn household_senses(wn: &WordNet, lemma: &str, senses: &[u64]) -> Vec<u64> {
-    let first: Vec<u64> = senses
-        .iter()
-        .copied()
-        .filter(|s| wn.synsets.get(s).is_some_and(|x| !x.instance))
-        .take(KIN_SENSES)
-        .collect();
+    let first = first_senses(wn, senses, KIN_SENSES);
     let lexfile = |s: &u64| wn.synsets.get(s).map(|x| x.lexfile);
     // An animal or a body part first is what the word means ("the neck" of a bottle is no
     // cut of meat), as for the kin and the words never guessed as objects.
