@@ -22,6 +22,14 @@
 //! the models trained on the sharper reading did no better end to end, so the shipped
 //! mapping reads the raw votes (b = 0; docs/corpus-sources.md).
 //!
+//! With `room_baseline` > 0 (the shipped reading), an object's mass in a room is divided
+//! by how much that room accepts of anything: the mean, over every object the source judged
+//! there, of that object's mean vote at the room's receptacles. The garage's two
+//! receptacles accept nearly everything, and divided only by their number they still made
+//! the garage the first room of most objects; divided by the room's acceptance, an object
+//! comes first where it is accepted more than other objects are. Each object's instances
+//! are again scaled to the mass its raw votes give it.
+//!
 //! Receptacles map to a location, and those that are themselves reference objects (bed,
 //! sofa, sink, ...) also give a reference object. Rooms outside the schema (closet,
 //! lobby, ...) leave the room out but keep the location. Rows that give no feature
@@ -66,6 +74,7 @@ pub fn read(
     let w_m = mapping.number("misplaced", 0.5);
     let annotators = mapping.number("annotators", 10.0).max(1.0);
     let baseline_share = mapping.number("receptacle_baseline", 0.0);
+    let room_baseline = mapping.number("room_baseline", 0.0) > 0.0;
     let bar = progress.spinner("housekeep rows");
     // First pass: every readable row, and each (room, receptacle)'s mean vote over all
     // of the source's objects (mapped to a class or not: the mean is the receptacle's).
@@ -107,6 +116,9 @@ pub fn read(
     }
     let mut receptacles: std::collections::HashMap<(String, String), f64> =
         std::collections::HashMap::new();
+    // Ordered, so that each room's mean is summed in the same order on every build.
+    let mut votes_in: std::collections::BTreeMap<(String, String), f64> =
+        std::collections::BTreeMap::new();
     let mut rooms_of: Vec<(String, String)> = Vec::new();
     let mut only_class = 0usize;
     let mut raw_mass: Vec<(String, String, f64)> = Vec::new();
@@ -123,6 +135,9 @@ pub fn read(
         *receptacles
             .entry((obj.to_string(), schema_room.clone()))
             .or_default() += 1.0;
+        *votes_in
+            .entry((obj.to_string(), schema_room.clone()))
+            .or_default() += vote / annotators;
         let mean = votes_at
             .get(&(room.to_string(), recep.to_string()))
             .map_or(0.0, |(sum, n)| sum / n);
@@ -185,10 +200,27 @@ pub fn read(
     for (r, key) in out.iter_mut().zip(&rooms_of) {
         r.weight /= shared(key);
     }
+    // With `room_baseline`, a room's mass is divided by how much that room accepts of
+    // anything: the mean over the source's objects of their mean vote there.
+    if room_baseline {
+        let mut per_room: std::collections::BTreeMap<&str, (f64, f64)> =
+            std::collections::BTreeMap::new();
+        for (key, sum) in &votes_in {
+            let e = per_room.entry(key.1.as_str()).or_default();
+            e.0 += sum / shared(key);
+            e.1 += 1.0;
+        }
+        for (r, key) in out.iter_mut().zip(&rooms_of) {
+            let (sum, n) = per_room.get(key.1.as_str()).copied().unwrap_or((1.0, 1.0));
+            if sum > 0.0 {
+                r.weight /= sum / n;
+            }
+        }
+    }
     // Above the receptacle's mean the votes say where an object is, not how much of the
     // source it is: each object keeps the mass its raw votes give it, so the source's share
     // of the corpus, and the classes' shares within it, stay what the source weight sets.
-    if baseline_share > 0.0 {
+    if baseline_share > 0.0 || room_baseline {
         let mut raw_total: std::collections::HashMap<&str, f64> = std::collections::HashMap::new();
         for (obj, room, w) in &raw_mass {
             *raw_total.entry(obj.as_str()).or_default() += w / shared(&(obj.clone(), room.clone()));

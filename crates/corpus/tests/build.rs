@@ -158,10 +158,17 @@ fn every_source_maps_its_fixture() {
     assert!(!r.iter().any(|x| x.source_id.starts_with("robothor")));
 
     // Housekeep: vote weights, shared among the room's receptacles (the fork's kitchen has
-    // two readable rows: counter and table), room-specific table mapping, receptacle
-    // references.
+    // two readable rows: counter and table), divided by what each room accepts of anything
+    // and scaled back to the object's raw mass, room-specific table mapping, receptacle
+    // references. The rooms' acceptance, the mean over objects of their mean vote there:
+    // kitchen (fork 0.7, plate 0.1) 0.4, bedroom (fork 0.05, laptop 0.7, action figure
+    // 0.75, plate 0.5 / 3) 5 / 12. The fork: counter 0.45 / 0.4 = 1.125, table 0.25 / 0.4 =
+    // 0.625, bedroom table 0.05 / (5 / 12) = 0.12, scaled to its raw 0.75: the counter
+    // 1.125 * 0.75 / 1.87 (it was 0.45 raw).
     let fork = find(r, "housekeep", "fork/kitchen/counter");
-    assert!((fork.weight - 0.9 / 2.0 * source_weight("housekeep")).abs() < 1e-12);
+    assert!((fork.weight - 1.125 * 0.75 / 1.87 * source_weight("housekeep")).abs() < 1e-12);
+    let fork_bedroom = find(r, "housekeep", "fork/bedroom/table");
+    assert!((fork_bedroom.weight - 0.12 * 0.75 / 1.87 * source_weight("housekeep")).abs() < 1e-12);
     assert_eq!(
         feats(find(r, "housekeep", "fork/kitchen/table")),
         vec!["class=fork", "location=kitchen table", "room=kitchen"]
@@ -185,7 +192,8 @@ fn every_source_maps_its_fixture() {
     );
     // The living room and the television room are one schema room: the vase's two
     // receptacles there share its mass (without that, the source's two living rooms made
-    // every object twice as likely there).
+    // every object twice as likely there). One room, one divisor: the laptop's and the
+    // vase's weights are their raw ones.
     let vase = find(r, "housekeep", "vase/living_room/coffee_table");
     assert!((vase.weight - 0.75 / 2.0 * source_weight("housekeep")).abs() < 1e-12);
     let vase_tv = find(r, "housekeep", "vase/television_room/shelf");
@@ -483,9 +491,15 @@ fn housekeep_votes_can_count_above_the_receptacle_mean() {
         text.contains("receptacle_baseline = 0.0"),
         "shipped: raw votes"
     );
+    // The receptacle baseline alone (the room baseline off).
+    assert!(
+        text.contains("room_baseline = 1.0"),
+        "shipped: the room baseline"
+    );
     std::fs::write(
         &hk,
-        text.replace("receptacle_baseline = 0.0", "receptacle_baseline = 1.0"),
+        text.replace("receptacle_baseline = 0.0", "receptacle_baseline = 1.0")
+            .replace("room_baseline = 1.0", "room_baseline = 0.0"),
     )
     .unwrap();
     let mut options = BuildOptions::new(&raw);
@@ -534,8 +548,8 @@ fn real_sources_headline_counts() {
     assert_eq!(c["conceptnet"], 5360);
     assert_eq!(c["coco"], 766);
     assert_eq!(c["near"], 33165);
-    assert_eq!(c["hop"], 7554);
-    assert_eq!(c["kin"], 3212);
+    assert_eq!(c["hop"], 7560);
+    assert_eq!(c["kin"], 3178);
     assert_no_leak(&b.records);
     let schema = Schema::default_schema();
     let stats = CorpusStats::from_records(&b.records);
