@@ -305,6 +305,11 @@ fn folds_onto_another_lemma(wn: &WordNet, lemma: &str, phrase: &str) -> bool {
     key != lemma && wn.senses.contains_key(&key)
 }
 
+/// The types whose values are things a word may name: a class or a reference object.
+fn names_things(type_name: &str) -> bool {
+    matches!(type_name, "class" | "reference object")
+}
+
 fn anchors(type_name: &str) -> &'static [&'static str] {
     match type_name {
         // Soap, shampoo and medicine are substances, not artifacts, yet household objects.
@@ -380,9 +385,9 @@ pub fn derive_lexicon(
         },
     );
     let (roots, own_synsets) = all_value_roots(wn, schema, senses)?;
-    let thing_types: Vec<TypeId> = ["class", "reference object"]
-        .iter()
-        .filter_map(|t| schema.type_id(t))
+    let thing_types: Vec<TypeId> = schema
+        .type_ids()
+        .filter(|&t| names_things(&schema.feature_type(t).name))
         .collect();
     let mut out = Vec::new();
     for (lemma, senses) in &wn.senses {
@@ -426,13 +431,10 @@ pub fn derive_lexicon(
         for s in main_senses {
             let anc = wn.ancestors(s, MAX_STEPS);
             for (a, d) in &anc {
-                let fs = match (roots.get(a), *d == 0) {
-                    (Some(fs), _) => fs,
-                    (None, true) => match own_synsets.get(a) {
-                        Some(fs) => fs,
-                        None => continue,
-                    },
-                    (None, false) => continue,
+                // A name's own synset outside the region counts only as itself.
+                let own = || own_synsets.get(a).filter(|_| *d == 0);
+                let Some(fs) = roots.get(a).or_else(own) else {
+                    continue;
                 };
                 for &f in fs {
                     let allowed = if thing_types.contains(&f.type_id) {
@@ -715,16 +717,23 @@ const ARTIFACT_LEXFILE: u8 = 6;
 /// noun.substance (wndb(5)): soap, polish, glue.
 const SUBSTANCE_LEXFILE: u8 = 27;
 
+/// Lexicographer files of made things, foods and substances: what a house holds and a
+/// robot is sent for (a plant or a natural object is not made).
+const MADE_THING_LEXFILES: &[u8] = &[ARTIFACT_LEXFILE, FOOD_LEXFILE, SUBSTANCE_LEXFILE];
+
+/// Whether sense `s` is a made thing, a food or a substance by its lexicographer file.
+fn is_made_thing(wn: &WordNet, s: u64) -> bool {
+    wn.synsets
+        .get(&s)
+        .is_some_and(|x| MADE_THING_LEXFILES.contains(&x.lexfile))
+}
+
 /// One-word nouns any of whose senses (not an instance) is a made thing, a food or a
 /// substance: words in their own right, never read as a typo of a schema word ("the pizza
 /// cutter" names no butter, "the stain remover" no stair). Natural objects are left out,
 /// so "sliver" is still the silver it is misspelt for.
 pub fn derive_things(wn: &WordNet) -> Vec<String> {
-    one_word_nouns_of(
-        wn,
-        usize::MAX,
-        &[ARTIFACT_LEXFILE, FOOD_LEXFILE, SUBSTANCE_LEXFILE],
-    )
+    one_word_nouns_of(wn, usize::MAX, MADE_THING_LEXFILES)
 }
 
 /// The things list as shipped: one word a line.
@@ -917,11 +926,11 @@ fn household_senses(wn: &WordNet, lemma: &str, senses: &[u64]) -> Vec<u64> {
     } else {
         (wn.noun_tags.get(lemma).copied().unwrap_or(0) as usize).min(first.len())
     };
-    let is_thing = |s: &u64| {
-        lexfile(s).is_some_and(|l| [ARTIFACT_LEXFILE, FOOD_LEXFILE, SUBSTANCE_LEXFILE].contains(&l))
-    };
     let (mut out, untagged) = (first[..tagged].to_vec(), &first[tagged..]);
-    let (things, rest): (Vec<u64>, Vec<u64>) = untagged.iter().copied().partition(is_thing);
+    let (things, rest): (Vec<u64>, Vec<u64>) = untagged
+        .iter()
+        .copied()
+        .partition(|&s| is_made_thing(wn, s));
     out.extend(things);
     out.extend(rest);
     out.truncate(WORD_SENSES);
@@ -940,19 +949,22 @@ fn value_roots(
     Ok(all_value_roots(wn, schema, senses)?.0)
 }
 
+/// Synset -> the schema values it stands for.
+type ValueRoots = HashMap<u64, Vec<Feature>>;
+
 /// Value roots as [`value_roots`] gives them, and the synsets of class and reference-object
 /// names of several words that have no sense inside the region: "toilet paper" is a paper,
 /// not an artifact, yet its synset's other lemmas ("toilet roll", "bathroom tissue") name
 /// the class. Those stand for their value only as themselves, never for their hyponyms:
-/// "card game" and "legal document" head hundreds of games and writs no robot is sent for.
-type ValueRoots = HashMap<u64, Vec<Feature>>;
+/// "card game" and "legal document" head hundreds of games and writs no robot is sent for;
+/// a made thing, a food or a substance (toilet tissue, steel wool) joins the value roots.
 fn all_value_roots(
     wn: &WordNet,
     schema: &Schema,
     senses: &SenseOverrides,
 ) -> Result<(ValueRoots, ValueRoots), WordNetError> {
-    let mut roots: HashMap<u64, Vec<Feature>> = HashMap::new();
-    let mut own_synsets: HashMap<u64, Vec<Feature>> = HashMap::new();
+    let mut roots = ValueRoots::new();
+    let mut own_synsets = ValueRoots::new();
     for t in schema.type_ids() {
         let ft = schema.feature_type(t);
         let anchor_sets: Vec<u64> = anchors(&ft.name)
@@ -984,17 +996,13 @@ fn all_value_roots(
                     })
                     .collect();
                 chosen.extend(household_sense(wn, &in_region));
-                if in_region.is_empty()
-                    && v.name.contains(' ')
-                    && matches!(ft.name.as_str(), "class" | "reference object")
-                {
+                if in_region.is_empty() && v.name.contains(' ') && names_things(&ft.name) {
                     if let Some(&own) = wn.senses_of(&lemma).first() {
-                        // A made thing, a food or a substance by its lexicographer file
-                        // (toilet tissue, steel wool) reads its hyponyms too.
-                        let thing = wn.synsets.get(&own).is_some_and(|x| {
-                            [ARTIFACT_LEXFILE, FOOD_LEXFILE, SUBSTANCE_LEXFILE].contains(&x.lexfile)
-                        });
-                        let map = if thing { &mut roots } else { &mut own_synsets };
+                        let map = if is_made_thing(wn, own) {
+                            &mut roots
+                        } else {
+                            &mut own_synsets
+                        };
                         let e = map.entry(own).or_default();
                         if !e.contains(&f) {
                             e.push(f);
