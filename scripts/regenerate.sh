@@ -20,6 +20,14 @@ $bin corpus vocabulary --raw "$raw" --base data/schema-paper.toml --out data/sch
   --report docs/vocabulary.md --quiet
 $bin lexicon wordnet --schema data/schema.toml --out data/lexicon/wordnet.tsv >/dev/null
 $bin lexicon wordnet --schema data/schema-paper.toml --out data/lexicon/wordnet-paper.tsv >/dev/null
+# Each class's nearest classes in the word vectors (data/mappings/neighbours.tsv, for the
+# corpus's neighbour instances), when scripts/fetch-glove.sh has fetched them; without them
+# the committed list is kept (it then lacks any class the vocabulary has just added).
+if $bin corpus neighbours --schema data/schema.toml --out target/neighbours.tsv 2>/dev/null; then
+  cp target/neighbours.tsv data/mappings/neighbours.tsv
+else
+  echo "no word vectors (scripts/fetch-glove.sh): data/mappings/neighbours.tsv kept as committed" >&2
+fi
 cargo build --release -q -p clarifind
 
 $bin corpus build --raw "$raw" --out corpus --seed 0

@@ -17,6 +17,22 @@ pub enum CorpusCommand {
     Vocabulary(VocabularyArgs),
     /// Choose how much each source weighs against the others, on the validation split.
     Weights(WeightsArgs),
+    /// Write each class's nearest classes in the word vectors
+    /// (data/mappings/neighbours.tsv), for the corpus build's neighbour instances.
+    Neighbours(NeighboursArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct NeighboursArgs {
+    /// The schema whose classes are listed.
+    #[arg(long, default_value = "data/schema.toml")]
+    pub schema: PathBuf,
+    /// Folder of the GloVe vectors (`vectors.npy`, `words.txt`; default: where
+    /// scripts/fetch-glove.sh puts them).
+    #[arg(long)]
+    pub vectors: Option<PathBuf>,
+    #[arg(long, default_value = "data/mappings/neighbours.tsv")]
+    pub out: PathBuf,
 }
 
 #[derive(Debug, clap::Args)]
@@ -109,7 +125,33 @@ pub fn run(cmd: CorpusCommand) -> Result<()> {
         CorpusCommand::Stats(a) => run_stats(a),
         CorpusCommand::Vocabulary(a) => run_vocabulary(a),
         CorpusCommand::Weights(a) => run_weights(a),
+        CorpusCommand::Neighbours(a) => run_neighbours(a),
     }
+}
+
+fn run_neighbours(a: NeighboursArgs) -> Result<()> {
+    use clarifind_corpus::neighbours::Neighbours;
+    let schema = Schema::load(&a.schema)?;
+    let dir = match a.vectors.or_else(clarifind_parse::vectors::default_dir) {
+        Some(d) => d,
+        None => {
+            bail!("no word vectors: fetch them with scripts/fetch-glove.sh, or give --vectors DIR")
+        }
+    };
+    let vectors = clarifind_parse::vectors::WordVectors::load(&dir)
+        .with_context(|| format!("cannot read the word vectors in {}", dir.display()))?;
+    let neighbours = Neighbours::derive(&vectors, &schema);
+    std::fs::write(&a.out, neighbours.to_tsv())
+        .with_context(|| format!("cannot write {}", a.out.display()))?;
+    let classes = schema
+        .type_id("class")
+        .map_or(0, |t| schema.feature_type(t).values.len());
+    println!(
+        "{} of {classes} classes have neighbours (the others' names have no vector); written to {}",
+        neighbours.classes().count(),
+        a.out.display()
+    );
+    Ok(())
 }
 
 fn raw_or_shared(raw: Option<PathBuf>) -> Result<PathBuf> {

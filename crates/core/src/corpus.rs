@@ -31,16 +31,24 @@ impl Split {
 }
 
 /// The corpus's derived sources: instances computed from other instances at build time,
-/// each with the id `<source of the original>/<id of the original>`, except `kin`, whose
-/// instances mix every source's (id `wordnet/<kind>/<class>/<room>`).
+/// each with the id `<source of the original>/<id of the original>`, except `kin` and
+/// `neighbour`, whose instances mix every source's (ids `wordnet/<kind>/<class>/<room>`
+/// and `vectors/<class>/<room>`).
 pub const NEAR_SOURCE: &str = "near";
 pub const HOP_SOURCE: &str = "hop";
 pub const KIN_SOURCE: &str = "kin";
-pub const DERIVED_SOURCES: [&str; 3] = [NEAR_SOURCE, HOP_SOURCE, KIN_SOURCE];
+pub const NEIGHBOUR_SOURCE: &str = "neighbour";
+pub const DERIVED_SOURCES: [&str; 4] = [NEAR_SOURCE, HOP_SOURCE, KIN_SOURCE, NEIGHBOUR_SOURCE];
+
+/// Whether instances of `source` mix the knowledge of every observed source (a class's
+/// kin's or neighbours' rooms), so that leaving any source out leaves them out too.
+pub fn mixes_every_source(source: &str) -> bool {
+    source == KIN_SOURCE || source == NEIGHBOUR_SOURCE
+}
 
 /// The source an instance's knowledge comes from: its own, or for a derived instance the
-/// source of the instance it was derived from (for `kin`, "wordnet": it draws on every
-/// source at once).
+/// source of the instance it was derived from (for `kin`, "wordnet", for `neighbour`,
+/// "vectors": they draw on every source at once).
 pub fn original_source<'a>(source: &'a str, source_id: &'a str) -> &'a str {
     if DERIVED_SOURCES.contains(&source) {
         source_id.split('/').next().unwrap_or(source)

@@ -13,6 +13,7 @@ pub mod conceptnet;
 pub mod housekeep;
 pub mod mapping;
 pub mod names;
+pub mod neighbours;
 pub mod report;
 pub mod stats;
 pub mod taxonomy;
@@ -296,6 +297,7 @@ pub fn build(
         &records,
         hop.number("hop_weight", 0.5),
         hop.number("lift", 0.0) > 0.0,
+        hop.number("informative", 0.0),
     ));
     let kin = map(KIN_SOURCE)?;
     let taxonomy = taxonomy::Taxonomy::load(opts.mappings.as_deref()).map_err(Box::new)?;
@@ -306,8 +308,17 @@ pub fn build(
         kin.number("min_kin", 3.0) as usize,
         kin.number("max_kin", 40.0) as usize,
     );
-    // The taxonomy lists the open schema's classes; a build on a narrower schema (the
-    // paper's) keeps the kin of the classes it has.
+    let neighbour = map(NEIGHBOUR_SOURCE)?;
+    let neighbours = neighbours::Neighbours::load(opts.mappings.as_deref()).map_err(Box::new)?;
+    let mut derived = derived;
+    derived.extend(neighbour_rooms(
+        &records,
+        &neighbours,
+        neighbour.number("neighbour_weight", 0.0),
+        neighbour.number("neighbours", 10.0) as usize,
+    ));
+    // The taxonomy and the neighbours list the open schema's classes; a build on a
+    // narrower schema (the paper's) keeps the kin and neighbours of the classes it has.
     let class_type = schema.type_id("class");
     records.extend(
         derived
@@ -320,7 +331,70 @@ pub fn build(
     Ok(Build { records, report })
 }
 
-pub use clarifind_core::corpus::{HOP_SOURCE, KIN_SOURCE, NEAR_SOURCE};
+pub use clarifind_core::corpus::{HOP_SOURCE, KIN_SOURCE, NEAR_SOURCE, NEIGHBOUR_SOURCE};
+
+/// A class is where the classes nearest to it in the word vectors are: a chisel, where
+/// hammers, wrenches and saws are. For every class X of `neighbours`
+/// (`data/mappings/neighbours.tsv`), its `count` nearest classes that some observed
+/// instance puts in a room; their room distributions, each normalised and weighted by its
+/// cosine to X, are averaged into H, and derived instances (class X, room R) carry H(R) ×
+/// `weight` (`neighbour_weight` in `data/mappings/neighbour.toml`, chosen on validation).
+///
+/// It complements [`kin_rooms`]: WordNet's kinds are sharp where they fit and wrong where
+/// the first sense is not the household one (a chisel is an edge tool, beside the kitchen
+/// knives), and a class under a kind too broad or too narrow has no kin; the vectors
+/// know what is talked about together, which for household things is mostly what is kept
+/// together. As with the kin, the neighbours' rooms are counted on every split of the
+/// observed instances and never X's own; the derived instances are training instances
+/// with the id `vectors/<class>/<room>`. Shares under 5 % are dropped.
+pub fn neighbour_rooms(
+    records: &[InstanceRecord],
+    neighbours: &neighbours::Neighbours,
+    weight: f64,
+    count: usize,
+) -> Vec<InstanceRecord> {
+    if weight <= 0.0 || count == 0 {
+        return Vec::new();
+    }
+    let of_class = observed_class_rooms(records);
+    let mut out = Vec::new();
+    for class in neighbours.classes() {
+        let near: Vec<(&Rooms, f64, f64)> = neighbours
+            .of(class)
+            .iter()
+            .filter_map(|(n, cosine)| {
+                let rooms = of_class.get(n)?;
+                let total: f64 = rooms.values().sum();
+                (total > 0.0 && *cosine > 0.0).then_some((rooms, total, *cosine))
+            })
+            .take(count)
+            .collect();
+        let similarity: f64 = near.iter().map(|(_, _, c)| c).sum();
+        if similarity <= 0.0 {
+            continue;
+        }
+        let mut mixed = Rooms::new();
+        for (rooms, total, cosine) in &near {
+            for (room, w) in rooms.iter() {
+                *mixed.entry(room.clone()).or_default() += cosine * w / total / similarity;
+            }
+        }
+        for (room, share) in mixed {
+            if share < MIN_SHARE {
+                continue;
+            }
+            out.push(class_in_room(
+                class,
+                &room,
+                weight * share,
+                NEIGHBOUR_SOURCE,
+                format!("vectors/{class}/{room}"),
+                Some(Split::Train),
+            ));
+        }
+    }
+    out
+}
 
 /// A class is where the other classes of its kind are: lotion, where the other
 /// toiletries are. For every class X of `taxonomy`, its nearest kind (one to three WordNet
@@ -409,6 +483,28 @@ pub fn kin_rooms(
 
 /// Room -> weight.
 type Rooms = BTreeMap<String, f64>;
+
+/// How much a room distribution says about the room: `(1 - H(d) / ln K)^power`, with H
+/// the entropy of `d` normalised and K the number of rooms it could spread over. A
+/// distribution all in one room says everything (1), one spread evenly over the K rooms
+/// nothing (0). `power` 0 turns the factor off (1 for every distribution). Evidence that
+/// is the same everywhere (a thing on the floor, an object that Housekeep's annotators
+/// accepted in every room) would otherwise weigh as much as a toilet's bathroom and, in a
+/// product of counts, dilute what the other sources say.
+pub fn informativeness<'a>(d: impl IntoIterator<Item = &'a f64>, rooms: usize, power: f64) -> f64 {
+    if power <= 0.0 {
+        return 1.0;
+    }
+    let w: Vec<f64> = d.into_iter().copied().filter(|w| *w > 0.0).collect();
+    let total: f64 = w.iter().sum();
+    if total <= 0.0 || rooms < 2 {
+        return 1.0;
+    }
+    let entropy: f64 = w.iter().map(|x| x / total).map(|p| -p * p.ln()).sum();
+    (1.0 - entropy / (rooms as f64).ln())
+        .clamp(0.0, 1.0)
+        .powf(power)
+}
 
 /// A derived room share under this is dropped: it would spread a little weight over every
 /// room.
@@ -503,7 +599,18 @@ pub fn near_rooms(records: &[InstanceRecord], near_weight: f64) -> Vec<InstanceR
 /// characteristic they are of it: each room's share among Y's rooms divided by its share of
 /// the whole corpus, renormalised. The sources are kitchen-heavy, so by raw shares a sink
 /// or a cup points to the kitchen and everything kept by a sink (a toothbrush) follows.
-pub fn hop_rooms(records: &[InstanceRecord], hop_weight: f64, lift: bool) -> Vec<InstanceRecord> {
+///
+/// With `informative` > 0 (`informative` in `hop.toml`), each piece of furniture's
+/// (lifted) rooms count by how much they say ([`informativeness`] with that power): the
+/// floor and a shelf are in every room, a toilet in one, and a thing kept on the floor
+/// learns little about its room from that. Its derived instances then weigh less than
+/// one instance's worth.
+pub fn hop_rooms(
+    records: &[InstanceRecord],
+    hop_weight: f64,
+    lift: bool,
+    informative: f64,
+) -> Vec<InstanceRecord> {
     if hop_weight <= 0.0 {
         return Vec::new();
     }
@@ -534,15 +641,14 @@ pub fn hop_rooms(records: &[InstanceRecord], hop_weight: f64, lift: bool) -> Vec
         }
     }
     // The corpus's room shares, for `lift` (the division by the total cancels in the
-    // renormalisation below).
+    // renormalisation below), and how many rooms a distribution can spread over.
     let mut prior = Rooms::new();
-    if lift {
-        for r in records.iter().filter(observed) {
-            if let Some(room) = get(r, "room") {
-                *prior.entry(room).or_default() += r.weight;
-            }
+    for r in records.iter().filter(observed) {
+        if let Some(room) = get(r, "room") {
+            *prior.entry(room).or_default() += r.weight;
         }
     }
+    let room_count = prior.len();
     let lifted = |d: Rooms| -> Rooms {
         if !lift {
             return d;
@@ -595,8 +701,9 @@ pub fn hop_rooms(records: &[InstanceRecord], hop_weight: f64, lift: bool) -> Vec
         let n = via.len() as f64;
         for d in via {
             let total: f64 = d.values().sum();
+            let says = informativeness(d.values(), room_count, informative);
             for (room, w) in d {
-                *entry.0.entry(room).or_default() += r.weight * w / total / n;
+                *entry.0.entry(room).or_default() += r.weight * says * w / total / n;
             }
         }
         entry.1 += r.weight;

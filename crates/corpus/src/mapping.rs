@@ -57,6 +57,7 @@ pub fn shipped(source: &str) -> Option<&'static str> {
         "near" => include_str!("../../../data/mappings/near.toml"),
         "hop" => include_str!("../../../data/mappings/hop.toml"),
         "kin" => include_str!("../../../data/mappings/kin.toml"),
+        "neighbour" => include_str!("../../../data/mappings/neighbour.toml"),
         "vocabulary" => include_str!("../../../data/mappings/vocabulary.toml"),
         _ => return None,
     })
@@ -191,6 +192,7 @@ mod tests {
             "near",
             "hop",
             "kin",
+            "neighbour",
             "vocabulary",
         ] {
             Mapping::load(None, src, &s).unwrap();

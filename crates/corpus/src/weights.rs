@@ -1,6 +1,6 @@
 //! How much each source weighs against the others, chosen on the validation split.
 
-use crate::{HOP_SOURCE, KIN_SOURCE, NEAR_SOURCE};
+use crate::{HOP_SOURCE, KIN_SOURCE, NEAR_SOURCE, NEIGHBOUR_SOURCE};
 use clarifind_cooccur::{Combine, CooccurConfig, CooccurModel};
 use clarifind_core::corpus::{Instance, Split};
 use clarifind_core::Schema;
@@ -29,6 +29,7 @@ pub fn weight_key(source: &str) -> &'static str {
         NEAR_SOURCE => "near_weight",
         HOP_SOURCE => "hop_weight",
         KIN_SOURCE => "kin_weight",
+        NEIGHBOUR_SOURCE => "neighbour_weight",
         _ => "source_weight",
     }
 }

@@ -550,6 +550,7 @@ fn real_sources_headline_counts() {
     assert_eq!(c["near"], 33165);
     assert_eq!(c["hop"], 7560);
     assert_eq!(c["kin"], 3178);
+    assert_eq!(c["neighbour"], 5075);
     assert_no_leak(&b.records);
     let schema = Schema::default_schema();
     let stats = CorpusStats::from_records(&b.records);
@@ -842,7 +843,7 @@ fn hop_rooms_put_a_class_where_its_furniture_is() {
             Split::Validation,
         ),
     ];
-    let got = hop_rooms(&v, 2.0, false);
+    let got = hop_rooms(&v, 2.0, false, 0.0);
     let mut rows: Vec<(String, String, f64)> = got
         .iter()
         .map(|r| (r.source_id.clone(), feats(r).join(" "), r.weight))
@@ -859,7 +860,10 @@ fn hop_rooms_put_a_class_where_its_furniture_is() {
         .all(|r| r.split == Some(Split::Validation) && r.source == "hop"));
     // With lift, the desk's shares (0.75, 0.25) over the corpus's (the same: the desk is
     // all the corpus has) are even: office 1.5, bedroom 1.5.
-    let lifted: Vec<f64> = hop_rooms(&v, 2.0, true).iter().map(|r| r.weight).collect();
+    let lifted: Vec<f64> = hop_rooms(&v, 2.0, true, 0.0)
+        .iter()
+        .map(|r| r.weight)
+        .collect();
     assert!(
         lifted.len() == 2 && lifted.iter().all(|w| (w - 1.5).abs() < 1e-12),
         "{lifted:?}"
@@ -894,14 +898,14 @@ fn hop_rooms_put_a_class_where_its_furniture_is() {
         1.0,
         Split::Train,
     ));
-    let got = hop_rooms(&v, 2.0, false);
+    let got = hop_rooms(&v, 2.0, false, 0.0);
     let shelf: Vec<String> = got
         .iter()
         .filter(|r| r.source_id.starts_with("hk/"))
         .map(|r| format!("{} {}", feats(r).join(" "), r.weight))
         .collect();
     assert_eq!(shelf, vec!["class=stapler room=bedroom 2"]);
-    assert!(hop_rooms(&v, 0.0, false).is_empty());
+    assert!(hop_rooms(&v, 0.0, false, 0.0).is_empty());
 }
 
 /// The vocabulary on the fixtures, read through the installed WordNet: which ConceptNet
@@ -1038,4 +1042,89 @@ fn kin_rooms_put_a_class_where_its_kind_is() {
         .iter()
         .all(|r| r.features[0].1 != "comb"));
     assert!(kin_rooms(&v, &taxonomy, 0.0, 3, 40).is_empty());
+}
+
+/// A chisel, placed by no source, is where its nearest classes in the word vectors are,
+/// weighted by cosine: with count 2, its two nearest neighbours that some observed
+/// instance puts in a room are the hammer (cosine 0.6; all garage) and the knife (0.2;
+/// kitchen 3, garage 1, shares 0.75 / 0.25); the wrench, nearer than the knife, has no
+/// observed room (only a derived one) and is skipped, the saw is the third. Garage (0.6 ×
+/// 1 + 0.2 × 0.25) / 0.8 = 0.8125, kitchen 0.2 × 0.75 / 0.8 = 0.1875, each × weight 2.
+/// The hammer's own instance never counts for the hammer: its neighbours are the chisel
+/// (no room) and the knife, so it is where the knife is.
+#[test]
+fn neighbour_rooms_put_a_class_where_its_nearest_classes_are() {
+    use clarifind_corpus::neighbour_rooms;
+    use clarifind_corpus::neighbours::Neighbours;
+    let neighbours = Neighbours::parse(
+        "chisel\thammer\t0.6\n\
+         chisel\twrench\t0.5\n\
+         chisel\tknife\t0.2\n\
+         chisel\tsaw\t0.1\n\
+         hammer\tchisel\t0.6\n\
+         hammer\tknife\t0.3\n",
+        "test.tsv",
+    )
+    .unwrap();
+    let at = |class: &str, room: &str, w: f64, split: Split| {
+        record(
+            "src",
+            &format!("{class}/{room}"),
+            &[("class", class), ("room", room)],
+            w,
+            split,
+        )
+    };
+    let v = vec![
+        at("hammer", "garage", 2.0, Split::Train),
+        at("knife", "kitchen", 3.0, Split::Validation),
+        at("knife", "garage", 1.0, Split::Test),
+        at("saw", "bedroom", 1.0, Split::Train),
+        record(
+            "kin",
+            "wordnet/tool.1/wrench/garage",
+            &[("class", "wrench"), ("room", "living room")],
+            5.0,
+            Split::Train,
+        ),
+    ];
+    let got = neighbour_rooms(&v, &neighbours, 2.0, 2);
+    let of = |class: &str| -> Vec<(String, f64)> {
+        let mut rows: Vec<(String, f64)> = got
+            .iter()
+            .filter(|r| r.features[0].1 == class)
+            .map(|r| (r.features[1].1.clone(), r.weight))
+            .collect();
+        rows.sort_by(|a, b| a.0.cmp(&b.0));
+        rows
+    };
+    let chisel = of("chisel");
+    let expect = [("garage", 2.0 * 0.8125), ("kitchen", 2.0 * 0.1875)];
+    assert_eq!(chisel.len(), 2, "{chisel:?}");
+    for ((room, w), (er, ew)) in chisel.iter().zip(expect) {
+        assert_eq!(room, er);
+        assert!((w - ew).abs() < 1e-12, "{chisel:?}");
+    }
+    let hammer = of("hammer");
+    let expect = [("garage", 0.5), ("kitchen", 1.5)];
+    for ((room, w), (er, ew)) in hammer.iter().zip(expect) {
+        assert_eq!(room, er);
+        assert!((w - ew).abs() < 1e-12, "{hammer:?}");
+    }
+    assert!(got
+        .iter()
+        .all(|r| r.source == "neighbour" && r.split == Some(Split::Train)));
+    assert!(got.iter().any(|r| r.source_id == "vectors/chisel/garage"));
+    // With count 3 the saw's bedroom joins: 0.1 / 0.9 of the mixture, × 2.
+    let three = neighbour_rooms(&v, &neighbours, 2.0, 3);
+    let bedroom = three
+        .iter()
+        .find(|r| r.features[0].1 == "chisel" && r.features[1].1 == "bedroom")
+        .map(|r| r.weight);
+    assert!(
+        bedroom.is_some_and(|w| (w - 2.0 * 0.1 / 0.9).abs() < 1e-12),
+        "{bedroom:?}"
+    );
+    assert!(neighbour_rooms(&v, &neighbours, 0.0, 2).is_empty());
+    assert!(neighbour_rooms(&v, &neighbours, 2.0, 0).is_empty());
 }

@@ -338,6 +338,9 @@ mod tests {
         derived.source = clarifind_core::corpus::KIN_SOURCE.into();
         derived.source_id = "wordnet/cutlery.03154073/fork/garage".into();
         assert!(from_source(&derived, "tidybot") && from_source(&derived, "coco"));
+        derived.source = clarifind_core::corpus::NEIGHBOUR_SOURCE.into();
+        derived.source_id = "vectors/fork/garage".into();
+        assert!(from_source(&derived, "tidybot") && from_source(&derived, "coco"));
     }
 }
 
@@ -354,11 +357,11 @@ pub struct LeaveOut {
 }
 
 /// Whether `inst` is of `source` or derived from one of its instances (the corpus's
-/// derived `near` and `hop` instances have ids `<source>/<id of the original>`; a `kin`
-/// instance mixes every source's, so it counts as every source's).
+/// derived `near` and `hop` instances have ids `<source>/<id of the original>`; a `kin` or
+/// `neighbour` instance mixes every source's, so it counts as every source's).
 pub fn from_source(inst: &Instance, source: &str) -> bool {
     inst.source == source
-        || inst.source == clarifind_core::corpus::KIN_SOURCE
+        || clarifind_core::corpus::mixes_every_source(&inst.source)
         || clarifind_core::corpus::original_source(&inst.source, &inst.source_id) == source
 }
 
