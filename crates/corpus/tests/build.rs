@@ -1128,3 +1128,17 @@ fn neighbour_rooms_put_a_class_where_its_nearest_classes_are() {
     assert!(neighbour_rooms(&v, &neighbours, 0.0, 2).is_empty());
     assert!(neighbour_rooms(&v, &neighbours, 2.0, 0).is_empty());
 }
+
+/// 1 - H / ln K: all in one room says everything, spread evenly over the K rooms nothing;
+/// half and half of K = 4 rooms: H = ln 2, 1 - ln 2 / ln 4 = 0.5, squared (power 2) 0.25.
+#[test]
+fn informativeness_is_one_minus_the_normalised_entropy() {
+    use clarifind_corpus::informativeness;
+    assert!((informativeness(&[3.0], 4, 1.0) - 1.0).abs() < 1e-12);
+    assert!(informativeness(&[1.0, 1.0, 1.0, 1.0], 4, 1.0).abs() < 1e-12);
+    assert!((informativeness(&[2.0, 2.0, 0.0], 4, 1.0) - 0.5).abs() < 1e-12);
+    assert!((informativeness(&[2.0, 2.0], 4, 2.0) - 0.25).abs() < 1e-12);
+    // Power 0 is off; nothing to weigh says nothing against it.
+    assert_eq!(informativeness(&[1.0, 1.0, 1.0, 1.0], 4, 0.0), 1.0);
+    assert_eq!(informativeness(&[], 4, 1.0), 1.0);
+}
