@@ -369,3 +369,67 @@ fn shipped_model_is_rebuilt_from_the_shipped_corpus() {
         "models/cooccur.json is stale: run scripts/regenerate.sh"
     );
 }
+
+/// `clarifind corpus neighbours` on a hand-made 2-d vector file: the nearest classes by
+/// cosine, written in the file the corpus build reads; without vectors, a clear error.
+#[test]
+fn corpus_neighbours_lists_the_nearest_classes_and_needs_vectors() {
+    let dir = tmp("neighbours");
+    let vectors = dir.join("glove");
+    std::fs::create_dir_all(&vectors).unwrap();
+    // fork (1, 0), spoon (0.9, 0.1), bed (0, 1): float32, row-major, npy format 1.0.
+    let rows: [[f32; 2]; 3] = [[1.0, 0.0], [0.9, 0.1], [0.0, 1.0]];
+    let mut header = "{'descr': '<f4', 'fortran_order': False, 'shape': (3, 2), }".to_string();
+    while (10 + header.len() + 1) % 64 != 0 {
+        header.push(' ');
+    }
+    header.push('\n');
+    let mut npy = b"\x93NUMPY\x01\x00".to_vec();
+    npy.extend_from_slice(&(header.len() as u16).to_le_bytes());
+    npy.extend_from_slice(header.as_bytes());
+    for x in rows.iter().flatten() {
+        npy.extend_from_slice(&x.to_le_bytes());
+    }
+    std::fs::write(vectors.join("vectors.npy"), npy).unwrap();
+    std::fs::write(vectors.join("words.txt"), "fork\nspoon\nbed\n").unwrap();
+    let out = dir.join("neighbours.tsv");
+    let o = bin()
+        .args(["corpus", "neighbours", "--schema"])
+        .arg(root().join("data/schema-paper.toml"))
+        .arg("--vectors")
+        .arg(&vectors)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("3 of 49 classes have neighbours"));
+    let text = std::fs::read_to_string(&out).unwrap();
+    let lines: Vec<&str> = text.lines().filter(|l| !l.starts_with('#')).collect();
+    // cos(fork, spoon) = 0.9 / sqrt(0.82) = 0.9939, cos(spoon, bed) = 0.1 / sqrt(0.82) =
+    // 0.1104; fork and bed are orthogonal, no neighbours of each other.
+    assert_eq!(
+        lines,
+        [
+            "bed\tspoon\t0.1104",
+            "fork\tspoon\t0.9939",
+            "spoon\tfork\t0.9939",
+            "spoon\tbed\t0.1104"
+        ]
+    );
+    let o = bin()
+        .args(["corpus", "neighbours", "--schema"])
+        .arg(root().join("data/schema-paper.toml"))
+        .arg("--vectors")
+        .arg(dir.join("nowhere"))
+        .arg("--out")
+        .arg(dir.join("x.tsv"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("cannot read the word vectors") && err.contains("nowhere"),
+        "{err}"
+    );
+}
