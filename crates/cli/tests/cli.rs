@@ -380,7 +380,7 @@ fn corpus_neighbours_lists_the_nearest_classes_and_needs_vectors() {
     // fork (1, 0), spoon (0.9, 0.1), bed (0, 1): float32, row-major, npy format 1.0.
     let rows: [[f32; 2]; 3] = [[1.0, 0.0], [0.9, 0.1], [0.0, 1.0]];
     let mut header = "{'descr': '<f4', 'fortran_order': False, 'shape': (3, 2), }".to_string();
-    while (10 + header.len() + 1) % 64 != 0 {
+    while !(10 + header.len() + 1).is_multiple_of(64) {
         header.push(' ');
     }
     header.push('\n');
