@@ -379,19 +379,13 @@ pub fn neighbour_rooms(
                 *mixed.entry(room.clone()).or_default() += cosine * w / total / similarity;
             }
         }
-        for (room, share) in mixed {
-            if share < MIN_SHARE {
-                continue;
-            }
-            out.push(class_in_room(
-                class,
-                &room,
-                weight * share,
-                NEIGHBOUR_SOURCE,
-                format!("vectors/{class}/{room}"),
-                Some(Split::Train),
-            ));
-        }
+        out.extend(prior_instances(
+            class,
+            mixed,
+            weight,
+            NEIGHBOUR_SOURCE,
+            &format!("vectors/{class}"),
+        ));
     }
     out
 }
@@ -464,19 +458,13 @@ pub fn kin_rooms(
                 *mixed.entry(room.clone()).or_default() += w / total / kin.len() as f64;
             }
         }
-        for (room, share) in mixed {
-            if share < MIN_SHARE {
-                continue;
-            }
-            out.push(class_in_room(
-                class,
-                &room,
-                kin_weight * share,
-                KIN_SOURCE,
-                format!("wordnet/{kind}/{class}/{room}"),
-                Some(Split::Train),
-            ));
-        }
+        out.extend(prior_instances(
+            class,
+            mixed,
+            kin_weight,
+            KIN_SOURCE,
+            &format!("wordnet/{kind}/{class}"),
+        ));
     }
     out
 }
@@ -527,6 +515,26 @@ fn observed_class_rooms(records: &[InstanceRecord]) -> BTreeMap<String, Rooms> {
         }
     }
     of_class
+}
+
+/// A room mixture `mixed` (shares summing to 1) of `class` as derived training
+/// instances worth `weight` instances in all, with ids `<prefix>/<room>`; shares under
+/// [`MIN_SHARE`] are dropped. The kin's and the neighbours' priors.
+fn prior_instances(
+    class: &str,
+    mixed: Rooms,
+    weight: f64,
+    source: &str,
+    prefix: &str,
+) -> Vec<InstanceRecord> {
+    mixed
+        .into_iter()
+        .filter(|(_, share)| *share >= MIN_SHARE)
+        .map(|(room, share)| {
+            let id = format!("{prefix}/{room}");
+            class_in_room(class, &room, weight * share, source, id, Some(Split::Train))
+        })
+        .collect()
 }
 
 /// A derived (class, room) instance.

@@ -63,6 +63,26 @@ pub fn shipped(source: &str) -> Option<&'static str> {
     })
 }
 
+/// The text of `<dir>/<file>` when `dir` is given, else `shipped` (the file as compiled
+/// in), with the path to name in errors.
+pub fn data_file(
+    dir: Option<&Path>,
+    file: &str,
+    shipped: &'static str,
+) -> Result<(std::borrow::Cow<'static, str>, String), MappingError> {
+    match dir {
+        Some(d) => {
+            let path = d.join(file);
+            let text = std::fs::read_to_string(&path).map_err(|source| MappingError::Io {
+                path: path.display().to_string(),
+                source,
+            })?;
+            Ok((text.into(), path.display().to_string()))
+        }
+        None => Ok((shipped.into(), format!("data/mappings/{file}"))),
+    }
+}
+
 #[derive(Debug, Clone, Default)]
 pub struct Mapping {
     pub path: String,

@@ -30,17 +30,8 @@ pub struct Neighbours {
 impl Neighbours {
     /// `<dir>/neighbours.tsv` when `dir` is given, else the shipped file.
     pub fn load(dir: Option<&Path>) -> Result<Self, MappingError> {
-        match dir {
-            Some(d) => {
-                let path = d.join(FILE);
-                let text = std::fs::read_to_string(&path).map_err(|source| MappingError::Io {
-                    path: path.display().to_string(),
-                    source,
-                })?;
-                Self::parse(&text, &path.display().to_string())
-            }
-            None => Self::parse(SHIPPED, &format!("data/mappings/{FILE}")),
-        }
+        let (text, path) = crate::mapping::data_file(dir, FILE, SHIPPED)?;
+        Self::parse(&text, &path)
     }
 
     pub fn parse(text: &str, path: &str) -> Result<Self, MappingError> {

@@ -961,6 +961,28 @@ fn graph_concepts_become_classes_only_as_objects() {
     assert!(vocab.synonyms_moved.is_empty());
 }
 
+/// An observed (class, room) instance of a source "src".
+fn observed_in(class: &str, room: &str, w: f64, split: Split) -> InstanceRecord {
+    record(
+        "src",
+        &format!("{class}/{room}"),
+        &[("class", class), ("room", room)],
+        w,
+        split,
+    )
+}
+
+/// A derived source's (room, weight) rows for `class`, by room.
+fn derived_rooms(got: &[InstanceRecord], class: &str) -> Vec<(String, f64)> {
+    let mut rows: Vec<(String, f64)> = got
+        .iter()
+        .filter(|r| r.features[0].1 == class)
+        .map(|r| (r.features[1].1.clone(), r.weight))
+        .collect();
+    rows.sort_by(|a, b| a.0.cmp(&b.0));
+    rows
+}
+
 /// Lotion, placed by no source, is where the other toiletries are: its kind one step up
 /// (toiletry) has three kin with rooms: toothpaste all bathroom (weights 3), deodorant 1
 /// bathroom + 1 bedroom, perfume all bedroom, normalised each and averaged: bathroom
@@ -983,15 +1005,7 @@ fn kin_rooms_put_a_class_where_its_kind_is() {
         "test.tsv",
     )
     .unwrap();
-    let at = |class: &str, room: &str, w: f64, split: Split| {
-        record(
-            "src",
-            &format!("{class}/{room}"),
-            &[("class", class), ("room", room)],
-            w,
-            split,
-        )
-    };
+    let at = observed_in;
     let v = vec![
         at("toothpaste", "bathroom", 3.0, Split::Train),
         at("deodorant", "bathroom", 1.0, Split::Test),
@@ -1008,15 +1022,7 @@ fn kin_rooms_put_a_class_where_its_kind_is() {
         ),
     ];
     let got = kin_rooms(&v, &taxonomy, 2.0, 3, 40);
-    let of = |class: &str| -> Vec<(String, f64)> {
-        let mut rows: Vec<(String, f64)> = got
-            .iter()
-            .filter(|r| r.features[0].1 == class)
-            .map(|r| (r.features[1].1.clone(), r.weight))
-            .collect();
-        rows.sort_by(|a, b| a.0.cmp(&b.0));
-        rows
-    };
+    let of = |class: &str| derived_rooms(&got, class);
     let lotion = of("lotion");
     assert_eq!(lotion.len(), 2, "{lotion:?}");
     assert_eq!(lotion[0].0, "bathroom");
@@ -1066,15 +1072,7 @@ fn neighbour_rooms_put_a_class_where_its_nearest_classes_are() {
         "test.tsv",
     )
     .unwrap();
-    let at = |class: &str, room: &str, w: f64, split: Split| {
-        record(
-            "src",
-            &format!("{class}/{room}"),
-            &[("class", class), ("room", room)],
-            w,
-            split,
-        )
-    };
+    let at = observed_in;
     let v = vec![
         at("hammer", "garage", 2.0, Split::Train),
         at("knife", "kitchen", 3.0, Split::Validation),
@@ -1089,15 +1087,7 @@ fn neighbour_rooms_put_a_class_where_its_nearest_classes_are() {
         ),
     ];
     let got = neighbour_rooms(&v, &neighbours, 2.0, 2);
-    let of = |class: &str| -> Vec<(String, f64)> {
-        let mut rows: Vec<(String, f64)> = got
-            .iter()
-            .filter(|r| r.features[0].1 == class)
-            .map(|r| (r.features[1].1.clone(), r.weight))
-            .collect();
-        rows.sort_by(|a, b| a.0.cmp(&b.0));
-        rows
-    };
+    let of = |class: &str| derived_rooms(&got, class);
     let chisel = of("chisel");
     let expect = [("garage", 2.0 * 0.8125), ("kitchen", 2.0 * 0.1875)];
     assert_eq!(chisel.len(), 2, "{chisel:?}");
