@@ -30,6 +30,11 @@
 //! comes first where it is accepted more than other objects are. Each object's instances
 //! are again scaled to the mass its raw votes give it.
 //!
+//! With `informative` p > 0 (off as shipped; measured in docs/corpus-sources.md), each
+//! object's instances are also scaled by (1 − H / ln K)^p of its room distribution
+//! ([`crate::informativeness`]): an object accepted about as much in every room says
+//! little about where it is.
+//!
 //! Receptacles map to a location, and those that are themselves reference objects (bed,
 //! sofa, sink, ...) also give a reference object. Rooms outside the schema (closet,
 //! lobby, ...) leave the room out but keep the location. Rows that give no feature

@@ -301,7 +301,7 @@ pub fn build(
     ));
     let kin = map(KIN_SOURCE)?;
     let taxonomy = taxonomy::Taxonomy::load(opts.mappings.as_deref()).map_err(Box::new)?;
-    let derived = kin_rooms(
+    let mut derived = kin_rooms(
         &records,
         &taxonomy,
         kin.number("kin_weight", 0.0),
@@ -310,7 +310,6 @@ pub fn build(
     );
     let neighbour = map(NEIGHBOUR_SOURCE)?;
     let neighbours = neighbours::Neighbours::load(opts.mappings.as_deref()).map_err(Box::new)?;
-    let mut derived = derived;
     derived.extend(neighbour_rooms(
         &records,
         &neighbours,
