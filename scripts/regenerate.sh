@@ -23,8 +23,9 @@ $bin lexicon wordnet --schema data/schema-paper.toml --out data/lexicon/wordnet-
 # Each class's nearest classes in the word vectors (data/mappings/neighbours.tsv, for the
 # corpus's neighbour instances), when scripts/fetch-glove.sh has fetched them; without them
 # the committed list is kept (it then lacks any class the vocabulary has just added).
-if $bin corpus neighbours --schema data/schema.toml --out target/neighbours.tsv 2>/dev/null; then
-  cp target/neighbours.tsv data/mappings/neighbours.tsv
+# Vectors that are there but unreadable stop the script.
+if [ -f models/glove/vectors.npy ] || [ -n "${CLARIFIND_GLOVE:-}" ]; then
+  $bin corpus neighbours --schema data/schema.toml --out data/mappings/neighbours.tsv
 else
   echo "no word vectors (scripts/fetch-glove.sh): data/mappings/neighbours.tsv kept as committed" >&2
 fi

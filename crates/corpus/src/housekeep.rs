@@ -30,11 +30,6 @@
 //! comes first where it is accepted more than other objects are. Each object's instances
 //! are again scaled to the mass its raw votes give it.
 //!
-//! With `informative` p > 0 (off as shipped; measured in docs/corpus-sources.md), each
-//! object's instances are also scaled by (1 − H / ln K)^p of its room distribution
-//! ([`crate::informativeness`]): an object accepted about as much in every room says
-//! little about where it is.
-//!
 //! Receptacles map to a location, and those that are themselves reference objects (bed,
 //! sofa, sink, ...) also give a reference object. Rooms outside the schema (closet,
 //! lobby, ...) leave the room out but keep the location. Rows that give no feature
@@ -80,7 +75,6 @@ pub fn read(
     let annotators = mapping.number("annotators", 10.0).max(1.0);
     let baseline_share = mapping.number("receptacle_baseline", 0.0);
     let room_baseline = mapping.number("room_baseline", 0.0) > 0.0;
-    let informative = mapping.number("informative", 0.0);
     let bar = progress.spinner("housekeep rows");
     // First pass: every readable row, and each (room, receptacle)'s mean vote over all
     // of the source's objects (mapped to a class or not: the mean is the receptacle's).
@@ -240,37 +234,6 @@ pub fn read(
             if k > 0.0 {
                 r.weight *= raw_total.get(r.group.as_str()).copied().unwrap_or(0.0) / k;
             }
-        }
-    }
-    // With `informative`, an object's instances weigh by how much its rooms say: an object
-    // that the annotators accepted about as much in every room says where it may be, not
-    // where it is, and at its full mass it dilutes the other sources' evidence.
-    if informative > 0.0 {
-        let mut rooms: std::collections::BTreeMap<&str, std::collections::BTreeMap<&str, f64>> =
-            std::collections::BTreeMap::new();
-        for (r, key) in out.iter().zip(&rooms_of) {
-            if key.1.starts_with("schema:") {
-                *rooms
-                    .entry(r.group.as_str())
-                    .or_default()
-                    .entry(key.1.as_str())
-                    .or_default() += r.weight;
-            }
-        }
-        let room_count = mapping
-            .keys("rooms")
-            .filter_map(|k| mapping.get("rooms", k))
-            .collect::<std::collections::BTreeSet<_>>()
-            .len();
-        let says: std::collections::BTreeMap<String, f64> = rooms
-            .iter()
-            .map(|(obj, d)| {
-                let k = crate::informativeness(d.values(), room_count, informative);
-                (obj.to_string(), k)
-            })
-            .collect();
-        for r in out.iter_mut() {
-            r.weight *= says.get(&r.group).copied().unwrap_or(1.0);
         }
     }
     if only_class > 0 {

@@ -297,7 +297,6 @@ pub fn build(
         &records,
         hop.number("hop_weight", 0.5),
         hop.number("lift", 0.0) > 0.0,
-        hop.number("informative", 0.0),
     ));
     let kin = map(KIN_SOURCE)?;
     let taxonomy = taxonomy::Taxonomy::load(opts.mappings.as_deref()).map_err(Box::new)?;
@@ -471,28 +470,6 @@ pub fn kin_rooms(
 /// Room -> weight.
 type Rooms = BTreeMap<String, f64>;
 
-/// How much a room distribution says about the room: `(1 - H(d) / ln K)^power`, with H
-/// the entropy of `d` normalised and K the number of rooms it could spread over. A
-/// distribution all in one room says everything (1), one spread evenly over the K rooms
-/// nothing (0). `power` 0 turns the factor off (1 for every distribution). Evidence that
-/// is the same everywhere (a thing on the floor, an object that Housekeep's annotators
-/// accepted in every room) would otherwise weigh as much as a toilet's bathroom and, in a
-/// product of counts, dilute what the other sources say.
-pub fn informativeness<'a>(d: impl IntoIterator<Item = &'a f64>, rooms: usize, power: f64) -> f64 {
-    if power <= 0.0 {
-        return 1.0;
-    }
-    let w: Vec<f64> = d.into_iter().copied().filter(|w| *w > 0.0).collect();
-    let total: f64 = w.iter().sum();
-    if total <= 0.0 || rooms < 2 {
-        return 1.0;
-    }
-    let entropy: f64 = w.iter().map(|x| x / total).map(|p| -p * p.ln()).sum();
-    (1.0 - entropy / (rooms as f64).ln())
-        .clamp(0.0, 1.0)
-        .powf(power)
-}
-
 /// A derived room share under this is dropped: it would spread a little weight over every
 /// room.
 const MIN_SHARE: f64 = 0.05;
@@ -606,18 +583,7 @@ pub fn near_rooms(records: &[InstanceRecord], near_weight: f64) -> Vec<InstanceR
 /// characteristic they are of it: each room's share among Y's rooms divided by its share of
 /// the whole corpus, renormalised. The sources are kitchen-heavy, so by raw shares a sink
 /// or a cup points to the kitchen and everything kept by a sink (a toothbrush) follows.
-///
-/// With `informative` > 0 (`informative` in `hop.toml`), each piece of furniture's
-/// (lifted) rooms count by how much they say ([`informativeness`] with that power): the
-/// floor and a shelf are in every room, a toilet in one, and a thing kept on the floor
-/// learns little about its room from that. Its derived instances then weigh less than
-/// one instance's worth.
-pub fn hop_rooms(
-    records: &[InstanceRecord],
-    hop_weight: f64,
-    lift: bool,
-    informative: f64,
-) -> Vec<InstanceRecord> {
+pub fn hop_rooms(records: &[InstanceRecord], hop_weight: f64, lift: bool) -> Vec<InstanceRecord> {
     if hop_weight <= 0.0 {
         return Vec::new();
     }
@@ -648,14 +614,15 @@ pub fn hop_rooms(
         }
     }
     // The corpus's room shares, for `lift` (the division by the total cancels in the
-    // renormalisation below), and how many rooms a distribution can spread over.
+    // renormalisation below).
     let mut prior = Rooms::new();
-    for r in records.iter().filter(observed) {
-        if let Some(room) = get(r, "room") {
-            *prior.entry(room).or_default() += r.weight;
+    if lift {
+        for r in records.iter().filter(observed) {
+            if let Some(room) = get(r, "room") {
+                *prior.entry(room).or_default() += r.weight;
+            }
         }
     }
-    let room_count = prior.len();
     let lifted = |d: Rooms| -> Rooms {
         if !lift {
             return d;
@@ -708,9 +675,8 @@ pub fn hop_rooms(
         let n = via.len() as f64;
         for d in via {
             let total: f64 = d.values().sum();
-            let says = informativeness(d.values(), room_count, informative);
             for (room, w) in d {
-                *entry.0.entry(room).or_default() += r.weight * says * w / total / n;
+                *entry.0.entry(room).or_default() += r.weight * w / total / n;
             }
         }
         entry.1 += r.weight;

@@ -843,7 +843,7 @@ fn hop_rooms_put_a_class_where_its_furniture_is() {
             Split::Validation,
         ),
     ];
-    let got = hop_rooms(&v, 2.0, false, 0.0);
+    let got = hop_rooms(&v, 2.0, false);
     let mut rows: Vec<(String, String, f64)> = got
         .iter()
         .map(|r| (r.source_id.clone(), feats(r).join(" "), r.weight))
@@ -860,10 +860,7 @@ fn hop_rooms_put_a_class_where_its_furniture_is() {
         .all(|r| r.split == Some(Split::Validation) && r.source == "hop"));
     // With lift, the desk's shares (0.75, 0.25) over the corpus's (the same: the desk is
     // all the corpus has) are even: office 1.5, bedroom 1.5.
-    let lifted: Vec<f64> = hop_rooms(&v, 2.0, true, 0.0)
-        .iter()
-        .map(|r| r.weight)
-        .collect();
+    let lifted: Vec<f64> = hop_rooms(&v, 2.0, true).iter().map(|r| r.weight).collect();
     assert!(
         lifted.len() == 2 && lifted.iter().all(|w| (w - 1.5).abs() < 1e-12),
         "{lifted:?}"
@@ -898,14 +895,14 @@ fn hop_rooms_put_a_class_where_its_furniture_is() {
         1.0,
         Split::Train,
     ));
-    let got = hop_rooms(&v, 2.0, false, 0.0);
+    let got = hop_rooms(&v, 2.0, false);
     let shelf: Vec<String> = got
         .iter()
         .filter(|r| r.source_id.starts_with("hk/"))
         .map(|r| format!("{} {}", feats(r).join(" "), r.weight))
         .collect();
     assert_eq!(shelf, vec!["class=stapler room=bedroom 2"]);
-    assert!(hop_rooms(&v, 0.0, false, 0.0).is_empty());
+    assert!(hop_rooms(&v, 0.0, false).is_empty());
 }
 
 /// The vocabulary on the fixtures, read through the installed WordNet: which ConceptNet
@@ -1117,18 +1114,4 @@ fn neighbour_rooms_put_a_class_where_its_nearest_classes_are() {
     );
     assert!(neighbour_rooms(&v, &neighbours, 0.0, 2).is_empty());
     assert!(neighbour_rooms(&v, &neighbours, 2.0, 0).is_empty());
-}
-
-/// 1 - H / ln K: all in one room says everything, spread evenly over the K rooms nothing;
-/// half and half of K = 4 rooms: H = ln 2, 1 - ln 2 / ln 4 = 0.5, squared (power 2) 0.25.
-#[test]
-fn informativeness_is_one_minus_the_normalised_entropy() {
-    use clarifind_corpus::informativeness;
-    assert!((informativeness(&[3.0], 4, 1.0) - 1.0).abs() < 1e-12);
-    assert!(informativeness(&[1.0, 1.0, 1.0, 1.0], 4, 1.0).abs() < 1e-12);
-    assert!((informativeness(&[2.0, 2.0, 0.0], 4, 1.0) - 0.5).abs() < 1e-12);
-    assert!((informativeness(&[2.0, 2.0], 4, 2.0) - 0.25).abs() < 1e-12);
-    // Power 0 is off; nothing to weigh says nothing against it.
-    assert_eq!(informativeness(&[1.0, 1.0, 1.0, 1.0], 4, 0.0), 1.0);
-    assert_eq!(informativeness(&[], 4, 1.0), 1.0);
 }
