@@ -583,8 +583,12 @@ impl Parser {
     /// ("nail polish", "extension cord"), read as its kin when no word list reads its
     /// head noun, the last word: the polish and the cord are nothing to the schema, and
     /// reading the compound as "nail" or as the cord's own kin (a clothesline) would lose
-    /// what it is. A head the schema reads keeps its reading ("air mattress": a
-    /// mattress, the bed; "bath mat": word by word, the bath and the floor "mat" names).
+    /// what it is. A head read as a class is no bar when the compound has kin: the kin
+    /// list has a compound with a class head only when WordNet files it apart from that
+    /// class, a made thing of another kind ("hand cream", a toiletry, not the dairy
+    /// cream: [`crate::wordnet::derive_kin`]); one the class covers has none and keeps its
+    /// head ("sour cream"). A head read only as another type keeps its reading ("bath
+    /// mat": word by word, the bath and the floor "mat" names).
     fn compound_kin(&self, folded: &[String]) -> Option<Feature> {
         let class = self.class?;
         let head = folded.last()?;
@@ -592,7 +596,10 @@ impl Parser {
         // stopword scan costs more than the two hash lookups).
         if !(2..=crate::wordnet::KIN_WORDS).contains(&folded.len())
             || self.kin.is_empty()
-            || self.lexicon.lookup(head).is_some()
+            || self
+                .lexicon
+                .lookup(head)
+                .is_some_and(|readings| !readings.iter().any(|f| f.type_id == class))
         {
             return None;
         }
@@ -649,9 +656,10 @@ impl Parser {
     /// A one-word compound the word lists miss, read as WordNet or a word list writes it,
     /// two words: "hairspray" is WordNet's "hair spray" (a toiletry, read by its kin),
     /// "lunchbox" the open vocabulary's "lunch box". Not a word WordNet has whole
-    /// ("potholder" is read by its own kin), and the two words' kin count only when no word
-    /// list reads the head, as above ("nightlight": "light" is read, so not WordNet's
-    /// "night light"). Of several splits the one with the longer head is taken.
+    /// ("potholder" is read by its own kin), and the two words' kin count as for a
+    /// compound written as two ([`Parser::compound_kin`]: "nightlight" is WordNet's "night
+    /// light", a light source beside the room light, not the class "lights"). Of several
+    /// splits the one with the longer head is taken.
     fn split_compound(&self, written: &str) -> Option<(Vec<Feature>, &'static str)> {
         if !self.spellings {
             return None;
@@ -777,13 +785,18 @@ impl Parser {
                     continue;
                 }
                 let key: Vec<String> = span.iter().map(|t| canon(t)).collect();
+                // A word list's reading of the other spelling ("pocket book": the
+                // pocketbook, a wallet) comes before a WordNet kin's guess.
                 let (readings, backoff) = match self.lexicon.lookup_words(span, &key) {
                     Some(readings) => (readings.to_vec(), None),
-                    None => match self.compound_kin(&key) {
-                        Some(f) => (vec![f], Some(WORDNET_KIN)),
-                        None => match self.joined_compound(span, &key) {
-                            Some((readings, how)) => (readings, Some(how)),
-                            None => continue,
+                    None => match self.joined_compound(span, &key) {
+                        Some((readings, OTHER_SPELLING)) => (readings, Some(OTHER_SPELLING)),
+                        joined => match self.compound_kin(&key) {
+                            Some(f) => (vec![f], Some(WORDNET_KIN)),
+                            None => match joined {
+                                Some((readings, how)) => (readings, Some(how)),
+                                None => continue,
+                            },
                         },
                     },
                 };
@@ -1365,9 +1378,15 @@ mod tests {
         // WordNet's "potholder" is a pad (the soft pad, the class's household sense), so
         // "the pot holder" is one, not a holder by a pot.
         assert_eq!(parse("the pot holder"), vec!["class=pad"]);
-        // Its kin do not: "chess board" stays the board, though WordNet's "chessboard"
-        // lies beside the dartboard.
-        assert_eq!(parse("the chess board"), vec!["class=board"]);
+        // Its kin do not: "audio tape" stays the tape, though WordNet's "audiotape" lies
+        // beside the phonograph record.
+        assert_eq!(parse("the audio tape"), vec!["class=tape"]);
+        // A word list's reading of the other spelling comes before the kin of a compound
+        // WordNet files apart from its head's class: "pocket book" is the pocketbook, a
+        // wallet, though WordNet's two-word "pocket book" (a paperback) is no book of the
+        // class's kind.
+        let (class, _, how, _) = class_of("the pocket book");
+        assert_eq!((class.as_str(), how), ("wallet", Some(OTHER_SPELLING)));
         // A word WordNet has whole is read as itself, not split ("potholder" is the pad,
         // no pot and holder), and nonsense splits into nothing ("blorftzap").
         let (class, text, how, _) = class_of("the potholder");
@@ -1552,6 +1571,38 @@ mod tests {
         assert!(plain.parse("the nail polish").unwrap().features[0]
             .backoff
             .is_none());
+    }
+
+    /// A WordNet compound whose head names a class of another kind is read by its kin, not
+    /// by the head: hand cream is a toiletry (WordNet's "cream, ointment"), not the dairy
+    /// cream the class "cream" is; a compound the head's class covers keeps it ("sour
+    /// cream" is a class of its own, "whipped cream" the cream).
+    #[test]
+    fn a_compound_of_another_kind_than_its_head_class_is_read_by_its_kin() {
+        let s = Schema::default_schema();
+        let p = Parser::new(&s);
+        let toiletries = ["deodorant", "hair gel", "lotion", "perfume", "sunscreen"];
+        for text in ["the hand cream", "the face cream", "the shaving cream"] {
+            let got = p.parse(text).unwrap();
+            let class = got
+                .features
+                .iter()
+                .find(|f| s.type_name(f.feature.type_id) == "class")
+                .unwrap_or_else(|| panic!("{text}: no class"));
+            let name = s.value_name(class.feature);
+            assert!(toiletries.contains(&name), "{text}: {name}");
+            assert_eq!(class.backoff, Some(WORDNET_KIN), "{text}");
+            assert!(
+                got.unrecognized.is_empty(),
+                "{text}: {:?}",
+                got.unrecognized
+            );
+        }
+        assert_eq!(parse("the whipped cream"), vec!["class=cream"]);
+        assert_eq!(parse("the cream"), vec!["class=cream"]);
+        // A compound of one word is split into it the same way: WordNet's "night light"
+        // is a light source beside the room light, not the class "lights".
+        assert_eq!(parse("the nightlight"), vec!["class=room light"]);
     }
 
     /// A phrase that is one value's name and, plurals folded, another's synonym of the same

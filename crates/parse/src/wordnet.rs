@@ -546,13 +546,38 @@ pub fn derive_kin(
     // Kind synset -> the classes at most KIN_DOWN steps below it, with their distance and
     // the class's own synset (for the path).
     let mut below: HashMap<u64, Vec<(ValueId, usize, u64)>> = HashMap::new();
+    // Class -> its synsets, to tell a compound that is a kind of its head's class.
+    let mut class_roots: HashMap<ValueId, Vec<u64>> = HashMap::new();
     for (root, features) in value_roots(wn, schema, senses)? {
         for f in features.iter().filter(|f| f.type_id == class) {
+            class_roots.entry(f.value).or_default().push(root);
             for (kind, down) in wn.ancestors(root, KIN_DOWN) {
                 below.entry(kind).or_default().push((f.value, down, root));
             }
         }
     }
+    // The classes a word is read as by the schema or the derived lexicon, as the parser
+    // reads a compound's head noun.
+    let mut derived_classes: HashMap<&str, Vec<ValueId>> = HashMap::new();
+    for e in lexicon.iter().filter(|e| e.type_name == "class") {
+        if let Some(v) = schema.value_id(class, &e.value) {
+            derived_classes
+                .entry(e.phrase.as_str())
+                .or_default()
+                .push(v);
+        }
+    }
+    let head_classes = |head: &str| -> Vec<ValueId> {
+        let mut vs: Vec<ValueId> = known
+            .lookup(head)
+            .unwrap_or(&[])
+            .iter()
+            .filter(|f| f.type_id == class)
+            .map(|f| f.value)
+            .collect();
+        vs.extend(derived_classes.get(head).into_iter().flatten());
+        vs
+    };
     let mut out = Vec::new();
     for (lemma, word_senses) in &wn.senses {
         // One-word nouns, and compounds of up to KIN_WORDS words ("nail polish",
@@ -590,6 +615,34 @@ pub fn derive_kin(
             }
         }
         let Some(s) = sense else { continue };
+        // A compound that WordNet files under its head noun's class is that class, and the
+        // parser reads it so ("air mattress": a mattress); one whose head names a class it
+        // is no kind of is read by its kin ("hand cream" is a toiletry, not the dairy
+        // cream; "shaving cream" beside the deodorant). Only the first, and the compounds
+        // whose head names no class, have no kin entry: the parser reads a compound with
+        // a class head by its kin exactly when it has one.
+        if let [.., head] = words.as_slice() {
+            let heads = head_classes(head);
+            // A written work is also the copy on the shelf: a class read in
+            // noun.communication ("book", the publication) covers the artifacts named for it
+            // ("picture book", "paperback book").
+            let lexfile = |x: u64| {
+                wn.synsets.get(&x).map(|syn| match syn.lexfile {
+                    COMMUNICATION_LEXFILE => ARTIFACT_LEXFILE,
+                    l => l,
+                })
+            };
+            let read_by_its_head = heads.iter().any(|v| {
+                class_roots.get(v).is_some_and(|roots| {
+                    roots
+                        .iter()
+                        .any(|&r| wn.is_within(s, r, 24) || lexfile(r) == lexfile(s))
+                })
+            });
+            if words.len() > 1 && !heads.is_empty() && (read_by_its_head || !is_made_thing(wn, s)) {
+                continue;
+            }
+        }
         let ancestors = wn.ancestors(s, KIN_UP);
         for up in 0..=KIN_UP {
             // Class -> (steps, kind, class synset), the nearest way to it at this height.
@@ -713,6 +766,8 @@ fn one_word_nouns_of(wn: &WordNet, senses: usize, lexfiles: &[u8]) -> Vec<String
 
 /// noun.artifact (wndb(5)).
 const ARTIFACT_LEXFILE: u8 = 6;
+/// noun.communication (wndb(5)): a written work, a message.
+const COMMUNICATION_LEXFILE: u8 = 10;
 
 /// noun.substance (wndb(5)): soap, polish, glue.
 const SUBSTANCE_LEXFILE: u8 = 27;
@@ -1370,6 +1425,59 @@ mod tests {
         let chair = schema.feature("class", "chair").unwrap().value;
         assert_eq!(back.get("blorftseat"), Some(&vec![(chair, 2)]));
         assert!(!back.contains_key("zorbware"));
+    }
+
+    /// A compound whose head noun names a class keeps that class when WordNet files it
+    /// under the class's sense or with it ("sour cream", a dairy cream; "blorf cup", an
+    /// artifact like the cup): the parser reads it by its head, so it has no kin entry.
+    /// One filed apart, a made thing the class is not, is read by its kin ("hand cream":
+    /// a toiletry beside the lotion, not the dairy cream). A written work's class covers
+    /// the copies named for it ("picture book").
+    #[test]
+    fn a_compound_filed_apart_from_its_head_class_is_read_by_its_kin() {
+        let schema = Schema::default_schema();
+        let mut wn = kin_wordnet();
+        wn.parse_data(
+            [
+                "00000060 13 n 01 food 0 000 | x",
+                "00000061 13 n 01 cream 0 001 @ 00000060 n 0000 | x",
+                "00000062 13 n 01 sour_cream 0 001 @ 00000061 n 0000 | x",
+                "00000063 06 n 01 toiletry 0 001 @ 00000001 n 0000 | x",
+                "00000064 06 n 01 lotion 0 001 @ 00000063 n 0000 | x",
+                "00000065 06 n 01 hand_cream 0 001 @ 00000063 n 0000 | x",
+                "00000066 06 n 01 blorf_cup 0 001 @ 00000002 n 0000 | x",
+                "00000067 10 n 01 book 0 001 @ 00000001 n 0000 | x",
+                "00000068 06 n 01 picture_book 0 001 @ 00000002 n 0000 | x",
+            ]
+            .join("\n")
+            .as_str(),
+        )
+        .unwrap();
+        let index = [
+            "blorf_cup n 1 0 1 0 00000066",
+            "book n 1 0 1 0 00000067",
+            "cream n 1 0 1 0 00000061",
+            "food n 1 0 1 0 00000060",
+            "hand_cream n 1 0 1 0 00000065",
+            "lotion n 1 0 1 0 00000064",
+            "picture_book n 1 0 1 0 00000068",
+            "sour_cream n 1 0 1 0 00000062",
+            "toiletry n 1 0 1 0 00000063",
+        ];
+        wn.parse_index(&index.join("\n")).unwrap();
+        let senses = SenseOverrides::default();
+        let lexicon = derive_lexicon(&wn, &schema, &senses).unwrap();
+        let kin = derive_kin(&wn, &schema, &senses, &lexicon).unwrap();
+        let of = |w: &str| -> Vec<(String, usize)> {
+            kin.iter()
+                .filter(|e| e.phrase == w)
+                .map(|e| (e.value.clone(), e.steps))
+                .collect()
+        };
+        assert_eq!(of("hand cream"), vec![("lotion".to_string(), 2)]);
+        assert!(of("sour cream").is_empty(), "{:?}", of("sour cream"));
+        assert!(of("blorf cup").is_empty(), "{:?}", of("blorf cup"));
+        assert!(of("picture book").is_empty(), "{:?}", of("picture book"));
     }
 
     #[test]
