@@ -162,6 +162,12 @@ class Session:
         return list(self._body.get("understood", []))
 
     @property
+    def ruled_out(self) -> List[Dict[str, Any]]:
+        """What the description says the object is not ("not in the kitchen"): kept out
+        of the predictions, never used as evidence (type, value, the words)."""
+        return list(self._body.get("ruled_out", []))
+
+    @property
     def question(self) -> Optional[Question]:
         ask = self._body["next"].get("ask")
         if ask is None:

@@ -70,6 +70,16 @@ class AgainstTheServer(unittest.TestCase):
             s.transcript()
         self.assertEqual(e.exception.status, 404)
 
+    def test_what_the_description_rules_out(self):
+        s = Session.start("a fork that isn't in the kitchen", base_url=self.url, theta=0.0)
+        self.assertEqual(
+            [(u["type"], u["value"]) for u in s.ruled_out], [("room", "kitchen")]
+        )
+        self.assertTrue(s.done)
+        self.assertNotEqual(s.result.room, "kitchen")
+        self.assertEqual(dict(s.result.rooms)["kitchen"], 0.0)
+        self.assertEqual(Session.start("the fork", base_url=self.url).ruled_out, [])
+
     def test_predict_and_errors(self):
         c = Client(self.url)
         self.assertEqual(c.health()["status"], "ok")

@@ -169,6 +169,13 @@ pub fn run(args: AskArgs) -> Result<()> {
                     "{name} (read from \"{}\": a thing named for another is kept by it)",
                     f.text
                 )
+            } else if f.backoff.as_deref() == Some(clarifind_parse::NOT_RULED_OUT) {
+                format!(
+                    "{name} (read \"{}\" as {}: {})",
+                    f.text,
+                    f.value,
+                    clarifind_parse::NOT_RULED_OUT
+                )
             } else if let Some(how) = &f.backoff {
                 format!("{name} (read \"{}\" as {} by {how})", f.text, f.value)
             } else if !same_words(&f.text, &f.value) {
@@ -195,6 +202,21 @@ pub fn run(args: AskArgs) -> Result<()> {
     if !session.not_used().is_empty() {
         writeln!(say, "Not used: {}", session.not_used().join("; "))?;
     }
+    if !session.ruled_out().is_empty() {
+        let ruled_out: Vec<String> = session
+            .ruled_out()
+            .iter()
+            .map(|f| {
+                let name = format!("{}={}", f.type_name, f.value);
+                if same_words(&f.text, &f.value) {
+                    name
+                } else {
+                    format!("{name} (from \"{}\")", f.text)
+                }
+            })
+            .collect();
+        writeln!(say, "Ruled out: {}", ruled_out.join(", "))?;
+    }
     writeln!(say, "Model: {} (threshold {threshold})", model.name())?;
 
     let stdin = std::io::stdin();
@@ -220,6 +242,7 @@ pub fn run(args: AskArgs) -> Result<()> {
             "understood": session.understood(),
             "not_understood": session.not_understood(),
             "not_used": session.not_used(),
+            "ruled_out": session.ruled_out(),
             "prediction": prediction,
         });
         println!("{}", serde_json::to_string_pretty(&out)?);

@@ -120,6 +120,37 @@ fn scripted_answers_and_json() {
     assert!((total - 1.0).abs() < 1e-9);
 }
 
+/// "Not dirty" is read as clean and "isn't in the kitchen" keeps the kitchen out of the
+/// ranking, and the output says both.
+#[test]
+fn what_the_description_rules_out_is_said_and_kept_out() {
+    let o = bin()
+        .args([
+            "ask",
+            "a fork that is not dirty and isn't in the kitchen",
+            "--json",
+        ])
+        .args(["--max-questions", "0"])
+        .output()
+        .unwrap();
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains("Ruled out: cleanliness=dirty, room=kitchen"),
+        "{err}"
+    );
+    assert!(
+        err.contains("cleanliness=clean (read \"not dirty\" as clean"),
+        "{err}"
+    );
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["ruled_out"][1]["value"], "kitchen", "{out}");
+    let ranked = v["prediction"]["room"]["ranked"].as_array().unwrap();
+    assert_ne!(ranked[0]["value"], "kitchen", "{out}");
+    let kitchen = ranked.iter().find(|r| r["value"] == "kitchen").unwrap();
+    assert_eq!(kitchen["probability"].as_f64(), Some(0.0));
+}
+
 #[test]
 fn dont_know_is_accepted() {
     let m = fixture_model("dontknow");

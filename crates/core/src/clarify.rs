@@ -81,14 +81,17 @@ fn hypothetical_answers(
     t: TypeId,
 ) -> Result<(Vec<ValueId>, Option<Vec<f64>>), KnowledgeError> {
     let n = model.schema().num_values(t);
+    // A value the person ruled out is no answer they would give.
+    let open = |v: &usize| !evidence.is_ruled_out(Feature::new(t, ValueId(*v)));
     if n <= MAX_HYPOTHETICAL_ANSWERS {
-        return Ok(((0..n).map(ValueId).collect(), None));
+        return Ok(((0..n).filter(open).map(ValueId).collect(), None));
     }
     if model.max_query_values().is_some_and(|m| m < n) {
-        return Ok(((0..MAX_HYPOTHETICAL_ANSWERS).map(ValueId).collect(), None));
+        let first = (0..n).filter(open).take(MAX_HYPOTHETICAL_ANSWERS);
+        return Ok((first.map(ValueId).collect(), None));
     }
     let p = model.distribution(evidence, t)?;
-    let mut order: Vec<usize> = (0..n).collect();
+    let mut order: Vec<usize> = (0..n).filter(open).collect();
     // Most probable first; ties in schema order, so the choice is deterministic.
     order.sort_by(|&a, &b| p.probs()[b].total_cmp(&p.probs()[a]).then(a.cmp(&b)));
     order.truncate(MAX_HYPOTHETICAL_ANSWERS);
@@ -127,6 +130,11 @@ pub fn information_gains(
             got: posteriors.len(),
         });
     }
+    let posteriors: Vec<Distribution> = posteriors
+        .into_iter()
+        .zip(&batch)
+        .map(|(p, e)| e.rule_out_in(query, p))
+        .collect();
     let h = current.entropy();
     let mut gains = Vec::with_capacity(candidates.len());
     let mut offset = 0;

@@ -416,7 +416,8 @@ impl Dialogue {
             let schema = self.model.schema();
             let stated = evidence.values_of(query);
             let (distribution, is_stated) = if stated.is_empty() {
-                (self.model.distribution(&evidence, query)?, false)
+                let d = self.model.distribution(&evidence, query)?;
+                (evidence.rule_out_in(query, d), false)
             } else {
                 // The person said where it is: that is evidence, not something to predict.
                 let mut scores = vec![0.0; schema.num_values(query)];

@@ -1,6 +1,7 @@
 //! The (type, value) pairs known about one object, with where each came from.
 
-use crate::schema::{Feature, Schema, TypeId};
+use crate::distribution::Distribution;
+use crate::schema::{Feature, Schema, TypeId, ValueId};
 use serde::{Deserialize, Serialize};
 
 /// Where a piece of evidence came from. LLM backends render each kind differently
@@ -30,6 +31,11 @@ pub struct Evidence {
     /// The person's own words, for backends that read text (LLMs) rather than features.
     pub description: Option<String>,
     pub items: Vec<EvidenceItem>,
+    /// Values the person said it is not ("not in the kitchen", "not dirty"): no model
+    /// reads them; a prediction of their type gives them no probability
+    /// ([`Evidence::rule_out_in`]), and no question offers them as an answer.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub ruled_out: Vec<Feature>,
 }
 
 impl Evidence {
@@ -64,6 +70,42 @@ impl Evidence {
         e
     }
 
+    /// Records that the object is not `feature` (kept once).
+    pub fn rule_out(&mut self, feature: Feature) {
+        if !self.ruled_out.contains(&feature) {
+            self.ruled_out.push(feature);
+        }
+    }
+
+    pub fn is_ruled_out(&self, feature: Feature) -> bool {
+        self.ruled_out.contains(&feature)
+    }
+
+    /// `d`, a prediction of type `t`, with the values ruled out of that type at zero and
+    /// the rest renormalised. When every value is ruled out, or the model gave the others
+    /// no probability, there is nothing left to renormalise: `d` is kept as it is.
+    pub fn rule_out_in(&self, t: TypeId, d: Distribution) -> Distribution {
+        if !self.ruled_out.iter().any(|f| f.type_id == t) {
+            return d;
+        }
+        let scores: Vec<f64> = d
+            .probs()
+            .iter()
+            .enumerate()
+            .map(|(v, &p)| {
+                if self.is_ruled_out(Feature::new(t, ValueId(v))) {
+                    0.0
+                } else {
+                    p
+                }
+            })
+            .collect();
+        if scores.iter().sum::<f64>() <= 0.0 {
+            return d;
+        }
+        Distribution::from_scores(scores).unwrap_or(d)
+    }
+
     pub fn features(&self) -> impl Iterator<Item = Feature> + '_ {
         self.items.iter().map(|i| i.feature)
     }
@@ -87,6 +129,12 @@ impl Evidence {
                 .filter(|i| !types.contains(&i.feature.type_id))
                 .cloned()
                 .collect(),
+            ruled_out: self
+                .ruled_out
+                .iter()
+                .copied()
+                .filter(|f| !types.contains(&f.type_id))
+                .collect(),
         }
     }
 
@@ -99,6 +147,7 @@ impl Evidence {
                 .filter(|i| i.origin != origin)
                 .cloned()
                 .collect(),
+            ruled_out: self.ruled_out.clone(),
         }
     }
 

@@ -651,3 +651,78 @@ fn a_restored_dialogue_continues_the_random_stream() {
         }
     }
 }
+
+/// What the person ruled out ("not in the kitchen") gets no probability: the rest is
+/// renormalised (0.5 / 0.3 / 0.2 without the first is 0 / 0.6 / 0.4), and with every
+/// value ruled out nothing is left to renormalise, so the prediction stands.
+#[test]
+fn ruled_out_values_get_no_probability() {
+    let s = Schema::from_toml(TOY).unwrap();
+    let mut e = Evidence::new();
+    let d = Distribution::from_scores(vec![0.5, 0.3, 0.2]).unwrap();
+    assert_eq!(e.rule_out_in(s.room(), d.clone()), d);
+    e.rule_out(Feature::new(s.room(), ValueId(0)));
+    e.rule_out(Feature::new(s.room(), ValueId(0)));
+    assert_eq!(e.ruled_out.len(), 1, "kept once");
+    let got = e.rule_out_in(s.room(), d.clone());
+    for (p, want) in got.probs().iter().zip([0.0, 0.6, 0.4]) {
+        assert!((p - want).abs() < 1e-12, "{:?}", got.probs());
+    }
+    // Another type's prediction is untouched.
+    assert_eq!(e.rule_out_in(s.location(), d.clone()), d);
+    e.rule_out(Feature::new(s.room(), ValueId(1)));
+    e.rule_out(Feature::new(s.room(), ValueId(2)));
+    assert_eq!(e.rule_out_in(s.room(), d.clone()), d);
+    // Stored evidence from before the field reads back with nothing ruled out, and
+    // evidence with nothing ruled out is stored as before.
+    let old: Evidence = serde_json::from_str(r#"{"description": null, "items": []}"#).unwrap();
+    assert!(old.ruled_out.is_empty());
+    assert!(!serde_json::to_string(&old).unwrap().contains("ruled_out"));
+    // The paper protocol drops ruled-out rooms with the stated ones.
+    assert!(e.without_types(&[s.room()]).ruled_out.is_empty());
+}
+
+/// A ruled-out room is kept out of the dialogue's prediction: with the kitchen ruled out
+/// the toy model's even room split leaves the office, sure enough to ask nothing, and the
+/// location follows it.
+#[test]
+fn a_ruled_out_room_is_never_predicted() {
+    let m = toy(colour_decides);
+    let s = m.schema().clone();
+    let mut e = Evidence::from_features([s.feature("class", "cup").unwrap()]);
+    e.rule_out(s.feature("room", "kitchen").unwrap());
+    let (_, step) = start(m, e, DialogueConfig::paper(0.65));
+    let Step::Done(p) = step else {
+        panic!("one room left: no question")
+    };
+    assert_eq!(p.room.predicted, "office");
+    assert!((p.room.confidence - 1.0).abs() < 1e-12);
+    assert_eq!(p.location.predicted, "shelf");
+}
+
+/// A ruled-out value is no hypothetical answer. Blue puts the object in the office for
+/// sure, red leaves the rooms even: asking the colour gains ln 2 − ½·ln 2 = ½ ln 2 over
+/// both answers, and ln 2 once red is ruled out (blue, the only answer left, settles it).
+#[test]
+fn a_ruled_out_value_is_no_answer_to_weigh() {
+    fn blue_is_office(s: &Schema, e: &Evidence, q: TypeId) -> Vec<f64> {
+        if q == s.room() && has(s, e, "colour", "blue") {
+            vec![0.0, 1.0]
+        } else {
+            vec![1.0; s.num_values(q)]
+        }
+    }
+    let m = toy(blue_is_office);
+    let s = m.schema().clone();
+    let colour = s.type_id("colour").unwrap();
+    let mut e = Evidence::from_features([s.feature("class", "cup").unwrap()]);
+    let p = m.distribution(&e, s.room()).unwrap();
+    let gain = |e: &Evidence| {
+        information_gains(m.as_ref(), e, s.room(), &p, &[colour], AnswerPrior::Uniform).unwrap()[0]
+            .gain
+    };
+    let ln2 = 2f64.ln();
+    assert!((gain(&e) - 0.5 * ln2).abs() < 1e-12);
+    e.rule_out(s.feature("colour", "red").unwrap());
+    assert!((gain(&e) - ln2).abs() < 1e-12);
+}

@@ -1,6 +1,7 @@
 //! Free-text answers to a clarifying question, mapped onto the asked type's values.
 
 use crate::lexicon::Lexicon;
+use crate::parser::NEGATORS;
 use crate::text::{canon, is_boundary, is_stopword, tokenize};
 use clarifind_core::{Answer, Schema, TypeId, ValueId};
 
@@ -10,6 +11,15 @@ pub enum AnswerError {
     Empty,
     #[error("'{text}' is not a {type_name}; expected {expected}, or \"don't know\"")]
     NoValue {
+        text: String,
+        type_name: String,
+        expected: String,
+    },
+    /// The answer says only what the object is not, and that leaves several values.
+    #[error(
+        "'{text}' says what the {type_name} is not; say what it is: {expected}, or \"don't know\""
+    )]
+    OnlyRuledOut {
         text: String,
         type_name: String,
         expected: String,
@@ -63,21 +73,40 @@ pub fn parse_answer(
     if UNKNOWN.contains(&squashed) || UNKNOWN.contains(&squashed.replace('\'', "").as_str()) {
         return Ok(Answer::Unknown);
     }
-    let toks: Vec<String> = tokenize(&trimmed)
-        .into_iter()
-        .filter(|w| !is_boundary(w))
-        .map(|w| canon(&w))
-        .collect();
+    let toks: Vec<String> = tokenize(&trimmed).into_iter().map(|w| canon(&w)).collect();
+    // Values after a negating word, up to punctuation or "but", are what it is not ("not
+    // dirty", "it isn't red, it's blue"), as in a description.
     let mut values: Vec<ValueId> = Vec::new();
+    let mut ruled_out: Vec<ValueId> = Vec::new();
+    let mut negating = false;
     let mut i = 0;
     while i < toks.len() {
+        if is_boundary(&toks[i]) || toks[i] == "but" {
+            negating = false;
+            i += 1;
+            continue;
+        }
+        if NEGATORS.contains(&toks[i].as_str()) {
+            negating = true;
+            i += 1;
+            continue;
+        }
+        let found = if negating {
+            &mut ruled_out
+        } else {
+            &mut values
+        };
         let mut matched = 0;
         for len in (1..=lexicon.max_len().min(toks.len() - i)).rev() {
-            let vs = lexicon.of_type(&toks[i..i + len].join(" "), t);
+            let span = &toks[i..i + len];
+            if span.iter().any(|w| is_boundary(w)) {
+                continue;
+            }
+            let vs = lexicon.of_type(&span.join(" "), t);
             if !vs.is_empty() {
                 for v in vs {
-                    if !values.contains(&v) {
-                        values.push(v);
+                    if !found.contains(&v) {
+                        found.push(v);
                     }
                 }
                 matched = len;
@@ -87,35 +116,56 @@ pub fn parse_answer(
         if matched == 0 && !is_stopword(&toks[i]) {
             if let Some((_, fs)) = lexicon.correct(&toks[i]) {
                 for f in fs.iter().filter(|f| f.type_id == t) {
-                    if !values.contains(&f.value) {
-                        values.push(f.value);
+                    if !found.contains(&f.value) {
+                        found.push(f.value);
                     }
                 }
             }
         }
         i += matched.max(1);
     }
+    values.retain(|v| !ruled_out.contains(v));
+    let ft = schema.feature_type(t);
+    if values.is_empty() && !ruled_out.is_empty() {
+        // One value per object, and all but one ruled out: that one ("not dirty": clean).
+        let left: Vec<ValueId> = (0..ft.values.len())
+            .map(ValueId)
+            .filter(|v| !ruled_out.contains(v))
+            .collect();
+        if let ([v], false) = (left.as_slice(), ft.multi_valued) {
+            return Ok(Answer::Values(vec![*v]));
+        }
+        let names: Vec<&str> = left.iter().map(|v| ft.values[v.0].name.as_str()).collect();
+        return Err(AnswerError::OnlyRuledOut {
+            text: text.trim().to_string(),
+            type_name: ft.name.clone(),
+            expected: expected(&names),
+        });
+    }
     if values.is_empty() {
-        let ft = schema.feature_type(t);
         let names: Vec<&str> = ft.values.iter().map(|v| v.name.as_str()).collect();
-        // A type with hundreds of values (class, reference object) is named by count and a
-        // few examples: the whole list would bury the prompt.
-        let expected = if names.len() <= LISTED_VALUES {
-            format!("one of: {}", names.join(", "))
-        } else {
-            format!(
-                "any of its {} names (e.g. {})",
-                names.len(),
-                names[..EXAMPLE_VALUES].join(", ")
-            )
-        };
         return Err(AnswerError::NoValue {
             text: text.trim().to_string(),
             type_name: ft.name.clone(),
-            expected,
+            expected: expected(&names),
         });
     }
     Ok(Answer::Values(values))
+}
+
+/// The values an answer may name, for an error: a type with hundreds of values (class,
+/// reference object) is named by count and a few examples, as the whole list would bury
+/// the prompt.
+fn expected(names: &[&str]) -> String {
+    if names.len() <= LISTED_VALUES {
+        format!("one of: {}", names.join(", "))
+    } else {
+        format!(
+            "any of its {} names (e.g. {})",
+            names.len(),
+            names[..EXAMPLE_VALUES].join(", ")
+        )
+    }
 }
 
 #[cfg(test)]
@@ -154,6 +204,39 @@ mod tests {
         // "orange" as a colour here, because the question is about colour.
         let a = parse_answer(&s, &l, colour, "orange").unwrap();
         assert_eq!(names(&s, colour, &a), vec!["orange"]);
+    }
+
+    /// An answer may say what the object is not: the values it names after "not" are no
+    /// answer ("it isn't red, it's blue": blue); when that is all it says, one value per
+    /// object and one left is that one ("not dirty": clean), else it asks for what it is.
+    #[test]
+    fn negated_values_are_not_the_answer() {
+        let (s, l) = setup();
+        let cleanliness = s.type_id("cleanliness").unwrap();
+        let fullness = s.type_id("fullness").unwrap();
+        let colour = s.type_id("colour").unwrap();
+        for text in ["not dirty", "it isn't dirty", "No, it's not dirty."] {
+            let a = parse_answer(&s, &l, cleanliness, text).unwrap();
+            assert_eq!(names(&s, cleanliness, &a), vec!["clean"], "{text}");
+        }
+        let a = parse_answer(&s, &l, colour, "it isn't red, it's blue").unwrap();
+        assert_eq!(names(&s, colour, &a), vec!["blue"]);
+        let a = parse_answer(&s, &l, colour, "not red but blue").unwrap();
+        assert_eq!(names(&s, colour, &a), vec!["blue"]);
+        let err = parse_answer(&s, &l, fullness, "not empty").unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "'not empty' says what the fullness is not; say what it is: one of: full, half, or \"don't know\""
+        );
+        assert!(matches!(
+            parse_answer(&s, &l, colour, "not red"),
+            Err(AnswerError::OnlyRuledOut { .. })
+        ));
+        // "not sure" is still not knowing.
+        assert_eq!(
+            parse_answer(&s, &l, colour, "not sure"),
+            Ok(Answer::Unknown)
+        );
     }
 
     #[test]

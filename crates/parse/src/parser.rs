@@ -35,6 +35,20 @@ use serde::Serialize;
 /// hammer or a spatula. (TidyBot's scenarios name 20 such toys.)
 pub const KIND_MODIFIERS: &[&str] = &["toy"];
 
+/// Words that say what the object is not: every word read after one, up to the next
+/// punctuation, "but", or the next relation marker once a word has been negated, is ruled
+/// out rather than used ("the cup that is not dirty", "a fork that isn't in the kitchen",
+/// "the mug, not the blue one"). Contractions come without their apostrophe, as the
+/// tokenizer writes them. "without" is a relation marker that negates the same way.
+pub const NEGATORS: &[&str] = &[
+    "not", "no", "never", "isnt", "arent", "wasnt", "werent", "dont", "doesnt", "didnt", "cannot",
+    "cant", "nor", "neither",
+];
+
+/// The [`Found::backoff`] of a value read as the only one of its type the description did
+/// not rule out: "not dirty" is clean.
+pub const NOT_RULED_OUT: &str = "the one value not ruled out";
+
 /// Pronouns that, after a function word the schema also names ("can", "will"), make it a
 /// verb: "can you find the remote" asks for a remote, not a can.
 const SUBJECT_PRONOUNS: &[&str] = &["you", "i", "we", "he", "she", "they", "it", "u"];
@@ -151,6 +165,10 @@ pub struct Parsed {
     pub unrecognized: Vec<String>,
     /// Words that were recognised but not used, and why.
     pub ignored: Vec<String>,
+    /// What the description says the object is not ([`NEGATORS`]): ruled out of the
+    /// predictions and of the questions' answers, never used as evidence.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub ruled_out: Vec<Found>,
 }
 
 impl Parsed {
@@ -159,6 +177,9 @@ impl Parsed {
         let mut e = Evidence::new().with_description(description.trim());
         for f in &self.features {
             e.push(f.feature, Origin::Description);
+        }
+        for f in &self.ruled_out {
+            e.rule_out(f.feature);
         }
         e
     }
@@ -183,6 +204,8 @@ struct Mention {
     tokens: std::ops::Range<usize>,
     /// Read through a back-off ([`Found::backoff`]): a compound by its WordNet kin.
     backoff: Option<&'static str>,
+    /// Said of what the object is not ([`NEGATORS`]).
+    negated: bool,
 }
 
 struct Segment {
@@ -350,7 +373,47 @@ impl Parser {
         let segments = self.segments(&tokens, &mut parsed.unrecognized);
         self.interpret(&tokens, &segments, &mut parsed);
         self.back_off(&tokens, &mut parsed);
+        self.read_what_is_left(&mut parsed);
         parsed
+    }
+
+    /// A type that takes one value per object, with every value but one ruled out and none
+    /// stated, has that one: "not dirty" is clean. (Of three fullness values, "not empty"
+    /// leaves two, and only rules one out.)
+    fn read_what_is_left(&self, parsed: &mut Parsed) {
+        let types: Vec<TypeId> = parsed
+            .ruled_out
+            .iter()
+            .map(|f| f.feature.type_id)
+            .filter(|&t| !self.schema.feature_type(t).multi_valued)
+            .collect();
+        for t in types {
+            if parsed.features.iter().any(|f| f.feature.type_id == t) {
+                continue;
+            }
+            let out: Vec<&Found> = parsed
+                .ruled_out
+                .iter()
+                .filter(|f| f.feature.type_id == t)
+                .collect();
+            let left: Vec<ValueId> = (0..self.schema.num_values(t))
+                .map(ValueId)
+                .filter(|&v| !out.iter().any(|f| f.feature.value == v))
+                .collect();
+            if let [v] = left.as_slice() {
+                let text = out
+                    .iter()
+                    .map(|f| format!("not {}", f.text))
+                    .collect::<Vec<_>>()
+                    .join(", ");
+                parsed.features.push(Found {
+                    feature: Feature::new(t, *v),
+                    text,
+                    corrected: false,
+                    backoff: Some(NOT_RULED_OUT),
+                });
+            }
+        }
     }
 
     /// With no class found, the last unknown word that WordNet places beside a class (its
@@ -722,9 +785,21 @@ impl Parser {
                 }
             }
         };
+        // Whether the words read now are said of what the object is not, and whether one
+        // has been since the negating word (then the next relation marker ends it).
+        let (mut negating, mut negated_one) = (false, false);
         let mut i = 0;
         while i < tokens.len() {
+            if tokens[i] == "but" {
+                negating = false;
+            }
+            if NEGATORS.contains(&tokens[i].as_str()) {
+                (negating, negated_one) = (true, false);
+                i += 1;
+                continue;
+            }
             if is_boundary(&tokens[i]) {
+                negating = false;
                 close(&mut segments, &mut pending, content_words);
                 content_words = 0;
                 segments.push(Segment {
@@ -754,6 +829,12 @@ impl Parser {
                 )
             });
             if let Some((len, kind)) = marker_at(tokens, i).or(another) {
+                if negated_one {
+                    negating = false;
+                }
+                if tokens[i] == "without" {
+                    (negating, negated_one) = (true, false);
+                }
                 close(&mut segments, &mut pending, content_words);
                 content_words = 0;
                 segments.push(Segment {
@@ -808,9 +889,11 @@ impl Parser {
                         last_content: false,
                         tokens: i..i + len,
                         backoff,
+                        negated: negating,
                     },
                     content_words,
                 ));
+                negated_one |= negating;
                 content_words += 1;
                 matched = len;
                 break;
@@ -829,6 +912,7 @@ impl Parser {
                         last_content: false,
                         tokens: i..i + 1,
                         backoff,
+                        negated: negating,
                     };
                     if let Some(readings) = ish {
                         let readings: Vec<Feature> = readings
@@ -851,6 +935,8 @@ impl Parser {
                     } else if !unrecognized.contains(tok) {
                         unrecognized.push(tok.clone());
                     }
+                    negated_one |=
+                        negating && pending.last().is_some_and(|(m, _)| m.tokens.start == i);
                     content_words += 1;
                 }
                 matched = 1;
@@ -867,9 +953,15 @@ impl Parser {
         let is_ref = |f: &Feature| Some(f.type_id) == self.reference;
         let is_attr = |f: &Feature| self.attributes.contains(&f.type_id);
         let is_target = |f: &Feature| schema.is_target(f.type_id);
+        // What a negated word would have given is what the object is not.
         let push = |out: &mut Parsed, f: Feature, m: &Mention| {
-            if !out.features.iter().any(|x| x.feature == f) {
-                out.features.push(Found {
+            let list = if m.negated {
+                &mut out.ruled_out
+            } else {
+                &mut out.features
+            };
+            if !list.iter().any(|x| x.feature == f) {
+                list.push(Found {
                     feature: f,
                     text: m.text.clone(),
                     corrected: m.corrected,
@@ -888,12 +980,14 @@ impl Parser {
                     if s.kind != kind {
                         return None;
                     }
+                    // "the cup, not the mug": a negated name is not the object.
                     let last = s
                         .mentions
                         .iter()
-                        .rposition(|m| m.readings.iter().any(is_class))?;
+                        .rposition(|m| !m.negated && m.readings.iter().any(is_class))?;
                     let kind_word = s.mentions[..last].iter().position(|m| {
                         KIND_MODIFIERS.contains(&canon(&m.text).as_str())
+                            && !m.negated
                             && m.readings.iter().any(is_class)
                     });
                     Some((si, kind_word.unwrap_or(last)))
@@ -904,6 +998,11 @@ impl Parser {
         for (si, seg) in segments.iter().enumerate() {
             for (mi, m) in seg.mentions.iter().enumerate() {
                 let ignore = |out: &mut Parsed, why: &str| {
+                    let why = if m.negated {
+                        "said of what the object is not"
+                    } else {
+                        why
+                    };
                     out.ignored.push(format!("'{}' ({why})", m.text));
                 };
                 // Room and location words are evidence wherever they stand, except that
@@ -983,6 +1082,7 @@ impl Parser {
                                     hs == si
                                         && m.tokens.end == h.tokens.start
                                         && !m.corrected
+                                        && !m.negated
                                         && self.is_compound_modifier(&m.text)
                                 })
                                 .zip(m.readings.iter().copied().find(is_ref));
@@ -1571,6 +1671,101 @@ mod tests {
         assert!(plain.parse("the nail polish").unwrap().features[0]
             .backoff
             .is_none());
+    }
+
+    /// What the description says the object is not is ruled out, not used: after "not",
+    /// "no", "isn't", "without", ... up to punctuation, "but", or the next relation marker
+    /// once a word has been negated. A type with one value per object and all but one
+    /// ruled out has that one ("not dirty": clean); "not empty" leaves two fullnesses.
+    #[test]
+    fn what_the_object_is_not_is_ruled_out() {
+        let s = Schema::default_schema();
+        let p = Parser::new(&s);
+        let ruled_out = |text: &str| -> Vec<String> {
+            let got = p.parse(text).unwrap();
+            let mut v: Vec<String> = got
+                .ruled_out
+                .iter()
+                .map(|f| {
+                    format!(
+                        "{}={}",
+                        s.type_name(f.feature.type_id),
+                        s.value_name(f.feature)
+                    )
+                })
+                .collect();
+            v.sort();
+            v
+        };
+        assert_eq!(
+            parse("the cup that is not dirty"),
+            vec!["class=cup", "cleanliness=clean"]
+        );
+        assert_eq!(
+            ruled_out("the cup that is not dirty"),
+            vec!["cleanliness=dirty"]
+        );
+        let got = p.parse("the cup that is not dirty").unwrap();
+        let clean = got
+            .features
+            .iter()
+            .find(|f| f.backoff == Some(NOT_RULED_OUT))
+            .unwrap();
+        assert_eq!(clean.text, "not dirty");
+        // The room is ruled out across the relation marker right after the negation.
+        assert_eq!(
+            parse("a fork that isn't in the kitchen"),
+            vec!["class=fork"]
+        );
+        assert_eq!(
+            ruled_out("a fork that isn't in the kitchen"),
+            vec!["room=kitchen"]
+        );
+        assert!(p
+            .parse("a fork that isn't in the kitchen")
+            .unwrap()
+            .unrecognized
+            .is_empty());
+        // Three fullnesses: "not empty" leaves two, so none is read.
+        assert_eq!(parse("the bottle which is not empty"), vec!["class=bottle"]);
+        assert_eq!(
+            ruled_out("the bottle which is not empty"),
+            vec!["fullness=empty"]
+        );
+        assert_eq!(parse("the mug, not the blue one"), vec!["class=cup"]);
+        assert_eq!(ruled_out("the mug, not the blue one"), vec!["colour=blue"]);
+        // "but" ends the negation; the next marker after a negated word does too.
+        assert_eq!(
+            parse("the towel that is not in the bathroom but in the kitchen"),
+            vec!["class=towel", "room=kitchen"]
+        );
+        assert_eq!(
+            ruled_out("the towel that is not in the bathroom but in the kitchen"),
+            vec!["room=bathroom"]
+        );
+        assert_eq!(
+            parse("the cup that is not dirty on the counter"),
+            vec!["class=cup", "cleanliness=clean", "location=counter"]
+        );
+        // A negated name is not the object's.
+        assert_eq!(parse("not the mug, the glass"), vec!["class=wine glass"]);
+        assert_eq!(
+            ruled_out("the cup without a lid"),
+            vec!["reference object=lid"]
+        );
+        // The evidence carries what is ruled out, not as a feature.
+        let e = p
+            .parse("a fork that isn't in the kitchen")
+            .unwrap()
+            .evidence("x");
+        let kitchen = s.feature("room", "kitchen").unwrap();
+        assert!(e.is_ruled_out(kitchen) && !e.features().any(|f| f == kitchen));
+        // Without a negation nothing is ruled out.
+        assert!(p
+            .parse("the dirty cup in the kitchen")
+            .unwrap()
+            .ruled_out
+            .is_empty());
     }
 
     /// A WordNet compound whose head names a class of another kind is read by its kin, not

@@ -205,6 +205,7 @@ pub const STOPWORDS: &[&str] = &[
     "another",
     "not",
     "no",
+    "but",
     "yes",
     "robot",
     "hey",

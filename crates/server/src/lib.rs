@@ -22,7 +22,7 @@ use clarifind_core::{
     Dialogue, DialogueConfig, Evidence, Feature, KnowledgeModel, Policy, Prediction, Question, Step,
 };
 use clarifind_parse::Parser;
-use clarifind_session::{Session, SessionError, SessionOptions, Status};
+use clarifind_session::{Session, SessionError, SessionOptions, Status, Understood};
 use error::ApiError;
 use serde::{Deserialize, Serialize};
 use serde_json::json;
@@ -364,13 +364,23 @@ async fn blocking<T: Send + 'static>(
 }
 
 fn session_body(id: &str, session: &Session, next: &Next) -> serde_json::Value {
-    json!({
+    let mut body = json!({
         "session": id,
         "understood": session.understood(),
         "not_understood": session.not_understood(),
         "not_used": session.not_used(),
         "next": next,
-    })
+    });
+    with_ruled_out(&mut body, session.ruled_out());
+    body
+}
+
+/// What the description ruled out ("not in the kitchen"), under `ruled_out`, when it
+/// ruled anything out.
+fn with_ruled_out(body: &mut serde_json::Value, ruled_out: &[Understood]) {
+    if let (false, Some(map)) = (ruled_out.is_empty(), body.as_object_mut()) {
+        map.insert("ruled_out".into(), json!(ruled_out));
+    }
 }
 
 async fn create_session(
@@ -501,7 +511,7 @@ async fn get_session(
             serde_json::to_value(&result.transcript),
         ),
     };
-    Ok(Json(json!({
+    let mut body = json!({
         "session": id,
         "version": version,
         "status": status,
@@ -513,7 +523,9 @@ async fn get_session(
         "not_used": s.not_used,
         "next": next,
         "transcript": transcript.map_err(|e| ApiError::Internal(e.to_string()))?,
-    })))
+    });
+    with_ruled_out(&mut body, &s.ruled_out);
+    Ok(Json(body))
 }
 
 async fn delete_session(

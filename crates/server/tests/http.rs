@@ -98,6 +98,38 @@ async fn a_whole_dialogue_over_http() {
     assert!(openapi["paths"]["/v1/sessions/{id}/answer"].is_object());
 }
 
+/// What the description rules out comes back under `ruled_out`, stays with the stored
+/// session, and gets no probability; a session that rules nothing out has no such field.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn what_the_description_rules_out_is_kept_out() {
+    let server = start(memory_state(Duration::from_secs(60), 100)).await;
+    let c = reqwest::Client::new();
+    let b = &server.base;
+    let (status, body) = post(
+        &c,
+        &format!("{b}/v1/sessions"),
+        r#"{"description": "a fork that is not in the kitchen", "options": {"theta": 0.0}}"#,
+    )
+    .await;
+    assert_eq!(status, 201, "{body}");
+    assert_eq!(body["ruled_out"][0]["type"], "room", "{body}");
+    assert_eq!(body["ruled_out"][0]["value"], "kitchen", "{body}");
+    let rooms = body["next"]["done"]["rooms"].as_array().unwrap();
+    let kitchen = rooms.iter().find(|r| r[0] == "kitchen").unwrap();
+    assert_eq!(kitchen[1].as_f64(), Some(0.0), "{body}");
+    assert_ne!(rooms[0][0], "kitchen");
+    let id = body["session"].as_str().unwrap();
+    let (_, state) = get(&c, &format!("{b}/v1/sessions/{id}")).await;
+    assert_eq!(state["ruled_out"], body["ruled_out"]);
+    let (_, plain) = post(
+        &c,
+        &format!("{b}/v1/sessions"),
+        r#"{"description": "the fork"}"#,
+    )
+    .await;
+    assert!(plain.get("ruled_out").is_none(), "{plain}");
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn bad_requests_are_clear_and_never_5xx() {
     let server = start(memory_state(Duration::from_secs(60), 100)).await;

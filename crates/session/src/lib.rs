@@ -9,10 +9,10 @@
 //! anything indexes with its ids.
 
 use clarifind_core::{
-    Answer, Dialogue, DialogueConfig, DialogueError, DialogueState, Feature, KnowledgeModel,
-    Prediction, Question, Step, TypeId, ValueId,
+    Answer, Dialogue, DialogueConfig, DialogueError, DialogueState, Evidence, Feature,
+    KnowledgeModel, Prediction, Question, Step, TypeId, ValueId,
 };
-use clarifind_parse::{parse_answer, AnswerError, ParseError, Parsed, Parser};
+use clarifind_parse::{parse_answer, AnswerError, Found, ParseError, Parser};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
@@ -90,6 +90,10 @@ pub struct SessionState {
     pub not_understood: Vec<String>,
     /// Words recognised but not used, and why.
     pub not_used: Vec<String>,
+    /// What the description says the object is not ("not in the kitchen"): ruled out of
+    /// the predictions, not used as evidence.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub ruled_out: Vec<Understood>,
     /// Not flattened into the state: the random policy's generator position is a u128,
     /// which serde's flattening cannot carry.
     pub progress: Status,
@@ -138,6 +142,7 @@ pub struct Session {
     understood: Vec<Understood>,
     not_understood: Vec<String>,
     not_used: Vec<String>,
+    ruled_out: Vec<Understood>,
     progress: Progress,
 }
 
@@ -180,7 +185,8 @@ impl Session {
             evidence = evidence.without_types(&[schema.room(), schema.location()]);
         }
         let threshold = options.dialogue.threshold;
-        let understood = understood(&parsed, &parser);
+        let understood = understood(&parsed.features, &parser);
+        let ruled_out = understood_of(&parsed.ruled_out, &parser, &evidence);
         let (dialogue, step) = Dialogue::start(Arc::clone(&model), evidence, options.dialogue)?;
         let mut session = Self {
             description: text.to_string(),
@@ -188,6 +194,7 @@ impl Session {
             understood,
             not_understood: parsed.unrecognized,
             not_used: parsed.ignored,
+            ruled_out,
             parser,
             model,
             progress: Progress::Asking(dialogue),
@@ -233,6 +240,7 @@ impl Session {
             understood: state.understood,
             not_understood: state.not_understood,
             not_used: state.not_used,
+            ruled_out: state.ruled_out,
             progress,
         })
     }
@@ -247,6 +255,7 @@ impl Session {
             understood: self.understood.clone(),
             not_understood: self.not_understood.clone(),
             not_used: self.not_used.clone(),
+            ruled_out: self.ruled_out.clone(),
             progress: match &self.progress {
                 Progress::Asking(d) => Status::Asking {
                     dialogue: d.state().clone(),
@@ -349,15 +358,30 @@ impl Session {
     pub fn not_used(&self) -> &[String] {
         &self.not_used
     }
+    /// What the description ruled out and the dialogue kept out of its predictions (a
+    /// ruled-out room or location the paper protocol drops with the stated ones is not
+    /// listed).
+    pub fn ruled_out(&self) -> &[Understood] {
+        &self.ruled_out
+    }
     pub fn model(&self) -> &Arc<dyn KnowledgeModel> {
         &self.model
     }
 }
 
-fn understood(parsed: &Parsed, parser: &Parser) -> Vec<Understood> {
+/// The ruled-out features the evidence kept.
+fn understood_of(found: &[Found], parser: &Parser, evidence: &Evidence) -> Vec<Understood> {
+    let kept: Vec<Found> = found
+        .iter()
+        .filter(|f| evidence.is_ruled_out(f.feature))
+        .cloned()
+        .collect();
+    understood(&kept, parser)
+}
+
+fn understood(found: &[Found], parser: &Parser) -> Vec<Understood> {
     let schema = parser.schema();
-    parsed
-        .features
+    found
         .iter()
         .map(|f| Understood {
             type_name: schema.type_name(f.feature.type_id).to_string(),
