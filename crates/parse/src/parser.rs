@@ -1253,9 +1253,12 @@ mod tests {
 
     fn parse(text: &str) -> Vec<String> {
         let s = Schema::default_schema();
-        let p = Parser::new(&s).parse_lenient(text);
-        let mut v: Vec<String> = p
-            .features
+        named(&s, &Parser::new(&s).parse_lenient(text).features)
+    }
+
+    /// `type=value` of each feature, sorted.
+    fn named(s: &Schema, found: &[Found]) -> Vec<String> {
+        let mut v: Vec<String> = found
             .iter()
             .map(|f| {
                 format!(
@@ -1267,6 +1270,16 @@ mod tests {
             .collect();
         v.sort();
         v
+    }
+
+    /// The class read from `text`, with the words and the back-off it came from.
+    fn class_found(p: &Parser, text: &str) -> Found {
+        let got = p.parse(text).unwrap();
+        got.features
+            .iter()
+            .find(|f| p.schema().type_name(f.feature.type_id) == "class")
+            .cloned()
+            .unwrap_or_else(|| panic!("{text}: no class in {:?}", got.features))
     }
 
     #[test]
@@ -1448,18 +1461,12 @@ mod tests {
         let s = Schema::default_schema();
         let p = Parser::new(&s);
         let class_of = |text: &str| {
-            let got = p.parse(text).unwrap();
-            let f = got
-                .features
-                .iter()
-                .find(|f| s.type_name(f.feature.type_id) == "class")
-                .cloned()
-                .unwrap_or_else(|| panic!("{text}: no class in {:?}", got.features));
+            let f = class_found(&p, text);
             (
                 s.value_name(f.feature).to_string(),
                 f.text,
                 f.backoff,
-                got.unrecognized,
+                p.parse(text).unwrap().unrecognized,
             )
         };
         let (class, text, how, unknown) = class_of("the nail file");
@@ -1647,11 +1654,7 @@ mod tests {
         // Nail polish is a cosmetic, as lipstick and mascara are (without word vectors
         // the first by name); "nail" alone is a class, "polish" nothing.
         let got = p.parse("the red nail polish").unwrap();
-        let class = got
-            .features
-            .iter()
-            .find(|f| s.type_name(f.feature.type_id) == "class")
-            .unwrap();
+        let class = class_found(&p, "the red nail polish");
         assert_eq!(s.value_name(class.feature), "lipstick");
         assert_eq!(class.backoff, Some("WordNet kin"));
         assert_eq!(class.text, "nail polish");
@@ -1681,22 +1684,7 @@ mod tests {
     fn what_the_object_is_not_is_ruled_out() {
         let s = Schema::default_schema();
         let p = Parser::new(&s);
-        let ruled_out = |text: &str| -> Vec<String> {
-            let got = p.parse(text).unwrap();
-            let mut v: Vec<String> = got
-                .ruled_out
-                .iter()
-                .map(|f| {
-                    format!(
-                        "{}={}",
-                        s.type_name(f.feature.type_id),
-                        s.value_name(f.feature)
-                    )
-                })
-                .collect();
-            v.sort();
-            v
-        };
+        let ruled_out = |text: &str| named(&s, &p.parse(text).unwrap().ruled_out);
         assert_eq!(
             parse("the cup that is not dirty"),
             vec!["class=cup", "cleanliness=clean"]
@@ -1778,20 +1766,11 @@ mod tests {
         let p = Parser::new(&s);
         let toiletries = ["deodorant", "hair gel", "lotion", "perfume", "sunscreen"];
         for text in ["the hand cream", "the face cream", "the shaving cream"] {
-            let got = p.parse(text).unwrap();
-            let class = got
-                .features
-                .iter()
-                .find(|f| s.type_name(f.feature.type_id) == "class")
-                .unwrap_or_else(|| panic!("{text}: no class"));
+            let class = class_found(&p, text);
             let name = s.value_name(class.feature);
             assert!(toiletries.contains(&name), "{text}: {name}");
             assert_eq!(class.backoff, Some(WORDNET_KIN), "{text}");
-            assert!(
-                got.unrecognized.is_empty(),
-                "{text}: {:?}",
-                got.unrecognized
-            );
+            assert!(p.parse(text).unwrap().unrecognized.is_empty(), "{text}");
         }
         assert_eq!(parse("the whipped cream"), vec!["class=cream"]);
         assert_eq!(parse("the cream"), vec!["class=cream"]);

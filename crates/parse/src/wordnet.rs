@@ -1217,6 +1217,21 @@ mod tests {
             .any(|(p, f)| p == "recliner" && schema.value_name(*f) == "chair"));
     }
 
+    /// The kin back-off derived from `wn` with no chosen senses.
+    fn derived_kin(wn: &WordNet, schema: &Schema) -> Vec<KinEntry> {
+        let senses = SenseOverrides::default();
+        let lexicon = derive_lexicon(wn, schema, &senses).unwrap();
+        derive_kin(wn, schema, &senses, &lexicon).unwrap()
+    }
+
+    /// A word's kin readings: (class, steps).
+    fn kin_of(kin: &[KinEntry], w: &str) -> Vec<(String, usize)> {
+        kin.iter()
+            .filter(|e| e.phrase == w)
+            .map(|e| (e.value.clone(), e.steps))
+            .collect()
+    }
+
     /// A WordNet for the kin back-off: seats (chair a class), a kind of ware with seven
     /// classes under it, and made-up words placed among them.
     fn kin_wordnet() -> WordNet {
@@ -1390,15 +1405,8 @@ mod tests {
         .unwrap();
         wn.parse_index("big_old_swivel_blorf n 1 0 1 0 00000051\nswivel_blorf n 1 0 1 0 00000050")
             .unwrap();
-        let senses = SenseOverrides::default();
-        let lexicon = derive_lexicon(&wn, &schema, &senses).unwrap();
-        let kin = derive_kin(&wn, &schema, &senses, &lexicon).unwrap();
-        let of = |w: &str| -> Vec<(String, usize)> {
-            kin.iter()
-                .filter(|e| e.phrase == w)
-                .map(|e| (e.value.clone(), e.steps))
-                .collect()
-        };
+        let kin = derived_kin(&wn, &schema);
+        let of = |w: &str| kin_of(&kin, w);
         // A seat beside the chair: one step up to "seat", one down to the chair.
         assert_eq!(of("blorftseat"), vec![("chair".to_string(), 2)]);
         let e = kin.iter().find(|e| e.phrase == "blorftseat").unwrap();
@@ -1465,15 +1473,8 @@ mod tests {
             "toiletry n 1 0 1 0 00000063",
         ];
         wn.parse_index(&index.join("\n")).unwrap();
-        let senses = SenseOverrides::default();
-        let lexicon = derive_lexicon(&wn, &schema, &senses).unwrap();
-        let kin = derive_kin(&wn, &schema, &senses, &lexicon).unwrap();
-        let of = |w: &str| -> Vec<(String, usize)> {
-            kin.iter()
-                .filter(|e| e.phrase == w)
-                .map(|e| (e.value.clone(), e.steps))
-                .collect()
-        };
+        let kin = derived_kin(&wn, &schema);
+        let of = |w: &str| kin_of(&kin, w);
         assert_eq!(of("hand cream"), vec![("lotion".to_string(), 2)]);
         assert!(of("sour cream").is_empty(), "{:?}", of("sour cream"));
         assert!(of("blorf cup").is_empty(), "{:?}", of("blorf cup"));

@@ -11,13 +11,12 @@ async fn a_whole_dialogue_over_http() {
     let server = start(memory_state(Duration::from_secs(60), 100)).await;
     let c = reqwest::Client::new();
     let b = &server.base;
-    let (status, body) = post(
+    let body = create(
         &c,
-        &format!("{b}/v1/sessions"),
+        b,
         r#"{"description": "the silver fork", "options": {"theta": 0.99}}"#,
     )
     .await;
-    assert_eq!(status, 201, "{body}");
     let id = body["session"].as_str().unwrap().to_string();
     assert_eq!(body["understood"][1]["value"], "fork");
     let ask = &body["next"]["ask"];
@@ -105,13 +104,12 @@ async fn what_the_description_rules_out_is_kept_out() {
     let server = start(memory_state(Duration::from_secs(60), 100)).await;
     let c = reqwest::Client::new();
     let b = &server.base;
-    let (status, body) = post(
+    let body = create(
         &c,
-        &format!("{b}/v1/sessions"),
+        b,
         r#"{"description": "a fork that is not in the kitchen", "options": {"theta": 0.0}}"#,
     )
     .await;
-    assert_eq!(status, 201, "{body}");
     assert_eq!(body["ruled_out"][0]["type"], "room", "{body}");
     assert_eq!(body["ruled_out"][0]["value"], "kitchen", "{body}");
     let rooms = body["next"]["done"]["rooms"].as_array().unwrap();
@@ -121,12 +119,7 @@ async fn what_the_description_rules_out_is_kept_out() {
     let id = body["session"].as_str().unwrap();
     let (_, state) = get(&c, &format!("{b}/v1/sessions/{id}")).await;
     assert_eq!(state["ruled_out"], body["ruled_out"]);
-    let (_, plain) = post(
-        &c,
-        &format!("{b}/v1/sessions"),
-        r#"{"description": "the fork"}"#,
-    )
-    .await;
+    let plain = create(&c, b, r#"{"description": "the fork"}"#).await;
     assert!(plain.get("ruled_out").is_none(), "{plain}");
 }
 

@@ -75,6 +75,13 @@ pub async fn post(c: &reqwest::Client, url: &str, body: &str) -> (u16, serde_jso
     )
 }
 
+/// Starts a session with `body`; its 201 response.
+pub async fn create(c: &reqwest::Client, base: &str, body: &str) -> serde_json::Value {
+    let (status, v) = post(c, &format!("{base}/v1/sessions"), body).await;
+    assert_eq!(status, 201, "{v}");
+    v
+}
+
 pub async fn get(c: &reqwest::Client, url: &str) -> (u16, serde_json::Value) {
     let r = c.get(url).send().await.unwrap();
     let status = r.status().as_u16();
