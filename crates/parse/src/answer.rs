@@ -1,7 +1,7 @@
 //! Free-text answers to a clarifying question, mapped onto the asked type's values.
 
 use crate::lexicon::Lexicon;
-use crate::parser::NEGATORS;
+use crate::parser::{negates_what_follows, NEGATORS};
 use crate::text::{canon, is_boundary, is_stopword, tokenize};
 use clarifind_core::{Answer, Schema, TypeId, ValueId};
 
@@ -87,7 +87,7 @@ pub fn parse_answer(
             continue;
         }
         if NEGATORS.contains(&toks[i].as_str()) {
-            negating = true;
+            negating |= negates_what_follows(&toks, i, lexicon);
             i += 1;
             continue;
         }
@@ -232,6 +232,9 @@ mod tests {
             parse_answer(&s, &l, colour, "not red"),
             Err(AnswerError::OnlyRuledOut { .. })
         ));
+        // A negated verb negates no value.
+        let a = parse_answer(&s, &l, cleanliness, "I can't tell, maybe dirty").unwrap();
+        assert_eq!(names(&s, cleanliness, &a), vec!["dirty"]);
         // "not sure" is still not knowing.
         assert_eq!(
             parse_answer(&s, &l, colour, "not sure"),

@@ -39,11 +39,38 @@ pub const KIND_MODIFIERS: &[&str] = &["toy"];
 /// punctuation, "but", or the next relation marker once a word has been negated, is ruled
 /// out rather than used ("the cup that is not dirty", "a fork that isn't in the kitchen",
 /// "the mug, not the blue one"). Contractions come without their apostrophe, as the
-/// tokenizer writes them. "without" is a relation marker that negates the same way.
+/// tokenizer writes them. "without" is a relation marker that negates the same way. A
+/// negating word before a verb negates nothing (`negates_what_follows`).
 pub const NEGATORS: &[&str] = &[
     "not", "no", "never", "isnt", "arent", "wasnt", "werent", "dont", "doesnt", "didnt", "cannot",
     "cant", "nor", "neither",
 ];
+
+/// Words that may stand between a negating word and what it negates ("not the blue one",
+/// "not very dirty").
+const NEGATION_GAP: &[&str] = &[
+    "a", "an", "the", "my", "your", "his", "her", "its", "our", "their", "this", "that", "these",
+    "those", "any", "very", "really", "quite", "so", "too", "at", "all", "even", "be", "been",
+];
+
+/// Whether the negating word at `i` negates what follows: the next word past
+/// [`NEGATION_GAP`] is one the word lists read, or starts a relation marker ("isn't in
+/// the kitchen"). A verb there is what is negated, the person's doing and not the object:
+/// "I can't find my keys" asks for the keys, "I don't know where the remote is" for the
+/// remote.
+pub(crate) fn negates_what_follows(tokens: &[String], i: usize, lexicon: &Lexicon) -> bool {
+    let Some(next) = (i + 1..tokens.len()).find(|&j| !NEGATION_GAP.contains(&tokens[j].as_str()))
+    else {
+        return false;
+    };
+    !is_boundary(&tokens[next])
+        && (lexicon.lookup(&canon(&tokens[next])).is_some()
+            || marker_at(tokens, next).is_some()
+            || (next + 1 < tokens.len()
+                && lexicon
+                    .lookup(&canon(&format!("{} {}", tokens[next], tokens[next + 1])))
+                    .is_some()))
+}
 
 /// The [`Found::backoff`] of a value read as the only one of its type the description did
 /// not rule out: "not dirty" is clean.
@@ -794,7 +821,9 @@ impl Parser {
                 negating = false;
             }
             if NEGATORS.contains(&tokens[i].as_str()) {
-                (negating, negated_one) = (true, false);
+                if negates_what_follows(tokens, i, &self.lexicon) {
+                    (negating, negated_one) = (true, false);
+                }
                 i += 1;
                 continue;
             }
@@ -1748,6 +1777,23 @@ mod tests {
             .evidence("x");
         let kitchen = s.feature("room", "kitchen").unwrap();
         assert!(e.is_ruled_out(kitchen) && !e.features().any(|f| f == kitchen));
+        // A negated verb is the person's doing, not the object's: nothing is ruled out.
+        for text in [
+            "I can't find my keys",
+            "I don't know where the remote is",
+            "I don't see the red cup anywhere",
+            "the mug we never use",
+        ] {
+            let got = p.parse(text).unwrap();
+            assert!(got.ruled_out.is_empty(), "{text}: {:?}", got.ruled_out);
+            assert!(
+                got.features
+                    .iter()
+                    .any(|f| f.feature.type_id == s.type_id("class").unwrap()),
+                "{text}"
+            );
+        }
+        assert_eq!(parse("I can't find my keys"), vec!["class=key"]);
         // Without a negation nothing is ruled out.
         assert!(p
             .parse("the dirty cup in the kitchen")
