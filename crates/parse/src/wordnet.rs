@@ -366,7 +366,7 @@ pub struct DerivedEntry {
 }
 
 /// Maps WordNet nouns onto schema values: a word is taken when one of its two most frequent
-/// senses (for a class or a reference object, its two [`household_senses`]) is, or lies at
+/// senses (for a class or a reference object, its two `household_senses`) is, or lies at
 /// most three hypernym steps below, a sense of a schema value's name or synonym in the
 /// type's region, and no other value of that type is as close. Words the schema already
 /// knows are left out.
