@@ -114,8 +114,11 @@ class Client:
         max_questions: Optional[int] = None,
         policy: Optional[str] = None,
         seed: Optional[int] = None,
+        ruled_out: Optional[Dict[str, Union[str, Sequence[str]]]] = None,
     ) -> "Session":
-        """Starts a dialogue about the object the person described."""
+        """Starts a dialogue about the object the person described. ``ruled_out`` names
+        what the object is not besides what the description says (type -> value or
+        values: the rooms already searched)."""
         options = {
             k: v
             for k, v in (
@@ -123,6 +126,7 @@ class Client:
                 ("max_questions", max_questions),
                 ("policy", policy),
                 ("seed", seed),
+                ("ruled_out", _features(ruled_out) if ruled_out else None),
             )
             if v is not None
         }
@@ -131,13 +135,25 @@ class Client:
             body["options"] = options
         return Session(self, self._call("POST", "/v1/sessions", body))
 
-    def predict(self, features: Dict[str, Union[str, Sequence[str]]]) -> Result:
-        """Ranks rooms and locations for known features, without questions."""
-        body = {"features": {k: v if isinstance(v, str) else list(v) for k, v in features.items()}}
+    def predict(
+        self,
+        features: Dict[str, Union[str, Sequence[str]]],
+        ruled_out: Optional[Dict[str, Union[str, Sequence[str]]]] = None,
+    ) -> Result:
+        """Ranks rooms and locations for known features, without questions; values in
+        ``ruled_out`` (the rooms already searched) get no probability."""
+        body: Dict[str, Any] = {"features": _features(features)}
+        if ruled_out:
+            body["ruled_out"] = _features(ruled_out)
         return _result(self._call("POST", "/v1/predict", body)["done"])
 
     def health(self) -> Dict[str, Any]:
         return self._call("GET", "/healthz")
+
+
+def _features(features: Dict[str, Union[str, Sequence[str]]]) -> Dict[str, Any]:
+    """type -> a value name or a list of them, as the server reads it."""
+    return {k: v if isinstance(v, str) else list(v) for k, v in features.items()}
 
 
 @dataclass

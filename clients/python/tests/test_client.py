@@ -79,6 +79,12 @@ class AgainstTheServer(unittest.TestCase):
         self.assertNotEqual(s.result.room, "kitchen")
         self.assertEqual(dict(s.result.rooms)["kitchen"], 0.0)
         self.assertEqual(Session.start("the fork", base_url=self.url).ruled_out, [])
+        # The rooms a robot searched in vain, given by the caller.
+        s = Session.start("the fork", base_url=self.url, theta=0.0, ruled_out={"room": ["kitchen"]})
+        self.assertEqual(s.ruled_out[0]["backoff"], "given by the caller")
+        r = Client(self.url).predict({"class": "fork"}, ruled_out={"room": ("kitchen", "dining room")})
+        self.assertEqual(dict(r.rooms)["kitchen"], 0.0)
+        self.assertEqual(dict(r.rooms)["dining room"], 0.0)
 
     def test_predict_and_errors(self):
         c = Client(self.url)

@@ -1,7 +1,9 @@
 //! `clarifind ask`: one object, asked about at the terminal or scripted.
 
 use anyhow::{bail, Context, Result};
-use clarifind_core::{AnswerPrior, DialogueConfig, Policy, Prediction, Question, Schema, Step};
+use clarifind_core::{
+    AnswerPrior, DialogueConfig, Feature, Policy, Prediction, Question, Schema, Step, TypeId,
+};
 use clarifind_parse::Parser;
 use clarifind_session::{Session, SessionError, SessionOptions};
 use serde_json::json;
@@ -51,6 +53,11 @@ pub struct AskArgs {
     /// answer get "don't know".
     #[arg(long)]
     pub answers: Option<String>,
+    /// What the object is not, e.g. `room=kitchen,bathroom` (the rooms already searched):
+    /// those values get no probability and the rest is ranked. A part without `=` is
+    /// another value of the previous type.
+    #[arg(long)]
+    pub rule_out: Option<String>,
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
@@ -105,6 +112,55 @@ pub fn parse_scripted(schema: &Schema, text: &str) -> Result<HashMap<String, Str
     Ok(map)
 }
 
+/// `--rule-out`'s `type=value,...` as features; every name must be the schema's own.
+pub fn parse_ruled_out(schema: &Schema, text: &str) -> Result<Vec<Feature>> {
+    let mut out = Vec::new();
+    let mut last: Option<TypeId> = None;
+    for part in text.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+        let (t, value) = match part.split_once('=') {
+            Some((k, v)) => {
+                let k = k.trim().to_lowercase();
+                let Some(t) = schema.type_id(if k == "color" { "colour" } else { &k }) else {
+                    bail!(
+                        "--rule-out names unknown type '{k}'; types are: {}",
+                        schema
+                            .types()
+                            .iter()
+                            .map(|t| t.name.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    );
+                };
+                (t, v.trim())
+            }
+            None => match last {
+                Some(t) => (t, part),
+                None => bail!("--rule-out: '{part}' has no type (write type=value)"),
+            },
+        };
+        let Some(v) = schema.value_id(t, &value.to_lowercase()) else {
+            let ft = schema.feature_type(t);
+            let names: Vec<&str> = ft.values.iter().map(|v| v.name.as_str()).collect();
+            let expected = if names.len() <= 24 {
+                format!("one of: {}", names.join(", "))
+            } else {
+                format!(
+                    "any of its {} names (e.g. {})",
+                    names.len(),
+                    names[..6].join(", ")
+                )
+            };
+            bail!(
+                "--rule-out: '{value}' is not a {}; expected {expected}",
+                ft.name
+            );
+        };
+        out.push(Feature::new(t, v));
+        last = Some(t);
+    }
+    Ok(out)
+}
+
 pub fn run(args: AskArgs) -> Result<()> {
     let model = crate::models::load(args.model.as_deref())?;
     let schema = model.schema().clone();
@@ -132,6 +188,10 @@ pub fn run(args: AskArgs) -> Result<()> {
         Some(a) => Some(parse_scripted(&schema, a)?),
         None => None,
     };
+    let ruled_out = match &args.rule_out {
+        Some(r) => parse_ruled_out(&schema, r)?,
+        None => Vec::new(),
+    };
     let threshold = args.threshold.unwrap_or_else(|| model.default_threshold());
     let config = DialogueConfig {
         threshold,
@@ -155,7 +215,10 @@ pub fn run(args: AskArgs) -> Result<()> {
         model.clone(),
         parser,
         &args.description,
-        SessionOptions::new(config),
+        SessionOptions {
+            ruled_out,
+            ..SessionOptions::new(config)
+        },
     )?;
     let understood: Vec<String> = session
         .understood()

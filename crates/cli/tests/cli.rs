@@ -151,6 +151,40 @@ fn what_the_description_rules_out_is_said_and_kept_out() {
     assert_eq!(kitchen["probability"].as_f64(), Some(0.0));
 }
 
+/// `--rule-out` keeps what the caller knows the object is not (the rooms already
+/// searched) out of the ranking; a name the schema lacks is a clear error.
+#[test]
+fn rooms_already_searched_are_ruled_out() {
+    let o = bin()
+        .args(["ask", "the cup", "--json", "--max-questions", "0"])
+        .args(["--rule-out", "room=kitchen,dining room"])
+        .output()
+        .unwrap();
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains("Ruled out: room=kitchen, room=dining room"),
+        "{err}"
+    );
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["ruled_out"][0]["backoff"], "given by the caller", "{out}");
+    for r in v["prediction"]["room"]["ranked"].as_array().unwrap() {
+        if r["value"] == "kitchen" || r["value"] == "dining room" {
+            assert_eq!(r["probability"].as_f64(), Some(0.0), "{out}");
+        }
+    }
+    let o = bin()
+        .args(["ask", "the cup", "--rule-out", "room=attic"])
+        .output()
+        .unwrap();
+    let (_, err) = text(&o);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("'attic' is not a room; expected one of: bedroom"),
+        "{err}"
+    );
+}
+
 #[test]
 fn dont_know_is_accepted() {
     let m = fixture_model("dontknow");

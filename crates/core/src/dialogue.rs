@@ -270,10 +270,13 @@ impl Dialogue {
         if !(0.0..=1.0).contains(&config.threshold) {
             return Err(DialogueError::BadThreshold(config.threshold));
         }
-        for item in &evidence.items {
+        for f in evidence
+            .features()
+            .chain(evidence.ruled_out.iter().copied())
+        {
             model
                 .schema()
-                .check(item.feature)
+                .check(f)
                 .map_err(DialogueError::BadEvidence)?;
         }
         let rng = PolicyRng::seeded(config.seed);
@@ -518,8 +521,12 @@ fn check_state(schema: &Schema, state: &DialogueState) -> Result<(), DialogueErr
     if !(0.0..=1.0).contains(&state.config.threshold) {
         return Err(DialogueError::BadThreshold(state.config.threshold));
     }
-    for item in &state.evidence.items {
-        schema.check(item.feature).map_err(bad)?;
+    for f in state
+        .evidence
+        .features()
+        .chain(state.evidence.ruled_out.iter().copied())
+    {
+        schema.check(f).map_err(bad)?;
     }
     for &t in &state.asked {
         schema.check_type(t).map_err(bad)?;

@@ -488,6 +488,7 @@ pub fn run_expression(
             StatedPlaces::Drop
         },
         lenient: true,
+        ruled_out: Vec::new(),
     };
     let (mut session, mut step) = Session::start(
         Arc::clone(model),

@@ -245,6 +245,10 @@ pub struct Options {
     pub policy: Option<PolicyName>,
     /// Seed of the random policy.
     pub seed: Option<u64>,
+    /// Type name -> the values the object is not (a value name or a list), besides what
+    /// the description rules out: the rooms a robot has already searched, say.
+    #[serde(default)]
+    pub ruled_out: serde_json::Map<String, serde_json::Value>,
 }
 
 #[derive(Debug, Clone, Copy, Deserialize)]
@@ -267,6 +271,10 @@ pub struct AnswerRequest {
 pub struct PredictRequest {
     /// Type name -> value name, or a list of values for a multi-valued type.
     pub features: serde_json::Map<String, serde_json::Value>,
+    /// Type name -> the values the object is not, in the same form: the rooms a robot has
+    /// searched in vain, to rank the rest.
+    #[serde(default)]
+    pub ruled_out: serde_json::Map<String, serde_json::Value>,
 }
 
 /// The question as a robot says it, or the result.
@@ -427,11 +435,12 @@ async fn create_session(
         unknown_counts: false,
         seed: o.seed.unwrap_or(0),
     };
+    let mut options = SessionOptions::new(config);
+    options.ruled_out = features_of(state.model.as_ref(), "options.ruled_out", &o.ruled_out)?;
     let (model, parser) = (state.model.clone(), state.parser.clone());
     let description = req.description;
     let (session, step) = blocking(move || {
-        Session::start(model, parser, &description, SessionOptions::new(config))
-            .map_err(session_error)
+        Session::start(model, parser, &description, options).map_err(session_error)
     })
     .await?;
     let id = uuid::Uuid::new_v4().to_string();
@@ -543,13 +552,30 @@ async fn delete_session(
 fn evidence_of(
     model: &dyn KnowledgeModel,
     features: &serde_json::Map<String, serde_json::Value>,
+    ruled_out: &serde_json::Map<String, serde_json::Value>,
 ) -> Result<Evidence, ApiError> {
-    let s = model.schema();
     let mut e = Evidence::new();
+    for f in features_of(model, "features", features)? {
+        e.push(f, clarifind_core::Origin::Description);
+    }
+    for f in features_of(model, "ruled_out", ruled_out)? {
+        e.rule_out(f);
+    }
+    Ok(e)
+}
+
+/// The (type, value) pairs of a request's `field` (type name -> value name or list).
+fn features_of(
+    model: &dyn KnowledgeModel,
+    field: &str,
+    features: &serde_json::Map<String, serde_json::Value>,
+) -> Result<Vec<Feature>, ApiError> {
+    let s = model.schema();
+    let mut out = Vec::new();
     for (type_name, value) in features {
         let Some(t) = s.type_id(type_name) else {
             return Err(ApiError::Unprocessable {
-                message: format!("features.{type_name}: no such feature type"),
+                message: format!("{field}.{type_name}: no such feature type"),
                 accepted: Some(s.types().iter().map(|t| t.name.clone()).collect()),
             });
         };
@@ -574,7 +600,7 @@ fn evidence_of(
         for name in names {
             let Some(v) = s.value_id(t, name) else {
                 return Err(ApiError::Unprocessable {
-                    message: format!("features.{type_name}: '{name}' is not a {type_name}"),
+                    message: format!("{field}.{type_name}: '{name}' is not a {type_name}"),
                     accepted: Some(
                         s.feature_type(t)
                             .values
@@ -584,10 +610,10 @@ fn evidence_of(
                     ),
                 });
             };
-            e.push(Feature::new(t, v), clarifind_core::Origin::Description);
+            out.push(Feature::new(t, v));
         }
     }
-    Ok(e)
+    Ok(out)
 }
 
 async fn predict(
@@ -596,7 +622,15 @@ async fn predict(
 ) -> Result<Json<serde_json::Value>, ApiError> {
     let req: PredictRequest = parse_body(&body)?;
     let model = state.model.clone();
-    let evidence = evidence_of(model.as_ref(), &req.features)?;
+    let evidence = evidence_of(model.as_ref(), &req.features, &req.ruled_out)?;
+    let ruled_out: Vec<String> = evidence
+        .ruled_out
+        .iter()
+        .map(|&f| {
+            let s = model.schema();
+            format!("{}={}", s.type_name(f.type_id), s.value_name(f))
+        })
+        .collect();
     let config = DialogueConfig {
         policy: Policy::None,
         ..DialogueConfig::paper(model.default_threshold())
@@ -614,6 +648,9 @@ async fn predict(
     };
     let mut out = serde_json::to_value(done(p)).map_err(|e| ApiError::Internal(e.to_string()))?;
     out["evidence"] = json!(p.evidence);
+    if !ruled_out.is_empty() {
+        out["ruled_out"] = json!(ruled_out);
+    }
     Ok(Json(out))
 }
 

@@ -121,6 +121,43 @@ async fn what_the_description_rules_out_is_kept_out() {
     assert_eq!(state["ruled_out"], body["ruled_out"]);
     let plain = create(&c, b, r#"{"description": "the fork"}"#).await;
     assert!(plain.get("ruled_out").is_none(), "{plain}");
+
+    // A robot that searched a room in vain rules it out, in a session or a ranking.
+    let body = create(
+        &c,
+        b,
+        r#"{"description": "the fork", "options": {"theta": 0.0, "ruled_out": {"room": ["kitchen", "dining room"]}}}"#,
+    )
+    .await;
+    assert_eq!(body["ruled_out"][1]["value"], "dining room", "{body}");
+    assert_eq!(
+        body["ruled_out"][1]["backoff"], "given by the caller",
+        "{body}"
+    );
+    let (status, ranked) = post(
+        &c,
+        &format!("{b}/v1/predict"),
+        r#"{"features": {"class": "fork"}, "ruled_out": {"room": "kitchen"}}"#,
+    )
+    .await;
+    assert_eq!(status, 200, "{ranked}");
+    assert_eq!(ranked["ruled_out"], serde_json::json!(["room=kitchen"]));
+    let rooms = ranked["done"]["rooms"].as_array().unwrap();
+    assert_ne!(rooms[0][0], "kitchen", "{ranked}");
+    let (status, err) = post(
+        &c,
+        &format!("{b}/v1/predict"),
+        r#"{"features": {"class": "fork"}, "ruled_out": {"room": "attic"}}"#,
+    )
+    .await;
+    assert_eq!(status, 422, "{err}");
+    assert!(
+        err["error"]
+            .as_str()
+            .unwrap()
+            .contains("ruled_out.room: 'attic' is not a room"),
+        "{err}"
+    );
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

@@ -38,7 +38,15 @@ pub struct SessionOptions {
     /// rephrasing.
     #[serde(default)]
     pub lenient: bool,
+    /// What the caller knows the object is not, besides what the description says: the
+    /// rooms a robot has already searched, say. Ruled out as a negation in the
+    /// description is ("not in the kitchen").
+    #[serde(default)]
+    pub ruled_out: Vec<Feature>,
 }
+
+/// The [`Understood::backoff`] of what the caller, not the description, ruled out.
+pub const GIVEN_BY_CALLER: &str = "given by the caller";
 
 impl SessionOptions {
     pub fn new(dialogue: DialogueConfig) -> Self {
@@ -46,6 +54,7 @@ impl SessionOptions {
             dialogue,
             stated_places: StatedPlaces::Use,
             lenient: false,
+            ruled_out: Vec::new(),
         }
     }
 }
@@ -186,7 +195,23 @@ impl Session {
         }
         let threshold = options.dialogue.threshold;
         let understood = understood(&parsed.features, &parser);
-        let ruled_out = understood_of(&parsed.ruled_out, &parser, &evidence);
+        let mut ruled_out = understood_of(&parsed.ruled_out, &parser, &evidence);
+        // Dialogue::start checks every id, the ruled-out ones too, before any is used.
+        for &f in &options.ruled_out {
+            if schema.check(f).is_err() {
+                evidence.rule_out(f);
+            } else if !evidence.is_ruled_out(f) {
+                evidence.rule_out(f);
+                let value = schema.value_name(f).to_string();
+                ruled_out.push(Understood {
+                    type_name: schema.type_name(f.type_id).to_string(),
+                    text: value.clone(),
+                    value,
+                    corrected: false,
+                    backoff: Some(GIVEN_BY_CALLER.to_string()),
+                });
+            }
+        }
         let (dialogue, step) = Dialogue::start(Arc::clone(&model), evidence, options.dialogue)?;
         let mut session = Self {
             description: text.to_string(),
