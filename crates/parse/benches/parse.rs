@@ -70,6 +70,12 @@ fn parsing(c: &mut Criterion) {
     g.bench_function("split_spelling", |b| {
         b.iter(|| parser.parse(black_box("the hairspray next to the sink")))
     });
+    g.bench_function("class_head_compound_kin", |b| {
+        b.iter(|| parser.parse(black_box("the hand cream next to the sink")))
+    });
+    g.bench_function("negation", |b| {
+        b.iter(|| parser.parse(black_box("the cup that is not dirty next to the sink")))
+    });
     g.finish();
 }
 
