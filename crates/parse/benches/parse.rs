@@ -5,7 +5,9 @@
 //! parsing a description that needs the kin back-off ("a dirty mop next to the sink") or
 //! reads a compound's modifier ("the shower gel next to the sink", and in a compound the
 //! schema lists as a synonym, "the toilet brush next to the sink") or a WordNet compound
-//! by its kin ("the nail polish next to the sink") against one every list reads alike
+//! by its kin ("the nail polish next to the sink", and one whose head names a class of
+//! another kind, "the hand cream next to the sink"), or a negation ("the cup that is not
+//! dirty next to the sink") against one every list reads alike
 //! ("the silver fork next to the sink"); the kin, not-objects and artifacts
 //! lists are also read on their own.
 //! `cargo bench -p clarifind-parse`.
