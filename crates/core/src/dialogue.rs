@@ -108,7 +108,7 @@ pub struct Question {
     pub confidence: f64,
     /// Expected information gain of this question, when the policy computed one.
     pub gain: Option<f64>,
-    /// The values an answer can take.
+    /// The values an answer can take, less those the evidence rules out.
     pub values: Vec<String>,
 }
 
@@ -459,7 +459,16 @@ impl Dialogue {
                         stage: self.stage(),
                         confidence,
                         gain: choice.gain,
-                        values: ft.values.iter().map(|v| v.name.clone()).collect(),
+                        // What the person ruled out is no choice to offer them.
+                        values: ft
+                            .values
+                            .iter()
+                            .enumerate()
+                            .filter(|(v, _)| {
+                                !evidence.is_ruled_out(Feature::new(choice.type_id, ValueId(*v)))
+                            })
+                            .map(|(_, v)| v.name.clone())
+                            .collect(),
                     };
                     self.state.open = Some(OpenQuestion {
                         question: q.clone(),

@@ -726,3 +726,19 @@ fn a_ruled_out_value_is_no_answer_to_weigh() {
     e.rule_out(s.feature("colour", "red").unwrap());
     assert!((gain(&e) - ln2).abs() < 1e-12);
 }
+
+/// A question offers no value the person ruled out: with red ruled out, "What colour is
+/// it?" offers blue alone.
+#[test]
+fn a_question_offers_no_ruled_out_value() {
+    let m = toy(colour_decides);
+    let s = m.schema().clone();
+    let mut e = Evidence::from_features([s.feature("class", "cup").unwrap()]);
+    e.rule_out(s.feature("colour", "red").unwrap());
+    let (_, step) = start(m, e, DialogueConfig::paper(0.65));
+    let Step::Ask(q) = step else {
+        panic!("the rooms are even: a question")
+    };
+    assert_eq!(q.type_name, "colour");
+    assert_eq!(q.values, vec!["blue".to_string()]);
+}
