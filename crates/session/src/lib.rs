@@ -39,8 +39,8 @@ pub struct SessionOptions {
     #[serde(default)]
     pub lenient: bool,
     /// What the caller knows the object is not, besides what the description says: the
-    /// rooms a robot has already searched, say. Ruled out as a negation in the
-    /// description is ("not in the kitchen").
+    /// rooms a robot has already searched, say. They are ruled out the way a negation in
+    /// the description is ("not in the kitchen"), with no value read for what is left.
     #[serde(default)]
     pub ruled_out: Vec<Feature>,
 }
@@ -99,8 +99,8 @@ pub struct SessionState {
     pub not_understood: Vec<String>,
     /// Words recognised but not used, and why.
     pub not_used: Vec<String>,
-    /// What the description says the object is not ("not in the kitchen"): ruled out of
-    /// the predictions, not used as evidence.
+    /// What the description ("not in the kitchen") or the caller says the object is not:
+    /// ruled out of the predictions, not used as evidence.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub ruled_out: Vec<Understood>,
     /// Not flattened into the state: the random policy's generator position is a u128,
@@ -383,9 +383,9 @@ impl Session {
     pub fn not_used(&self) -> &[String] {
         &self.not_used
     }
-    /// What the description ruled out and the dialogue kept out of its predictions (a
-    /// ruled-out room or location the paper protocol drops with the stated ones is not
-    /// listed).
+    /// What the description or the caller ruled out and the dialogue keeps out of its
+    /// predictions (a room or location the description rules out and the paper protocol
+    /// drops with the stated ones is not listed).
     pub fn ruled_out(&self) -> &[Understood] {
         &self.ruled_out
     }
