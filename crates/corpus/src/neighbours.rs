@@ -19,6 +19,12 @@ pub const FILE: &str = "neighbours.tsv";
 /// neighbours that no instance places in a room.
 pub const LISTED: usize = 30;
 
+/// The words whose vectors place a class name: GloVe's 100,000 most frequent, with which
+/// the neighbour instances' count and weight were chosen (docs/corpus-sources.md). The
+/// parser's back-off reads rarer words ([`clarifind_parse::vectors::MAX_RANK`]); the
+/// neighbour list keeps the limit it was measured with.
+pub const RANKED: usize = 100_000;
+
 const SHIPPED: &str = include_str!("../../../data/mappings/neighbours.tsv");
 
 /// Class -> its nearest classes and their cosine similarity, nearest first.
@@ -82,8 +88,9 @@ impl Neighbours {
     }
 
     /// The [`LISTED`] nearest other classes of every class of `schema` whose name has a
-    /// vector (the mean of its words' vectors, [`WordVectors::phrase`]), by cosine; ties by
-    /// name. Only positive cosines are kept.
+    /// vector (the mean of its words' vectors among the [`RANKED`] most frequent,
+    /// [`WordVectors::phrase_within`]), by cosine; ties by name. Only positive cosines are
+    /// kept.
     pub fn derive(vectors: &WordVectors, schema: &Schema) -> Self {
         let Some(class) = schema.type_id("class") else {
             return Self::default();
@@ -92,7 +99,11 @@ impl Neighbours {
             .feature_type(class)
             .values
             .iter()
-            .filter_map(|v| vectors.phrase(&v.name).map(|x| (v.name.as_str(), x)))
+            .filter_map(|v| {
+                vectors
+                    .phrase_within(&v.name, RANKED)
+                    .map(|x| (v.name.as_str(), x))
+            })
             .collect();
         let mut of = BTreeMap::new();
         for (name, x) in &named {

@@ -10,10 +10,13 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 /// GloVe's rows are in order of corpus frequency; the vectors of rarer words than this are
-/// too noisy to place a word by ("thingamajig", rank 369,016, lies 0.71 from mousepad),
-/// so such words are left unread. Brand names a household robot hears are far more
-/// frequent (ipad 22,596; clorox 66,653; vaseline 89,979).
-pub const MAX_RANK: usize = 100_000;
+/// too noisy to place a word by ("thingamajig", rank 369,016, lies 0.71 from mousepad,
+/// and 0.50 from its nearest class), so such words are left unread. Brand names a
+/// household robot hears are more frequent (ipad 22,596; clorox 66,653; vaseline 89,979),
+/// and so are the household words WordNet lacks that the probe lists name (earbuds
+/// 129,578, 0.80 from headphones; sanitizer 109,467, 0.76 from the dispenser). Until the
+/// 2026-12-20 evening build the limit was 100,000, which left those two unread.
+pub const MAX_RANK: usize = 150_000;
 
 /// Below this cosine similarity a word is left unread rather than guessed. In GloVe's
 /// 50-d space brand names sit 0.75 to 0.85 from their kind ("ipad" -> tablet 0.78,
@@ -122,10 +125,15 @@ impl WordVectors {
     /// The unit vector of a phrase: the mean of its known words' vectors (words ranked
     /// below [`MAX_RANK`] count as unknown).
     pub fn phrase(&self, phrase: &str) -> Option<Vec<f32>> {
+        self.phrase_within(phrase, MAX_RANK)
+    }
+
+    /// [`WordVectors::phrase`] with words ranked below `max_rank` counting as unknown.
+    pub fn phrase_within(&self, phrase: &str, max_rank: usize) -> Option<Vec<f32>> {
         let mut acc = vec![0f32; self.dim];
         let mut n = 0;
         for w in phrase.split_whitespace() {
-            if let Some(&i) = self.index.get(&w.to_lowercase()).filter(|&&i| i < MAX_RANK) {
+            if let Some(&i) = self.index.get(&w.to_lowercase()).filter(|&&i| i < max_rank) {
                 for (a, x) in acc
                     .iter_mut()
                     .zip(&self.data[i * self.dim..(i + 1) * self.dim])

@@ -17,10 +17,12 @@ fn brand_names_back_off_to_their_kind() {
     let s = Schema::default_schema();
     let p = Parser::new(&s).with_vectors(WordVectors::load(&dir).unwrap());
     // Words in no source and no WordNet entry, read as the kind they name.
+    // Rarer household words too, below the 150,000th (earbuds 129,578).
     for (word, class) in [
         ("ipad", "tablet"),
         ("vaseline", "lotion"),
         ("clorox", "detergent"),
+        ("earbuds", "headphones"),
     ] {
         let got = p.parse(&format!("the {word}")).unwrap();
         let f = &got.features[0];
