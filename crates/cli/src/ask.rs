@@ -69,6 +69,28 @@ pub struct AskArgs {
     pub seed: u64,
 }
 
+/// The type a `--answers` or `--rule-out` part names ("color" is the colour).
+fn type_named(schema: &Schema, flag: &str, name: &str) -> Result<TypeId> {
+    let k = name.trim().to_lowercase();
+    let k = if k == "color" {
+        "colour".to_string()
+    } else {
+        k
+    };
+    match schema.type_id(&k) {
+        Some(t) => Ok(t),
+        None => bail!(
+            "{flag} names unknown type '{k}'; types are: {}",
+            schema
+                .types()
+                .iter()
+                .map(|t| t.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    }
+}
+
 /// Splits `type=value,...` into a map of type name -> answer text.
 pub fn parse_scripted(schema: &Schema, text: &str) -> Result<HashMap<String, String>> {
     let mut map: HashMap<String, String> = HashMap::new();
@@ -76,23 +98,8 @@ pub fn parse_scripted(schema: &Schema, text: &str) -> Result<HashMap<String, Str
     for part in text.split(',').map(str::trim).filter(|p| !p.is_empty()) {
         match part.split_once('=') {
             Some((k, v)) => {
-                let k = k.trim().to_lowercase();
-                let k = if k == "color" {
-                    "colour".to_string()
-                } else {
-                    k
-                };
-                let Some(t) = schema.type_id(&k) else {
-                    bail!(
-                        "--answers names unknown type '{k}'; types are: {}",
-                        schema
-                            .types()
-                            .iter()
-                            .map(|t| t.name.as_str())
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    );
-                };
+                let t = type_named(schema, "--answers", k)?;
+                let k = schema.type_name(t).to_string();
                 if !schema.feature_type(t).queryable {
                     bail!("--answers: '{k}' is predicted, never asked");
                 }
@@ -118,21 +125,7 @@ pub fn parse_ruled_out(schema: &Schema, text: &str) -> Result<Vec<Feature>> {
     let mut last: Option<TypeId> = None;
     for part in text.split(',').map(str::trim).filter(|p| !p.is_empty()) {
         let (t, value) = match part.split_once('=') {
-            Some((k, v)) => {
-                let k = k.trim().to_lowercase();
-                let Some(t) = schema.type_id(if k == "color" { "colour" } else { &k }) else {
-                    bail!(
-                        "--rule-out names unknown type '{k}'; types are: {}",
-                        schema
-                            .types()
-                            .iter()
-                            .map(|t| t.name.as_str())
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    );
-                };
-                (t, v.trim())
-            }
+            Some((k, v)) => (type_named(schema, "--rule-out", k)?, v.trim()),
             None => match last {
                 Some(t) => (t, part),
                 None => bail!("--rule-out: '{part}' has no type (write type=value)"),
