@@ -36,8 +36,8 @@ use serde::Serialize;
 pub const KIND_MODIFIERS: &[&str] = &["toy"];
 
 /// Words that say what the object is not: every word read after one, up to the next
-/// punctuation, "but", or the next relation marker once a word has been negated, is ruled
-/// out rather than used ("the cup that is not dirty", "a fork that isn't in the kitchen",
+/// punctuation, "but", or the next "and" or relation marker once a word has been negated
+/// ("or" carries it on), is ruled out rather than used ("the cup that is not dirty", "a fork that isn't in the kitchen",
 /// "the mug, not the blue one"). Contractions come without their apostrophe, as the
 /// tokenizer writes them. "without" is a relation marker that negates the same way. A
 /// negating word before a verb negates nothing (`negates_what_follows`).
@@ -817,7 +817,9 @@ impl Parser {
         let (mut negating, mut negated_one) = (false, false);
         let mut i = 0;
         while i < tokens.len() {
-            if tokens[i] == "but" {
+            // "but" ends a negation, and so does "and" once a word has been negated ("not
+            // dirty and the saucer"); "or" does not ("not red or blue": neither).
+            if tokens[i] == "but" || (tokens[i] == "and" && negated_one) {
                 negating = false;
             }
             if NEGATORS.contains(&tokens[i].as_str()) {
@@ -858,7 +860,9 @@ impl Parser {
                 )
             });
             if let Some((len, kind)) = marker_at(tokens, i).or(another) {
-                if negated_one {
+                // "not in the kitchen or the dining room": neither; an "and" or another
+                // marker after a negated word ends the negation.
+                if negated_one && tokens[i] != "or" {
                     negating = false;
                 }
                 if tokens[i] == "without" {
@@ -1763,6 +1767,23 @@ mod tests {
         assert_eq!(
             parse("the cup that is not dirty on the counter"),
             vec!["class=cup", "cleanliness=clean", "location=counter"]
+        );
+        // "or" carries it on ("neither"), "and" does not.
+        assert_eq!(
+            ruled_out("a fork that isn't in the kitchen or the dining room"),
+            vec!["room=dining room", "room=kitchen"]
+        );
+        assert_eq!(
+            ruled_out("the mug that is not red or blue"),
+            vec!["colour=blue", "colour=red"]
+        );
+        assert_eq!(
+            ruled_out("the cup that is not dirty and the saucer"),
+            vec!["cleanliness=dirty"]
+        );
+        assert_eq!(
+            ruled_out("the mug that is not red and is on the shelf"),
+            vec!["colour=red"]
         );
         // A negated name is not the object's.
         assert_eq!(parse("not the mug, the glass"), vec!["class=wine glass"]);
