@@ -134,18 +134,10 @@ pub fn parse_ruled_out(schema: &Schema, text: &str) -> Result<Vec<Feature>> {
         let Some(v) = schema.value_id(t, &value.to_lowercase()) else {
             let ft = schema.feature_type(t);
             let names: Vec<&str> = ft.values.iter().map(|v| v.name.as_str()).collect();
-            let expected = if names.len() <= 24 {
-                format!("one of: {}", names.join(", "))
-            } else {
-                format!(
-                    "any of its {} names (e.g. {})",
-                    names.len(),
-                    names[..6].join(", ")
-                )
-            };
             bail!(
-                "--rule-out: '{value}' is not a {}; expected {expected}",
-                ft.name
+                "--rule-out: '{value}' is not a {}; expected {}",
+                ft.name,
+                clarifind_parse::expected_values(&names)
             );
         };
         out.push(Feature::new(t, v));

@@ -157,8 +157,15 @@ impl Evidence {
 
     /// `type=value` pairs for people to read.
     pub fn describe(&self, schema: &Schema) -> Vec<String> {
-        self.features()
-            .map(|f| format!("{}={}", schema.type_name(f.type_id), schema.value_name(f)))
-            .collect()
+        self.features().map(|f| label(schema, f)).collect()
     }
+
+    /// The ruled-out values as `type=value`, as [`Evidence::describe`] writes the pairs.
+    pub fn describe_ruled_out(&self, schema: &Schema) -> Vec<String> {
+        self.ruled_out.iter().map(|&f| label(schema, f)).collect()
+    }
+}
+
+fn label(schema: &Schema, f: Feature) -> String {
+    format!("{}={}", schema.type_name(f.type_id), schema.value_name(f))
 }

@@ -1,7 +1,7 @@
 //! Free-text answers to a clarifying question, mapped onto the asked type's values.
 
 use crate::lexicon::Lexicon;
-use crate::parser::{negates_what_follows, NEGATORS};
+use crate::parser::Negation;
 use crate::text::{canon, is_boundary, is_stopword, tokenize};
 use clarifind_core::{Answer, Schema, TypeId, ValueId};
 
@@ -74,24 +74,18 @@ pub fn parse_answer(
         return Ok(Answer::Unknown);
     }
     let toks: Vec<String> = tokenize(&trimmed).into_iter().map(|w| canon(&w)).collect();
-    // Values after a negating word, up to punctuation or "but", are what it is not ("not
-    // dirty", "it isn't red, it's blue"), as in a description.
+    // Values after a negating word are what it is not ("not dirty", "it isn't red, it's
+    // blue"), read as in a description ([`Negation`]).
     let mut values: Vec<ValueId> = Vec::new();
     let mut ruled_out: Vec<ValueId> = Vec::new();
-    let mut negating = false;
+    let mut negation = Negation::default();
     let mut i = 0;
     while i < toks.len() {
-        if is_boundary(&toks[i]) || toks[i] == "but" {
-            negating = false;
+        if negation.at(&toks, i, lexicon) || is_boundary(&toks[i]) {
             i += 1;
             continue;
         }
-        if NEGATORS.contains(&toks[i].as_str()) {
-            negating |= negates_what_follows(&toks, i, lexicon);
-            i += 1;
-            continue;
-        }
-        let found = if negating {
+        let found = if negation.is_on() {
             &mut ruled_out
         } else {
             &mut values
@@ -104,6 +98,7 @@ pub fn parse_answer(
             }
             let vs = lexicon.of_type(&span.join(" "), t);
             if !vs.is_empty() {
+                negation.read_one();
                 for v in vs {
                     if !found.contains(&v) {
                         found.push(v);
@@ -115,6 +110,9 @@ pub fn parse_answer(
         }
         if matched == 0 && !is_stopword(&toks[i]) {
             if let Some((_, fs)) = lexicon.correct(&toks[i]) {
+                if fs.iter().any(|f| f.type_id == t) {
+                    negation.read_one();
+                }
                 for f in fs.iter().filter(|f| f.type_id == t) {
                     if !found.contains(&f.value) {
                         found.push(f.value);
@@ -139,7 +137,7 @@ pub fn parse_answer(
         return Err(AnswerError::OnlyRuledOut {
             text: text.trim().to_string(),
             type_name: ft.name.clone(),
-            expected: expected(&names),
+            expected: expected_values(&names),
         });
     }
     if values.is_empty() {
@@ -147,7 +145,7 @@ pub fn parse_answer(
         return Err(AnswerError::NoValue {
             text: text.trim().to_string(),
             type_name: ft.name.clone(),
-            expected: expected(&names),
+            expected: expected_values(&names),
         });
     }
     Ok(Answer::Values(values))
@@ -156,7 +154,7 @@ pub fn parse_answer(
 /// The values an answer may name, for an error: a type with hundreds of values (class,
 /// reference object) is named by count and a few examples, as the whole list would bury
 /// the prompt.
-fn expected(names: &[&str]) -> String {
+pub fn expected_values(names: &[&str]) -> String {
     if names.len() <= LISTED_VALUES {
         format!("one of: {}", names.join(", "))
     } else {
@@ -222,6 +220,9 @@ mod tests {
         let a = parse_answer(&s, &l, colour, "it isn't red, it's blue").unwrap();
         assert_eq!(names(&s, colour, &a), vec!["blue"]);
         let a = parse_answer(&s, &l, colour, "not red but blue").unwrap();
+        assert_eq!(names(&s, colour, &a), vec!["blue"]);
+        // As in a description, "and" after a negated value ends the negation.
+        let a = parse_answer(&s, &l, colour, "not red and blue").unwrap();
         assert_eq!(names(&s, colour, &a), vec!["blue"]);
         let err = parse_answer(&s, &l, fullness, "not empty").unwrap_err();
         assert_eq!(

@@ -7,7 +7,7 @@ pub mod text;
 pub mod vectors;
 pub mod wordnet;
 
-pub use answer::{parse_answer, AnswerError};
+pub use answer::{expected_values, parse_answer, AnswerError};
 pub use lexicon::{Lexicon, LexiconSources};
 pub use parser::{
     Found, ParseError, Parsed, Parser, COMPOUND_MODIFIER, KIND_MODIFIERS, NEGATORS, NOT_RULED_OUT,

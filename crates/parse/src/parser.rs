@@ -37,10 +37,11 @@ pub const KIND_MODIFIERS: &[&str] = &["toy"];
 
 /// Words that say what the object is not: every word read after one, up to the next
 /// punctuation, "but", or the next "and" or relation marker once a word has been negated
-/// ("or" carries it on), is ruled out rather than used ("the cup that is not dirty", "a fork that isn't in the kitchen",
-/// "the mug, not the blue one"). Contractions come without their apostrophe, as the
-/// tokenizer writes them. "without" is a relation marker that negates the same way. A
-/// negating word before a verb negates nothing (`negates_what_follows`).
+/// ("or" carries it on), is ruled out rather than used ("the cup that is not dirty", "a
+/// fork that isn't in the kitchen", "the mug, not the blue one"). Contractions come
+/// without their apostrophe, as the tokenizer writes them. "without" is a relation marker
+/// that negates the same way. A negating word before a verb negates nothing
+/// (`negates_what_follows`). Descriptions and answers read negations alike ([`Negation`]).
 pub const NEGATORS: &[&str] = &[
     "not", "no", "never", "isnt", "arent", "wasnt", "werent", "dont", "doesnt", "didnt", "cannot",
     "cant", "nor", "neither",
@@ -58,7 +59,7 @@ const NEGATION_GAP: &[&str] = &[
 /// the kitchen"). A verb there is what is negated, the person's doing and not the object:
 /// "I can't find my keys" asks for the keys, "I don't know where the remote is" for the
 /// remote.
-pub(crate) fn negates_what_follows(tokens: &[String], i: usize, lexicon: &Lexicon) -> bool {
+fn negates_what_follows(tokens: &[String], i: usize, lexicon: &Lexicon) -> bool {
     let Some(next) = (i + 1..tokens.len()).find(|&j| !NEGATION_GAP.contains(&tokens[j].as_str()))
     else {
         return false;
@@ -68,8 +69,66 @@ pub(crate) fn negates_what_follows(tokens: &[String], i: usize, lexicon: &Lexico
             || marker_at(tokens, next).is_some()
             || (next + 1 < tokens.len()
                 && lexicon
-                    .lookup(&canon(&format!("{} {}", tokens[next], tokens[next + 1])))
+                    .lookup(&format!(
+                        "{} {}",
+                        canon(&tokens[next]),
+                        canon(&tokens[next + 1])
+                    ))
                     .is_some()))
+}
+
+/// Where a reading of tokens stands with negation: whether the words read now are said of
+/// what the object is not, and whether one has been since the negating word.
+#[derive(Debug, Default)]
+pub(crate) struct Negation {
+    on: bool,
+    negated_one: bool,
+}
+
+impl Negation {
+    /// Takes token `i` into account before it is read; true when it is a negating word,
+    /// which is then read as nothing else.
+    pub(crate) fn at(&mut self, tokens: &[String], i: usize, lexicon: &Lexicon) -> bool {
+        let t = tokens[i].as_str();
+        if is_boundary(t) || t == "but" || (t == "and" && self.negated_one) {
+            self.on = false;
+        }
+        if !NEGATORS.contains(&t) {
+            return false;
+        }
+        if negates_what_follows(tokens, i, lexicon) {
+            *self = Self {
+                on: true,
+                negated_one: false,
+            };
+        }
+        true
+    }
+
+    /// At a relation marker: one after a negated word ends the negation, unless it is
+    /// "or" ("not in the kitchen or the dining room": neither); "without" starts one.
+    fn at_marker(&mut self, word: &str) {
+        if self.negated_one && word != "or" {
+            self.on = false;
+        }
+        if word == "without" {
+            *self = Self {
+                on: true,
+                negated_one: false,
+            };
+        }
+    }
+
+    /// Whether the words read now are negated.
+    pub(crate) fn is_on(&self) -> bool {
+        self.on
+    }
+
+    /// Whether a word read now is negated (and, if so, that one has been).
+    pub(crate) fn read_one(&mut self) -> bool {
+        self.negated_one |= self.on;
+        self.on
+    }
 }
 
 /// The [`Found::backoff`] of a value read as the only one of its type the description did
@@ -812,25 +871,14 @@ impl Parser {
                 }
             }
         };
-        // Whether the words read now are said of what the object is not, and whether one
-        // has been since the negating word (then the next relation marker ends it).
-        let (mut negating, mut negated_one) = (false, false);
+        let mut negation = Negation::default();
         let mut i = 0;
         while i < tokens.len() {
-            // "but" ends a negation, and so does "and" once a word has been negated ("not
-            // dirty and the saucer"); "or" does not ("not red or blue": neither).
-            if tokens[i] == "but" || (tokens[i] == "and" && negated_one) {
-                negating = false;
-            }
-            if NEGATORS.contains(&tokens[i].as_str()) {
-                if negates_what_follows(tokens, i, &self.lexicon) {
-                    (negating, negated_one) = (true, false);
-                }
+            if negation.at(tokens, i, &self.lexicon) {
                 i += 1;
                 continue;
             }
             if is_boundary(&tokens[i]) {
-                negating = false;
                 close(&mut segments, &mut pending, content_words);
                 content_words = 0;
                 segments.push(Segment {
@@ -860,14 +908,7 @@ impl Parser {
                 )
             });
             if let Some((len, kind)) = marker_at(tokens, i).or(another) {
-                // "not in the kitchen or the dining room": neither; an "and" or another
-                // marker after a negated word ends the negation.
-                if negated_one && tokens[i] != "or" {
-                    negating = false;
-                }
-                if tokens[i] == "without" {
-                    (negating, negated_one) = (true, false);
-                }
+                negation.at_marker(&tokens[i]);
                 close(&mut segments, &mut pending, content_words);
                 content_words = 0;
                 segments.push(Segment {
@@ -922,11 +963,10 @@ impl Parser {
                         last_content: false,
                         tokens: i..i + len,
                         backoff,
-                        negated: negating,
+                        negated: negation.read_one(),
                     },
                     content_words,
                 ));
-                negated_one |= negating;
                 content_words += 1;
                 matched = len;
                 break;
@@ -938,6 +978,7 @@ impl Parser {
                         .colour
                         .and_then(|c| self.lexicon.ish_colour(&canon(tok), c));
                     // A mention of this one word, read one of the ways below.
+                    let negated = negation.is_on();
                     let word = |readings, corrected, backoff| Mention {
                         readings,
                         text: tok.clone(),
@@ -945,7 +986,7 @@ impl Parser {
                         last_content: false,
                         tokens: i..i + 1,
                         backoff,
-                        negated: negating,
+                        negated,
                     };
                     if let Some(readings) = ish {
                         let readings: Vec<Feature> = readings
@@ -968,8 +1009,9 @@ impl Parser {
                     } else if !unrecognized.contains(tok) {
                         unrecognized.push(tok.clone());
                     }
-                    negated_one |=
-                        negating && pending.last().is_some_and(|(m, _)| m.tokens.start == i);
+                    if pending.last().is_some_and(|(m, _)| m.tokens.start == i) {
+                        negation.read_one();
+                    }
                     content_words += 1;
                 }
                 matched = 1;

@@ -122,13 +122,14 @@ impl WordVectors {
             .is_some_and(|&i| i < COMMON_WORD_RANK)
     }
 
-    /// The unit vector of a phrase: the mean of its known words' vectors (words ranked
-    /// below [`MAX_RANK`] count as unknown).
+    /// The unit vector of a phrase: the mean of its known words' vectors (words rarer
+    /// than the [`MAX_RANK`] most frequent count as unknown).
     pub fn phrase(&self, phrase: &str) -> Option<Vec<f32>> {
         self.phrase_within(phrase, MAX_RANK)
     }
 
-    /// [`WordVectors::phrase`] with words ranked below `max_rank` counting as unknown.
+    /// [`WordVectors::phrase`] with words rarer than the `max_rank` most frequent counting
+    /// as unknown.
     pub fn phrase_within(&self, phrase: &str, max_rank: usize) -> Option<Vec<f32>> {
         let mut acc = vec![0f32; self.dim];
         let mut n = 0;

@@ -578,6 +578,15 @@ pub fn derive_kin(
         vs.extend(derived_classes.get(head).into_iter().flatten());
         vs
     };
+    // A written work is also the copy on the shelf: a class read in noun.communication
+    // ("book", the publication) covers the artifacts named for it ("picture book",
+    // "paperback book").
+    let lexfile = |x: u64| {
+        wn.synsets.get(&x).map(|syn| match syn.lexfile {
+            COMMUNICATION_LEXFILE => ARTIFACT_LEXFILE,
+            l => l,
+        })
+    };
     let mut out = Vec::new();
     for (lemma, word_senses) in &wn.senses {
         // One-word nouns, and compounds of up to KIN_WORDS words ("nail polish",
@@ -615,23 +624,15 @@ pub fn derive_kin(
             }
         }
         let Some(s) = sense else { continue };
-        // A compound that WordNet files under its head noun's class is that class, and the
-        // parser reads it so ("air mattress": a mattress); one whose head names a class it
-        // is no kind of is read by its kin ("hand cream" is a toiletry, not the dairy
-        // cream; "shaving cream" beside the deodorant). Only the first, and the compounds
-        // whose head names no class, have no kin entry: the parser reads a compound with
-        // a class head by its kin exactly when it has one.
-        if let [.., head] = words.as_slice() {
+        // A compound whose head names a class keeps that class when WordNet files it under
+        // the class's sense or beside it, in the same lexicographer file ("sour cream", a
+        // dairy product; "air mattress", a mattress), and gets no kin entry; one filed
+        // apart, a made thing of another kind, is read by its kin ("hand cream", a
+        // toiletry, not the dairy cream). A compound whose head names no class has kin as
+        // any word does. So the parser reads a compound with a class head by its kin
+        // exactly when it has one.
+        if let [_, .., head] = words.as_slice() {
             let heads = head_classes(head);
-            // A written work is also the copy on the shelf: a class read in
-            // noun.communication ("book", the publication) covers the artifacts named for it
-            // ("picture book", "paperback book").
-            let lexfile = |x: u64| {
-                wn.synsets.get(&x).map(|syn| match syn.lexfile {
-                    COMMUNICATION_LEXFILE => ARTIFACT_LEXFILE,
-                    l => l,
-                })
-            };
             let read_by_its_head = heads.iter().any(|v| {
                 class_roots.get(v).is_some_and(|roots| {
                     roots
@@ -639,7 +640,7 @@ pub fn derive_kin(
                         .any(|&r| wn.is_within(s, r, 24) || lexfile(r) == lexfile(s))
                 })
             });
-            if words.len() > 1 && !heads.is_empty() && (read_by_its_head || !is_made_thing(wn, s)) {
+            if !heads.is_empty() && (read_by_its_head || !is_made_thing(wn, s)) {
                 continue;
             }
         }

@@ -383,8 +383,8 @@ fn session_body(id: &str, session: &Session, next: &Next) -> serde_json::Value {
     body
 }
 
-/// What the description ruled out ("not in the kitchen"), under `ruled_out`, when it
-/// ruled anything out.
+/// What the description ("not in the kitchen") or the caller ruled out, under
+/// `ruled_out`, when anything was.
 fn with_ruled_out(body: &mut serde_json::Value, ruled_out: &[Understood]) {
     if let (false, Some(map)) = (ruled_out.is_empty(), body.as_object_mut()) {
         map.insert("ruled_out".into(), json!(ruled_out));
@@ -586,14 +586,14 @@ fn features_of(
                 .map(|v| {
                     v.as_str().ok_or_else(|| {
                         ApiError::BadRequest(format!(
-                            "features.{type_name}: values are strings, got {v}"
+                            "{field}.{type_name}: values are strings, got {v}"
                         ))
                     })
                 })
                 .collect::<Result<_, _>>()?,
             other => {
                 return Err(ApiError::BadRequest(format!(
-                    "features.{type_name}: a value name or a list of them, got {other}"
+                    "{field}.{type_name}: a value name or a list of them, got {other}"
                 )))
             }
         };
@@ -623,14 +623,7 @@ async fn predict(
     let req: PredictRequest = parse_body(&body)?;
     let model = state.model.clone();
     let evidence = evidence_of(model.as_ref(), &req.features, &req.ruled_out)?;
-    let ruled_out: Vec<String> = evidence
-        .ruled_out
-        .iter()
-        .map(|&f| {
-            let s = model.schema();
-            format!("{}={}", s.type_name(f.type_id), s.value_name(f))
-        })
-        .collect();
+    let ruled_out = evidence.describe_ruled_out(model.schema());
     let config = DialogueConfig {
         policy: Policy::None,
         ..DialogueConfig::paper(model.default_threshold())
