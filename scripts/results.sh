@@ -42,22 +42,16 @@ $bin eval corpus --corpus corpus --leave-out all --out target/leave-out.md >/dev
 $bin eval compounds --corpus corpus --split validation "${open[@]}" --out target/compounds.md >/dev/null
 $bin eval compounds --corpus corpus --split test "${open[@]}" --out target/compounds-test.md >/dev/null
 # The shipped (final-fit) models, as the robot runs them: breadth of everyday knowledge.
-$bin eval everyday --probes data/probes/everyday.tsv \
-  $(for m in ensemble cooccur cooccur-mean transformer; do [ -f "models/$m.json" ] && echo --model "models/$m.json"; done) \
-  --out target/everyday.md >/dev/null
-# A second list, written after the first had been looked at for many builds (so the first
-# may flatter): the same models.
-$bin eval everyday --probes data/probes/everyday-second.tsv \
-  $(for m in ensemble cooccur cooccur-mean transformer; do [ -f "models/$m.json" ] && echo --model "models/$m.json"; done) \
-  --out target/everyday-second.md >/dev/null
-# A third, written after the second had been looked at once: the same models.
-$bin eval everyday --probes data/probes/everyday-third.tsv \
-  $(for m in ensemble cooccur cooccur-mean transformer; do [ -f "models/$m.json" ] && echo --model "models/$m.json"; done) \
-  --out target/everyday-third.md >/dev/null
-# A fourth, written and committed before any model was run on it: the fresh measure.
-$bin eval everyday --probes data/probes/everyday-fourth.tsv \
-  $(for m in ensemble cooccur cooccur-mean transformer; do [ -f "models/$m.json" ] && echo --model "models/$m.json"; done) \
-  --out target/everyday-fourth.md >/dev/null
+# The everyday lists, each written after the ones before had been looked at (so the older
+# ones may flatter); the fourth and the fifth were committed before any model was run on
+# them: the fresh measures. The same models for every list.
+probed=()
+for m in ensemble cooccur cooccur-mean transformer; do
+  if [ -f "models/$m.json" ]; then probed+=(--model "models/$m.json"); fi
+done
+for list in everyday everyday-second everyday-third everyday-fourth everyday-fifth; do
+  $bin eval everyday --probes "data/probes/$list.tsv" "${probed[@]}" --out "target/$list.md" >/dev/null
+done
 $bin eval parser --data "$data" --lexicon all --out target/parser.md >/dev/null
 $bin eval parser --data "$data" --lexicon names-wordnet --out target/parser-general.md >/dev/null
 
@@ -71,7 +65,7 @@ def put(doc, name, path):
     if n != 1:
         raise SystemExit(f"docs/results.md has no {name} markers")
     return new
-for name in ["validation", "test", "leave-out", "compounds", "compounds-test", "everyday", "everyday-second", "everyday-third", "everyday-fourth", "expressions", "expressions-stated", "parser", "parser-general"]:
+for name in ["validation", "test", "leave-out", "compounds", "compounds-test", "everyday", "everyday-second", "everyday-third", "everyday-fourth", "everyday-fifth", "expressions", "expressions-stated", "parser", "parser-general"]:
     doc = put(doc, name, f"target/{name}.md")
 open("docs/results.md", "w").write(doc)
 PY

@@ -546,9 +546,9 @@ fn real_sources_headline_counts() {
     assert_eq!(c["behavior"], 6364);
     assert_eq!(c["behavior_scenes"], 1895);
     assert_eq!(c["conceptnet"], 5360);
-    assert_eq!(c["coco"], 766);
+    assert_eq!(c["coco"], 768);
     assert_eq!(c["near"], 33165);
-    assert_eq!(c["hop"], 7560);
+    assert_eq!(c["hop"], 7566);
     assert_eq!(c["kin"], 3178);
     assert_eq!(c["neighbour"], 5075);
     assert_no_leak(&b.records);

@@ -7,7 +7,8 @@
 //! schema lists as a synonym, "the toilet brush next to the sink") or a WordNet compound
 //! by its kin ("the nail polish next to the sink", and one whose head names a class of
 //! another kind, "the hand cream next to the sink"), or a negation ("the cup that is not
-//! dirty next to the sink") against one every list reads alike
+//! dirty next to the sink"), or a plural that folding keeps ("the skis next to the sink")
+//! against one every list reads alike
 //! ("the silver fork next to the sink"); the kin, not-objects and artifacts
 //! lists are also read on their own.
 //! `cargo bench -p clarifind-parse`.
@@ -77,6 +78,9 @@ fn parsing(c: &mut Criterion) {
     });
     g.bench_function("negation", |b| {
         b.iter(|| parser.parse(black_box("the cup that is not dirty next to the sink")))
+    });
+    g.bench_function("plural_in_i", |b| {
+        b.iter(|| parser.parse(black_box("the skis next to the sink")))
     });
     g.finish();
 }

@@ -243,6 +243,16 @@ mod tests {
         );
     }
 
+    /// An answer is read as a description is: "the skis" (a plural that folding keeps
+    /// whole) names the ski.
+    #[test]
+    fn plurals_in_i_are_read_in_answers() {
+        let (s, l) = setup();
+        let reference = s.type_id("reference object").unwrap();
+        let a = parse_answer(&s, &l, reference, "next to the skis").unwrap();
+        assert_eq!(names(&s, reference, &a), vec!["ski"]);
+    }
+
     #[test]
     fn dont_know_and_no_value() {
         let (s, l) = setup();

@@ -273,7 +273,15 @@ impl Lexicon {
         changed
             .then(|| self.lookup_exact(&written.join(" ")))
             .flatten()
-            .or_else(|| self.lookup(&folded.join(" ")))
+            .or_else(|| self.lookup_folded(&folded.join(" ")))
+    }
+
+    /// [`Lexicon::lookup`], and failing that the phrase with its last word read as a plural
+    /// in -i or -u ([`plural_in_i_or_u`]): how descriptions and answers look a folded
+    /// phrase up.
+    fn lookup_folded(&self, canon_phrase: &str) -> Option<&[Feature]> {
+        self.lookup(canon_phrase)
+            .or_else(|| self.lookup(&plural_in_i_or_u(canon_phrase)?))
     }
 
     /// Whether a (canonical) phrase is known only through WordNet's hypernyms, not by a
@@ -360,7 +368,7 @@ impl Lexicon {
 
     /// Values of one type that a phrase can mean.
     pub fn of_type(&self, canon_phrase: &str, t: TypeId) -> Vec<ValueId> {
-        self.lookup(canon_phrase)
+        self.lookup_folded(canon_phrase)
             .map(|fs| {
                 fs.iter()
                     .filter(|f| f.type_id == t)
@@ -369,4 +377,23 @@ impl Lexicon {
             })
             .unwrap_or_default()
     }
+}
+
+/// The phrase with its last word read as the plural of a noun in -i or -u ("skis",
+/// "kiwis", "menus", "tutus"), when it is one in form. [`canon`] keeps a final "-is" and
+/// "-us" whole, since most such words are singular ("tennis", "iris", "cactus"), so these
+/// plurals fold to themselves and name nothing; [`Lexicon::lookup_folded`] tries this form
+/// only after the folded one has failed, so a singular keeps its reading.
+fn plural_in_i_or_u(canon_phrase: &str) -> Option<String> {
+    let (rest, last) = match canon_phrase.rsplit_once(' ') {
+        Some((rest, last)) => (Some(rest), last),
+        None => (None, canon_phrase),
+    };
+    let stem = last
+        .strip_suffix('s')
+        .filter(|s| s.len() >= 3 && (s.ends_with('i') || s.ends_with('u')))?;
+    Some(match rest {
+        Some(rest) => format!("{rest} {stem}"),
+        None => stem.to_string(),
+    })
 }

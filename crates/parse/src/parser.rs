@@ -1002,6 +1002,11 @@ impl Parser {
                             && !self.is_wordnet_thing(tok))
                         .then(|| self.lexicon.correct(&canon(tok)))
                         .flatten()
+                        .filter(|(to, _)| {
+                            self.nearest.as_ref().is_none_or(|n| {
+                                !n.is_own_word(tok, to) && !n.is_own_word(&canon(tok), to)
+                            })
+                        })
                         .map(|(_, readings)| self.no_object_guessed(tok, readings))
                         .filter(|readings| !readings.is_empty())
                     {
@@ -1355,6 +1360,12 @@ mod tests {
             .find(|f| p.schema().type_name(f.feature.type_id) == "class")
             .cloned()
             .unwrap_or_else(|| panic!("{text}: no class in {:?}", got.features))
+    }
+
+    /// The class `text` is read as, by name, and whether as a typo's correction.
+    fn class_read(p: &Parser, text: &str) -> (String, bool) {
+        let f = class_found(p, text);
+        (p.schema().value_name(f.feature).to_string(), f.corrected)
     }
 
     #[test]
@@ -2284,16 +2295,7 @@ mod tests {
     #[test]
     fn common_words_are_not_typos() {
         let s = Schema::default_schema();
-        let class = |p: &Parser, text: &str| {
-            let got = p.parse(text).unwrap();
-            let f = got
-                .features
-                .iter()
-                .find(|f| s.type_name(f.feature.type_id) == "class")
-                .unwrap()
-                .clone();
-            (s.value_name(f.feature).to_string(), f.corrected)
-        };
+        let class = class_read;
         assert_eq!(
             class(&Parser::new(&s), "the paint"),
             ("acrylic paint".into(), false)
@@ -2318,5 +2320,50 @@ mod tests {
         let (read, corrected) = class(&p, "the paint");
         assert!(read != "pants" && !corrected, "{read}");
         assert_eq!(class(&p, "the spoom"), ("spoon".into(), true));
+    }
+
+    /// Plurals of nouns in -i and -u keep the "s" through folding (which keeps "tennis" and
+    /// "cactus" whole) and are read without it when the folded word names nothing: "the
+    /// skis" (too short to be corrected as a typo) is a ski, "the menus" a menu, not a
+    /// typo's guess; a singular in -us keeps its own reading.
+    #[test]
+    fn plurals_of_nouns_in_i_and_u_are_read() {
+        let s = Schema::default_schema();
+        let p = Parser::new(&s);
+        let class = |text: &str| class_read(&p, text);
+        assert_eq!(class("the skis"), ("ski".into(), false));
+        assert_eq!(class("two menus"), ("menu".into(), false));
+        assert_eq!(class("the cactus"), ("cactus".into(), false));
+        assert_eq!(class("the khakis"), ("khakis".into(), false));
+    }
+
+    /// A misspelling is rarer than the word misspelt: a word the vectors rank above the
+    /// word it would be corrected to is a word of its own ("humidifier" is no
+    /// "dehumidifier" two letters off), while one they rank below it, or lack, is still a
+    /// typo. Without vectors nothing tells them apart and both are corrected.
+    #[test]
+    fn a_word_more_frequent_than_its_correction_is_no_typo() {
+        let s = Schema::default_schema();
+        let plain = Parser::new(&s);
+        assert_eq!(class_read(&plain, "the toastor"), ("toaster".into(), true));
+        // Padding ranks the test words past the common words.
+        let mut words: Vec<String> = (0..crate::vectors::COMMON_WORD_RANK)
+            .map(|i| format!("w{i}"))
+            .collect();
+        words.extend([
+            "toaster".into(),
+            "toastor".into(),
+            "spoom".into(),
+            "spoon".into(),
+        ]);
+        let n = words.len();
+        let data = vec![0.0; n * 2];
+        // toastor is rarer than toaster: a typo; spoom is more frequent than spoon: a word.
+        let p =
+            Parser::new(&s).with_vectors(crate::vectors::WordVectors::from_parts(words, 2, data));
+        assert_eq!(class_read(&p, "the toastor"), ("toaster".into(), true));
+        // Not corrected, and near nothing in these vectors: not understood at all.
+        assert!(p.parse("the spoom").is_err());
+        assert_eq!(class_read(&plain, "the spoom"), ("spoon".into(), true));
     }
 }

@@ -27,7 +27,8 @@ pub const MIN_SIMILARITY: f32 = 0.7;
 
 /// A word among GloVe's this many most frequent is a word in its own right, not a typo of
 /// a schema word: "paint" (rank 5,310) is not "pant(s)" one letter off. Misspellings do
-/// reach GloVe's vocabulary, but lower ("teh" 19,882), so they are still corrected.
+/// reach GloVe's vocabulary, but lower ("teh" 19,882), so they are still corrected, unless
+/// the word they would be corrected to is rarer still ([`WordVectors::is_own_word`]).
 pub const COMMON_WORD_RANK: usize = 10_000;
 
 #[derive(Debug, thiserror::Error)]
@@ -122,6 +123,21 @@ impl WordVectors {
             .is_some_and(|&i| i < COMMON_WORD_RANK)
     }
 
+    /// Whether `word` is a word in its own right rather than a misspelling of
+    /// `correction`: it is common ([`COMMON_WORD_RANK`]), or more frequent than the word it
+    /// would be corrected to. A misspelling is rarer than the word misspelt (the prior of a
+    /// noisy-channel speller), so a word the corpus uses more often than its correction
+    /// is not one: "humidifier" (rank 138,055) is no "dehumidifier" (175,961) misspelt,
+    /// while "spoom", absent, is a spoon.
+    pub fn is_own_word(&self, word: &str, correction: &str) -> bool {
+        let rank = |w: &str| self.index.get(&w.to_lowercase()).copied();
+        match (rank(word), rank(correction)) {
+            (None, _) => false,
+            (Some(w), Some(c)) => w < COMMON_WORD_RANK || w < c,
+            (Some(_), None) => true,
+        }
+    }
+
     /// The unit vector of a phrase: the mean of its known words' vectors (words rarer
     /// than the [`MAX_RANK`] most frequent count as unknown).
     pub fn phrase(&self, phrase: &str) -> Option<Vec<f32>> {
@@ -177,9 +193,16 @@ impl NearestClass {
         self.type_id
     }
 
-    /// Whether `word` is a common word of the vectors' corpus (see [`COMMON_WORD_RANK`]).
+    /// Whether `word` is a common word of the vectors' corpus (see [`COMMON_WORD_RANK`]):
+    /// then it is never looked up as a typo.
     pub fn is_common_word(&self, word: &str) -> bool {
         self.vectors.is_common(word)
+    }
+
+    /// Whether `word` is a word of its own, not a misspelling of `correction` (see
+    /// [`WordVectors::is_own_word`]).
+    pub fn is_own_word(&self, word: &str, correction: &str) -> bool {
+        self.vectors.is_own_word(word, correction)
     }
 
     /// The nearest value to `word` and its cosine similarity, when at least
