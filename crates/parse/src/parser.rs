@@ -1000,14 +1000,15 @@ impl Parser {
                     } else if let Some(readings) =
                         (self.nearest.as_ref().is_none_or(|n| !n.is_common_word(tok))
                             && !self.is_wordnet_thing(tok))
-                        .then(|| self.lexicon.correct(&canon(tok)))
-                        .flatten()
-                        .filter(|(to, _)| {
-                            self.nearest.as_ref().is_none_or(|n| {
-                                !n.is_own_word(tok, to) && !n.is_own_word(&canon(tok), to)
-                            })
+                        .then(|| canon(tok))
+                        .and_then(|folded| {
+                            let (to, readings) = self.lexicon.correct(&folded)?;
+                            let own_word = self.nearest.as_ref().is_some_and(|n| {
+                                n.is_own_word(tok, to) || n.is_own_word(&folded, to)
+                            });
+                            (!own_word).then_some(readings)
                         })
-                        .map(|(_, readings)| self.no_object_guessed(tok, readings))
+                        .map(|readings| self.no_object_guessed(tok, readings))
                         .filter(|readings| !readings.is_empty())
                     {
                         pending.push((word(readings, true, None), content_words));
