@@ -43,13 +43,13 @@ $bin eval compounds --corpus corpus --split validation "${open[@]}" --out target
 $bin eval compounds --corpus corpus --split test "${open[@]}" --out target/compounds-test.md >/dev/null
 # The shipped (final-fit) models, as the robot runs them: breadth of everyday knowledge.
 # The everyday lists, each written after the ones before had been looked at (so the older
-# ones may flatter); the fourth and the fifth were committed before any model was run on
-# them: the fresh measures. The same models for every list.
+# ones may flatter); the fourth, the fifth and the sixth were committed before any model was
+# run on them: the fresh measures. The same models for every list.
 probed=()
 for m in ensemble cooccur cooccur-mean transformer; do
   if [ -f "models/$m.json" ]; then probed+=(--model "models/$m.json"); fi
 done
-for list in everyday everyday-second everyday-third everyday-fourth everyday-fifth; do
+for list in everyday everyday-second everyday-third everyday-fourth everyday-fifth everyday-sixth; do
   $bin eval everyday --probes "data/probes/$list.tsv" "${probed[@]}" --out "target/$list.md" >/dev/null
 done
 $bin eval parser --data "$data" --lexicon all --out target/parser.md >/dev/null
@@ -65,7 +65,7 @@ def put(doc, name, path):
     if n != 1:
         raise SystemExit(f"docs/results.md has no {name} markers")
     return new
-for name in ["validation", "test", "leave-out", "compounds", "compounds-test", "everyday", "everyday-second", "everyday-third", "everyday-fourth", "everyday-fifth", "expressions", "expressions-stated", "parser", "parser-general"]:
+for name in ["validation", "test", "leave-out", "compounds", "compounds-test", "everyday", "everyday-second", "everyday-third", "everyday-fourth", "everyday-fifth", "everyday-sixth", "expressions", "expressions-stated", "parser", "parser-general"]:
     doc = put(doc, name, f"target/{name}.md")
 open("docs/results.md", "w").write(doc)
 PY

@@ -264,7 +264,13 @@ fn every_source_maps_its_fixture() {
     );
     assert_eq!(
         feats(find(r, "tidybot", "scenario1/0/red book")),
-        vec!["class=book", "colour=red", "location=coffee table"]
+        // A pantry is a kitchen's store room, as every reader maps it.
+        vec![
+            "class=book",
+            "colour=red",
+            "location=coffee table",
+            "room=kitchen"
+        ]
     );
     assert!(b.report.unmapped["tidybot"]["object"].contains_key("lego brick"));
     assert!(b.report.unmapped["tidybot"]["receptacle"].contains_key("drawer"));
@@ -540,19 +546,49 @@ fn real_sources_headline_counts() {
     let b = run_open(&raw);
     let c = &b.report.instances;
     assert_eq!(c["ai2thor"], 4373);
-    assert_eq!(c["housekeep"], 30553);
+    assert_eq!(c["housekeep"], 31629);
     assert_eq!(c["vicomte"], 3805);
-    assert_eq!(c["tidybot"], 1190);
-    assert_eq!(c["behavior"], 6364);
-    assert_eq!(c["behavior_scenes"], 1895);
+    assert_eq!(c["tidybot"], 1219);
+    assert_eq!(c["behavior"], 6379);
+    assert_eq!(c["behavior_scenes"], 1899);
     assert_eq!(c["conceptnet"], 5360);
     assert_eq!(c["coco"], 768);
-    assert_eq!(c["near"], 33165);
-    assert_eq!(c["hop"], 7566);
-    assert_eq!(c["kin"], 3178);
-    assert_eq!(c["neighbour"], 5075);
+    assert_eq!(c["near"], 37539);
+    assert_eq!(c["hop"], 6926);
+    assert_eq!(c["kin"], 3149);
+    assert_eq!(c["neighbour"], 4982);
     assert_no_leak(&b.records);
     let schema = Schema::default_schema();
+    // A room name means one room to every reader: a child's room is a bedroom whichever
+    // source names it, and no reader leaves out a room name that another reader maps.
+    let spelled = |name: &str| name.to_lowercase().replace('_', " ");
+    let mut mapped: BTreeMap<String, (String, &str)> = BTreeMap::new();
+    for source in [
+        "ai2thor",
+        "behavior",
+        "behavior_scenes",
+        "conceptnet",
+        "housekeep",
+        "tidybot",
+    ] {
+        let m = clarifind_corpus::mapping::Mapping::load(None, source, &schema).unwrap();
+        for name in m.keys("rooms") {
+            let room = m.get("rooms", name).unwrap_or_default().to_string();
+            if let Some((other, by)) = mapped.get(&spelled(name)) {
+                assert_eq!(&room, other, "{source} maps room {name} apart from {by}");
+            }
+            mapped.insert(spelled(name), (room, source));
+        }
+    }
+    for (source, kinds) in &b.report.unmapped {
+        for name in kinds.get("room").into_iter().flat_map(|rooms| rooms.keys()) {
+            assert!(
+                !mapped.contains_key(&spelled(name)),
+                "{source} leaves out room {name}, which {} maps",
+                mapped[&spelled(name)].1
+            );
+        }
+    }
     let stats = CorpusStats::from_records(&b.records);
     let gaps = stats.uncovered(&schema);
     // Every room and location has instances (BEHAVIOR places things on walls).

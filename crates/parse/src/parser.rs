@@ -2133,7 +2133,7 @@ mod tests {
         // Words read in the sense a house has, not WordNet's first: the toy, the spice,
         // the vegetable (its plant sense first), the faucet.
         assert_eq!(class_of("the kite"), "toy");
-        assert_eq!(class_of("the cinnamon"), "spice");
+        assert_eq!(class_of("the allspice"), "spice");
         assert_eq!(class_of("the parsnip"), "vegetable");
         assert_eq!(class_of("the tap"), "faucet");
         // Classes whose names WordNet files outside the made things (toilet tissue is a
