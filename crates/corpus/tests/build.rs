@@ -547,16 +547,16 @@ fn real_sources_headline_counts() {
     let c = &b.report.instances;
     assert_eq!(c["ai2thor"], 4373);
     assert_eq!(c["housekeep"], 31629);
-    assert_eq!(c["vicomte"], 3805);
-    assert_eq!(c["tidybot"], 1219);
-    assert_eq!(c["behavior"], 6379);
+    assert_eq!(c["vicomte"], 3822);
+    assert_eq!(c["tidybot"], 1267);
+    assert_eq!(c["behavior"], 6382);
     assert_eq!(c["behavior_scenes"], 1899);
-    assert_eq!(c["conceptnet"], 5360);
+    assert_eq!(c["conceptnet"], 5429);
     assert_eq!(c["coco"], 768);
-    assert_eq!(c["near"], 37539);
-    assert_eq!(c["hop"], 6926);
-    assert_eq!(c["kin"], 3149);
-    assert_eq!(c["neighbour"], 4982);
+    assert_eq!(c["near"], 37588);
+    assert_eq!(c["hop"], 6980);
+    assert_eq!(c["kin"], 3173);
+    assert_eq!(c["neighbour"], 5017);
     assert_no_leak(&b.records);
     let schema = Schema::default_schema();
     // A room name means one room to every reader: a child's room is a bedroom whichever

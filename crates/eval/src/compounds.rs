@@ -193,10 +193,10 @@ mod tests {
 
     /// Holders are kitchen things, but the one by a towel is in the bathroom: a towel
     /// holder held out is missed by its head noun and found with its modifier. By hand,
-    /// Co-Occur product, α = 1, 1,336 classes and reference objects, two instances a room:
-    /// the rooms' priors tie; holder is (2+1)/(2+1336) in the kitchen against (1+1)/(2+1336)
-    /// in the bathroom, so the kitchen leads 3 to 2; by a towel, (0+1)/(0+1336) against
-    /// (2+1)/(2+1336), so the bathroom leads 3·2·3/1338 to 3·3·1/1336.
+    /// Co-Occur product, α = 1, 1,400 classes and reference objects, two instances a room:
+    /// the rooms' priors tie; holder is (2+1)/(2+1400) in the kitchen against (1+1)/(2+1400)
+    /// in the bathroom, so the kitchen leads 3 to 2; by a towel, (0+1)/(0+1400) against
+    /// (2+1)/(2+1400), so the bathroom leads 3·2·3/1402 to 3·3·1/1400.
     #[test]
     fn the_modifier_finds_a_held_out_compound_by_hand() {
         let s = Schema::default_schema();
