@@ -49,14 +49,15 @@ probed=()
 for m in ensemble cooccur cooccur-mean transformer; do
   if [ -f "models/$m.json" ]; then probed+=(--model "models/$m.json"); fi
 done
-for list in everyday everyday-second everyday-third everyday-fourth everyday-fifth everyday-sixth; do
+lists=(everyday everyday-second everyday-third everyday-fourth everyday-fifth everyday-sixth)
+for list in "${lists[@]}"; do
   $bin eval everyday --probes "data/probes/$list.tsv" "${probed[@]}" --out "target/$list.md" >/dev/null
 done
 $bin eval parser --data "$data" --lexicon all --out target/parser.md >/dev/null
 $bin eval parser --data "$data" --lexicon names-wordnet --out target/parser-general.md >/dev/null
 
-python3 - <<'PY'
-import re
+python3 - "${lists[@]}" <<'PY'
+import re, sys
 doc = open("docs/results.md").read()
 def put(doc, name, path):
     body = open(path).read()
@@ -65,7 +66,7 @@ def put(doc, name, path):
     if n != 1:
         raise SystemExit(f"docs/results.md has no {name} markers")
     return new
-for name in ["validation", "test", "leave-out", "compounds", "compounds-test", "everyday", "everyday-second", "everyday-third", "everyday-fourth", "everyday-fifth", "everyday-sixth", "expressions", "expressions-stated", "parser", "parser-general"]:
+for name in ["validation", "test", "leave-out", "compounds", "compounds-test", *sys.argv[1:], "expressions", "expressions-stated", "parser", "parser-general"]:
     doc = put(doc, name, f"target/{name}.md")
 open("docs/results.md", "w").write(doc)
 PY

@@ -563,21 +563,14 @@ fn real_sources_headline_counts() {
     // source names it, and no reader leaves out a room name that another reader maps.
     let spelled = |name: &str| name.to_lowercase().replace('_', " ");
     let mut mapped: BTreeMap<String, (String, &str)> = BTreeMap::new();
-    for source in [
-        "ai2thor",
-        "behavior",
-        "behavior_scenes",
-        "conceptnet",
-        "housekeep",
-        "tidybot",
-    ] {
+    for source in c.keys() {
         let m = clarifind_corpus::mapping::Mapping::load(None, source, &schema).unwrap();
         for name in m.keys("rooms") {
             let room = m.get("rooms", name).unwrap_or_default().to_string();
             if let Some((other, by)) = mapped.get(&spelled(name)) {
                 assert_eq!(&room, other, "{source} maps room {name} apart from {by}");
             }
-            mapped.insert(spelled(name), (room, source));
+            mapped.insert(spelled(name), (room, source.as_str()));
         }
     }
     for (source, kinds) in &b.report.unmapped {
