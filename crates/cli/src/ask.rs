@@ -217,6 +217,11 @@ pub fn run(args: AskArgs) -> Result<()> {
                     "{name} (read from \"{}\": a thing named for another is kept by it)",
                     f.text
                 )
+            } else if f.backoff.as_deref() == Some(clarifind_parse::NEAR_PLACE) {
+                format!(
+                    "{name} (read \"{}\" as the place to look: the object is beside it)",
+                    f.text
+                )
             } else if f.backoff.as_deref() == Some(clarifind_parse::NOT_RULED_OUT) {
                 format!(
                     "{name} (read \"{}\" as {}: {})",

@@ -369,6 +369,51 @@ fn unknown_words_are_read_through_wordnet_and_the_output_says_so() {
 }
 
 #[test]
+fn furniture_the_object_is_next_to_is_where_to_look() {
+    let m = fixture_model("near-place");
+    let m = m.to_str().unwrap();
+    let o = bin()
+        .args([
+            "ask",
+            "the fork next to the coffee table",
+            "--policy",
+            "none",
+            "--model",
+            m,
+        ])
+        .output()
+        .unwrap();
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{out}\n{err}");
+    assert!(
+        out.contains(
+            r#"location=coffee table (read "coffee table" as the place to look: the object is beside it)"#
+        ),
+        "{out}"
+    );
+    assert!(
+        out.contains("Location: coffee table (stated in the description)"),
+        "{out}"
+    );
+    // A thing both a place and a reference object is still what it is next to.
+    let o = bin()
+        .args([
+            "ask",
+            "the fork next to the sink",
+            "--policy",
+            "none",
+            "--model",
+            m,
+        ])
+        .output()
+        .unwrap();
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{out}\n{err}");
+    assert!(out.contains("reference object=sink"), "{out}");
+    assert!(!out.contains("location=sink"), "{out}");
+}
+
+#[test]
 fn shipped_default_model_answers() {
     // A fresh clone has a default model: `clarifind ask` needs no --model.
     let o = bin()

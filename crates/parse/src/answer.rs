@@ -15,6 +15,17 @@ pub enum AnswerError {
         type_name: String,
         expected: String,
     },
+    /// Asked for a thing, the answer names something of another type ("the coffee
+    /// table", a location, when asked what the object is next to).
+    #[error(
+        "'{named}' is a {other_type}, not a {type_name}; expected {expected}, or \"don't know\""
+    )]
+    OtherType {
+        named: String,
+        other_type: String,
+        type_name: String,
+        expected: String,
+    },
     /// The answer says only what the object is not, and that leaves several values.
     #[error(
         "'{text}' says what the {type_name} is not; say what it is: {expected}, or \"don't know\""
@@ -79,6 +90,10 @@ pub fn parse_answer(
     let mut values: Vec<ValueId> = Vec::new();
     let mut ruled_out: Vec<ValueId> = Vec::new();
     let mut negation = Negation::default();
+    let mut other: Option<(String, TypeId)> = None;
+    let names_things = ["class", "reference object"]
+        .iter()
+        .any(|n| schema.type_id(n) == Some(t));
     let mut i = 0;
     while i < toks.len() {
         if negation.at(&toks, i, lexicon) || is_boundary(&toks[i]) {
@@ -96,7 +111,31 @@ pub fn parse_answer(
             if span.iter().any(|w| is_boundary(w)) {
                 continue;
             }
-            let vs = lexicon.of_type(&span.join(" "), t);
+            let phrase = span.join(" ");
+            let mut vs = lexicon.of_type(&phrase, t);
+            // Asked for a thing, a longer name of another type is what the answer names:
+            // "the coffee table" (a place) is no coffee. Only its head noun may still be
+            // a thing, as compounds are head-final. (Asked for an attribute, the word
+            // before a thing's name is one: "a plastic bottle" is plastic.)
+            if vs.is_empty()
+                && len > 1
+                && names_things
+                && lexicon.lookup(&phrase).is_some_and(|f| !f.is_empty())
+            {
+                vs = (1..len)
+                    .find_map(|start| {
+                        let head = lexicon.of_type(&span[start..].join(" "), t);
+                        (!head.is_empty()).then_some(head)
+                    })
+                    .unwrap_or_default();
+                if vs.is_empty() {
+                    if let Some(f) = lexicon.lookup(&phrase).and_then(|f| f.first()) {
+                        other.get_or_insert((phrase.clone(), f.type_id));
+                    }
+                    matched = len;
+                    break;
+                }
+            }
             if !vs.is_empty() {
                 negation.read_one();
                 for v in vs {
@@ -142,6 +181,14 @@ pub fn parse_answer(
     }
     if values.is_empty() {
         let names: Vec<&str> = ft.values.iter().map(|v| v.name.as_str()).collect();
+        if let Some((named, other_type)) = other {
+            return Err(AnswerError::OtherType {
+                named,
+                other_type: schema.type_name(other_type).to_string(),
+                type_name: ft.name.clone(),
+                expected: expected_values(&names),
+            });
+        }
         return Err(AnswerError::NoValue {
             text: text.trim().to_string(),
             type_name: ft.name.clone(),
@@ -202,6 +249,39 @@ mod tests {
         // "orange" as a colour here, because the question is about colour.
         let a = parse_answer(&s, &l, colour, "orange").unwrap();
         assert_eq!(names(&s, colour, &a), vec!["orange"]);
+    }
+
+    /// Asked what the object is next to, "the coffee table" names a place, not coffee (an
+    /// error says so); a compound's head noun is still read ("the kitchen sink"), and an
+    /// attribute before a thing's name still answers an attribute question.
+    #[test]
+    fn a_longer_name_of_another_type_is_not_read_by_its_first_word() {
+        let (s, l) = setup();
+        let reference = s.type_id("reference object").unwrap();
+        let material = s.type_id("material").unwrap();
+        let coffee = s
+            .feature_type(reference)
+            .values
+            .iter()
+            .any(|v| v.name == "coffee");
+        assert!(coffee, "the fixture needs a reference object named coffee");
+        let err = parse_answer(&s, &l, reference, "the coffee table").unwrap_err();
+        assert!(
+            matches!(&err, AnswerError::OtherType { named, other_type, .. }
+                if named == "coffee table" && other_type == "location"),
+            "{err:?}"
+        );
+        assert!(err
+            .to_string()
+            .starts_with("'coffee table' is a location, not a reference object"));
+        let a = parse_answer(&s, &l, reference, "coffee").unwrap();
+        assert_eq!(names(&s, reference, &a), vec!["coffee"]);
+        let a = parse_answer(&s, &l, reference, "the kitchen sink").unwrap();
+        assert_eq!(names(&s, reference, &a), vec!["sink"]);
+        let a = parse_answer(&s, &l, reference, "the couch, near the coffee table").unwrap();
+        assert_eq!(names(&s, reference, &a), vec!["couch"]);
+        let a = parse_answer(&s, &l, material, "a paper towel").unwrap();
+        assert_eq!(names(&s, material, &a), vec!["paper"]);
     }
 
     /// An answer may say what the object is not: the values it names after "not" are no

@@ -151,6 +151,11 @@ const WORDNET_KIN: &str = "WordNet kin";
 /// WordNet's "nailfile", "hairspray" as its "hair spray".
 pub const OTHER_SPELLING: &str = "its other spelling";
 
+/// The [`Found::backoff`] of a location read from what the object is next to: "the bag
+/// next to the coffee table" is found by looking at the coffee table, a piece of furniture
+/// that no reference object names (a reference object, "next to the sink", stays one).
+pub const NEAR_PLACE: &str = "the place it is next to";
+
 /// A closed compound is split only into parts of at least this many letters: "hairspray"
 /// is hair and spray, but no two-letter part ("ot", "an") is a word of its own.
 const SPLIT_PART_MIN: usize = 3;
@@ -334,6 +339,10 @@ pub struct Parser {
     /// otherwise read TidyBot's "keychain" as the key chain: a change of the corpus, left
     /// for the next time the models are trained.)
     spellings: bool,
+    /// The place read from what the object is next to ([`NEAR_PLACE`]): with the WordNet
+    /// word lists too, so that the corpus readers' reading, and with it the training
+    /// data, stays as it was.
+    near_places: bool,
 }
 
 impl Parser {
@@ -384,6 +393,7 @@ impl Parser {
             }),
             head_nouns: sources.wordnet,
             spellings: sources.wordnet,
+            near_places: sources.wordnet,
         }
     }
 
@@ -1076,6 +1086,7 @@ impl Parser {
             });
         // Read after the rest, so that the object comes first in what was understood.
         let mut modifiers: Vec<Found> = Vec::new();
+        let mut near_places: Vec<Found> = Vec::new();
         for (si, seg) in segments.iter().enumerate() {
             for (mi, m) in seg.mentions.iter().enumerate() {
                 let ignore = |out: &mut Parsed, why: &str| {
@@ -1208,6 +1219,27 @@ impl Parser {
                                 continue;
                             }
                         }
+                        // "next to the coffee table": a piece of furniture no reference
+                        // object names is where to look, read as the place (below, unless
+                        // the description says where the object is).
+                        let near_place = (seg.kind == SegmentKind::Near && self.near_places)
+                            .then(|| {
+                                targets
+                                    .iter()
+                                    .copied()
+                                    .find(|f| f.type_id == schema.location())
+                            })
+                            .flatten()
+                            .filter(|_| m.last_content || !is_followed_by_ref(seg, mi, &is_ref));
+                        if let Some(f) = near_place.filter(|_| !m.negated) {
+                            near_places.push(Found {
+                                feature: f,
+                                text: m.text.clone(),
+                                corrected: m.corrected,
+                                backoff: Some(NEAR_PLACE),
+                            });
+                            continue;
+                        }
                         if m.readings.iter().any(is_attr) {
                             ignore(out, "describes a nearby thing, not the object");
                         } else {
@@ -1240,6 +1272,23 @@ impl Parser {
         }
         for f in modifiers {
             if !out.features.iter().any(|x| x.feature == f.feature) {
+                out.features.push(f);
+            }
+        }
+        // A place the description states ("on the counter, next to the shelf") is where
+        // the object is; the furniture beside it says no more. The first of several is
+        // read, as a single-valued type takes one value.
+        let stated = out
+            .features
+            .iter()
+            .any(|x| x.feature.type_id == schema.location());
+        for (i, f) in near_places.into_iter().enumerate() {
+            if stated || i > 0 {
+                out.ignored.push(format!(
+                    "'{}' (a place it is next to; the description says where it is)",
+                    f.text
+                ));
+            } else {
                 out.features.push(f);
             }
         }
@@ -1456,6 +1505,58 @@ mod tests {
             parse("the bottle that is empty"),
             vec!["class=bottle", "fullness=empty"]
         );
+    }
+
+    /// Furniture that is a place and no reference object ("next to the coffee table") is
+    /// where to look; a reference object stays one, a stated place wins, a negated one is
+    /// not used, and the corpus readers' parser reads none.
+    #[test]
+    fn furniture_the_object_is_next_to_is_the_place_to_look() {
+        let s = Schema::default_schema();
+        let p = Parser::new(&s);
+        let got = p.parse("the bag next to the coffee table").unwrap();
+        let place = got
+            .features
+            .iter()
+            .find(|f| f.feature.type_id == s.location())
+            .expect("a location");
+        assert_eq!(s.value_name(place.feature), "coffee table");
+        assert_eq!(place.backoff, Some(NEAR_PLACE));
+        assert_eq!(
+            parse("the remote beside the nightstand"),
+            vec!["class=remote", "location=bedside table"]
+        );
+        assert_eq!(
+            parse("the cup next to the sink"),
+            vec!["class=cup", "reference object=sink"]
+        );
+        let got = p.parse("the bag on the counter next to the shelf").unwrap();
+        assert_eq!(
+            named(&s, &got.features),
+            vec!["class=bag", "location=counter"]
+        );
+        assert!(
+            got.ignored
+                .iter()
+                .any(|i| i.starts_with("'shelf' (a place it is next to")),
+            "{:?}",
+            got.ignored
+        );
+        let got = p
+            .parse("the bag next to the shelf or the coffee table")
+            .unwrap();
+        assert_eq!(
+            named(&s, &got.features),
+            vec!["class=bag", "location=shelf"]
+        );
+        let got = p
+            .parse("the bag that is not next to the coffee table")
+            .unwrap();
+        assert_eq!(named(&s, &got.features), vec!["class=bag"]);
+        assert!(got.ruled_out.is_empty(), "{:?}", got.ruled_out);
+        let readers = Parser::with_sources(&s, LexiconSources::SCHEMA);
+        let got = readers.parse("the bag next to the coffee table").unwrap();
+        assert_eq!(named(&s, &got.features), vec!["class=bag"]);
     }
 
     #[test]
