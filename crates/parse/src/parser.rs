@@ -545,17 +545,32 @@ impl Parser {
                     && f.text.split_whitespace().next() == Some(next)
             })
         };
+        // A verb's participle before a relation marker starts a clause about the object
+        // ("the ipad charging on the desk", "the vaseline sitting next to the sink"): it
+        // is no head noun the word before it modifies, nor a guess at the object. A word
+        // WordNet has as a thing may be a noun there ("the icing in the fridge").
+        let is_participle = |word: &str| {
+            (word.ends_with("ing") || word.ends_with("ed"))
+                && !self.is_wordnet_thing(word)
+                && tokens
+                    .iter()
+                    .rposition(|t| t == word)
+                    .is_some_and(|i| i + 1 < tokens.len() && marker_at(tokens, i + 1).is_some())
+        };
         let before_unknown = |word: &str| {
             tokens
                 .iter()
                 .rposition(|t| t == word)
                 .and_then(|i| tokens.get(i + 1))
-                .is_some_and(|next| parsed.unrecognized.contains(next) || names_a_thing(next))
+                .is_some_and(|next| {
+                    (parsed.unrecognized.contains(next) && !is_participle(next))
+                        || names_a_thing(next)
+                })
         };
         let guessable: Vec<bool> = parsed
             .unrecognized
             .iter()
-            .map(|w| !before_unknown(w))
+            .map(|w| !before_unknown(w) && !is_participle(w))
             .collect();
         let kin = parsed
             .unrecognized
@@ -1612,6 +1627,28 @@ mod tests {
         assert_eq!(s.value_name(class.feature), "remote");
         assert_eq!(class.backoff, Some("word vectors"));
         assert!(got.unrecognized.is_empty());
+        // A participle before a relation marker starts a clause: the word before it is
+        // the head noun, not its modifier, and the participle is no guess at the object.
+        for text in [
+            "the blorft charging on the bed",
+            "the blorft sitting next to the bed",
+        ] {
+            let got = p.parse(text).unwrap();
+            let class = got
+                .features
+                .iter()
+                .find(|f| s.type_name(f.feature.type_id) == "class")
+                .unwrap_or_else(|| panic!("{text}: no class in {:?}", got.features));
+            assert_eq!(s.value_name(class.feature), "remote", "{text}");
+            assert_eq!(class.text, "blorft", "{text}");
+        }
+        // Not before a marker, the word after is still the head ("the blorft zzz": a zzz).
+        let got = p.parse_lenient("the blorft zzz");
+        assert!(
+            !got.features.iter().any(|f| f.text == "blorft"),
+            "{:?}",
+            got.features
+        );
         assert!(matches!(
             p.parse("the zzz"),
             Err(ParseError::NothingKnown { .. })
