@@ -1128,7 +1128,13 @@ impl Parser {
                             }
                             continue;
                         }
-                        if m.last_content && !m.corrected && self.is_compound_modifier(&m.text) {
+                        // The noun phrase's last word is its head, a noun even where the
+                        // word is mostly an adjective before a noun ("the batteries for the
+                        // remote", not "the remote batteries"): any artifact's name.
+                        if m.last_content
+                            && !m.corrected
+                            && self.artifacts.contains(&canon(&m.text))
+                        {
                             if let Some(f) = m.readings.iter().copied().find(is_ref) {
                                 push(out, f, m);
                                 continue;
@@ -1756,6 +1762,12 @@ mod tests {
         assert_eq!(
             read("the key for the car"),
             ["class=key", "reference object=car"]
+        );
+        // The head of the noun phrase after "for" is a noun, even one mostly used as an
+        // adjective before a noun ("the remote batteries").
+        assert_eq!(
+            read("the batteries for the remote"),
+            ["class=battery", "reference object=remote"]
         );
         assert_eq!(
             read("a towel for the kitchen"),
