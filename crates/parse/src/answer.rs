@@ -147,6 +147,18 @@ pub fn parse_answer(
                 break;
             }
         }
+        // "reddish" is red, as in a description.
+        if matched == 0 {
+            if let Some(fs) = lexicon.ish_colour(&toks[i], t) {
+                negation.read_one();
+                for f in fs.iter().filter(|f| f.type_id == t) {
+                    if !found.contains(&f.value) {
+                        found.push(f.value);
+                    }
+                }
+                matched = 1;
+            }
+        }
         if matched == 0 && !is_stopword(&toks[i]) {
             if let Some((_, fs)) = lexicon.correct(&toks[i]) {
                 if fs.iter().any(|f| f.type_id == t) {
@@ -249,6 +261,11 @@ mod tests {
         // "orange" as a colour here, because the question is about colour.
         let a = parse_answer(&s, &l, colour, "orange").unwrap();
         assert_eq!(names(&s, colour, &a), vec!["orange"]);
+        // "-ish" colours, as in descriptions.
+        let a = parse_answer(&s, &l, colour, "kind of reddish").unwrap();
+        assert_eq!(names(&s, colour, &a), vec!["red"]);
+        let a = parse_answer(&s, &l, colour, "whitish, I think").unwrap();
+        assert_eq!(names(&s, colour, &a), vec!["white"]);
     }
 
     /// Asked what the object is next to, "the coffee table" names a place, not coffee (an
