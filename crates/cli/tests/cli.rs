@@ -49,6 +49,17 @@ fn run_with_stdin(args: &[&str], stdin: &str) -> Output {
     child.wait_with_output().unwrap()
 }
 
+/// `ask DESCRIPTION --policy none --model MODEL`, which must succeed: its stdout.
+fn ask_without_questions(model: &str, description: &str) -> String {
+    let o = bin()
+        .args(["ask", description, "--policy", "none", "--model", model])
+        .output()
+        .unwrap();
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{out}\n{err}");
+    out
+}
+
 fn text(o: &Output) -> (String, String) {
     (
         String::from_utf8_lossy(&o.stdout).into_owned(),
@@ -317,19 +328,7 @@ fn unknown_words_are_read_through_wordnet_and_the_output_says_so() {
     let m = fixture_model("kin");
     let m = m.to_str().unwrap();
     // No source names a mop; WordNet files it beside the broom (cleaning implements).
-    let o = bin()
-        .args([
-            "ask",
-            "a dirty mop by the sink",
-            "--policy",
-            "none",
-            "--model",
-            m,
-        ])
-        .output()
-        .unwrap();
-    let (out, err) = text(&o);
-    assert!(o.status.success(), "{out}\n{err}");
+    let out = ask_without_questions(m, "a dirty mop by the sink");
     assert!(
         out.contains(r#"class=broom (read "mop" as broom by WordNet kin)"#),
         "{out}"
@@ -371,20 +370,7 @@ fn unknown_words_are_read_through_wordnet_and_the_output_says_so() {
 #[test]
 fn furniture_the_object_is_next_to_is_where_to_look() {
     let m = fixture_model("near-place");
-    let m = m.to_str().unwrap();
-    let o = bin()
-        .args([
-            "ask",
-            "the fork next to the coffee table",
-            "--policy",
-            "none",
-            "--model",
-            m,
-        ])
-        .output()
-        .unwrap();
-    let (out, err) = text(&o);
-    assert!(o.status.success(), "{out}\n{err}");
+    let out = ask_without_questions(m.to_str().unwrap(), "the fork next to the coffee table");
     assert!(
         out.contains(
             r#"location=coffee table (read "coffee table" as the place to look: the object is beside it)"#
@@ -396,19 +382,7 @@ fn furniture_the_object_is_next_to_is_where_to_look() {
         "{out}"
     );
     // A thing both a place and a reference object is still what it is next to.
-    let o = bin()
-        .args([
-            "ask",
-            "the fork next to the sink",
-            "--policy",
-            "none",
-            "--model",
-            m,
-        ])
-        .output()
-        .unwrap();
-    let (out, err) = text(&o);
-    assert!(o.status.success(), "{out}\n{err}");
+    let out = ask_without_questions(m.to_str().unwrap(), "the fork next to the sink");
     assert!(out.contains("reference object=sink"), "{out}");
     assert!(!out.contains("location=sink"), "{out}");
 }

@@ -1639,12 +1639,7 @@ mod tests {
             "the blorft charging on the bed",
             "the blorft sitting next to the bed",
         ] {
-            let got = p.parse(text).unwrap();
-            let class = got
-                .features
-                .iter()
-                .find(|f| s.type_name(f.feature.type_id) == "class")
-                .unwrap_or_else(|| panic!("{text}: no class in {:?}", got.features));
+            let class = class_found(&p, text);
             assert_eq!(s.value_name(class.feature), "remote", "{text}");
             assert_eq!(class.text, "blorft", "{text}");
         }
