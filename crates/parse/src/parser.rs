@@ -1304,9 +1304,14 @@ impl Parser {
             .iter()
             .any(|x| x.feature.type_id == schema.location());
         for (i, f) in near_places.into_iter().enumerate() {
-            if stated || i > 0 {
+            if stated {
                 out.ignored.push(format!(
                     "'{}' (a place it is next to; the description says where it is)",
+                    f.text
+                ));
+            } else if i > 0 {
+                out.ignored.push(format!(
+                    "'{}' (another place it is next to; the first is where to look)",
                     f.text
                 ));
             } else {
@@ -1569,6 +1574,10 @@ mod tests {
         assert_eq!(
             named(&s, &got.features),
             vec!["class=bag", "location=shelf"]
+        );
+        assert_eq!(
+            got.ignored,
+            ["'coffee table' (another place it is next to; the first is where to look)"]
         );
         let got = p
             .parse("the bag that is not next to the coffee table")
