@@ -117,11 +117,10 @@ pub fn parse_answer(
             // "the coffee table" (a place) is no coffee. Only its head noun may still be
             // a thing, as compounds are head-final. (Asked for an attribute, the word
             // before a thing's name is one: "a plastic bottle" is plastic.)
-            if vs.is_empty()
-                && len > 1
-                && names_things
-                && lexicon.lookup(&phrase).is_some_and(|f| !f.is_empty())
-            {
+            let named_otherwise = (vs.is_empty() && len > 1 && names_things)
+                .then(|| lexicon.lookup(&phrase).and_then(|f| f.first()))
+                .flatten();
+            if let Some(f) = named_otherwise {
                 vs = (1..len)
                     .find_map(|start| {
                         let head = lexicon.of_type(&span[start..].join(" "), t);
@@ -129,9 +128,7 @@ pub fn parse_answer(
                     })
                     .unwrap_or_default();
                 if vs.is_empty() {
-                    if let Some(f) = lexicon.lookup(&phrase).and_then(|f| f.first()) {
-                        other.get_or_insert((phrase.clone(), f.type_id));
-                    }
+                    other.get_or_insert((phrase.clone(), f.type_id));
                     matched = len;
                     break;
                 }
@@ -147,20 +144,15 @@ pub fn parse_answer(
                 break;
             }
         }
-        // "reddish" is red, as in a description.
+        // One word no name matched: an "-ish" colour ("reddish" is red, as in a
+        // description), else a typo's correction.
         if matched == 0 {
-            if let Some(fs) = lexicon.ish_colour(&toks[i], t) {
-                negation.read_one();
-                for f in fs.iter().filter(|f| f.type_id == t) {
-                    if !found.contains(&f.value) {
-                        found.push(f.value);
-                    }
-                }
-                matched = 1;
-            }
-        }
-        if matched == 0 && !is_stopword(&toks[i]) {
-            if let Some((_, fs)) = lexicon.correct(&toks[i]) {
+            let fs = lexicon.ish_colour(&toks[i], t).or_else(|| {
+                (!is_stopword(&toks[i]))
+                    .then(|| lexicon.correct(&toks[i]).map(|(_, fs)| fs))
+                    .flatten()
+            });
+            if let Some(fs) = fs {
                 if fs.iter().any(|f| f.type_id == t) {
                     negation.read_one();
                 }

@@ -1243,16 +1243,18 @@ impl Parser {
                         // "next to the coffee table": a piece of furniture no reference
                         // object names is where to look, read as the place (below, unless
                         // the description says where the object is).
-                        let near_place = (seg.kind == SegmentKind::Near && self.near_places)
-                            .then(|| {
-                                targets
-                                    .iter()
-                                    .copied()
-                                    .find(|f| f.type_id == schema.location())
-                            })
-                            .flatten()
-                            .filter(|_| m.last_content || !is_followed_by_ref(seg, mi, &is_ref));
-                        if let Some(f) = near_place.filter(|_| !m.negated) {
+                        let near_place = (seg.kind == SegmentKind::Near
+                            && self.near_places
+                            && !m.negated
+                            && (m.last_content || !is_followed_by_ref(seg, mi, &is_ref)))
+                        .then(|| {
+                            targets
+                                .iter()
+                                .copied()
+                                .find(|f| f.type_id == schema.location())
+                        })
+                        .flatten();
+                        if let Some(f) = near_place {
                             near_places.push(Found {
                                 feature: f,
                                 text: m.text.clone(),
