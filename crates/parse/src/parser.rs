@@ -2132,6 +2132,24 @@ mod tests {
         assert_eq!(parse("the car"), vec!["class=car"]);
     }
 
+    /// A cupboard is a cabinet (`data/lexicon/wordnet-senses.toml`), so the closet, whose
+    /// most frequent sense is the cupboard, is one too, and not the water closet of its
+    /// second sense: the coat in the closet is no bathroom thing.
+    #[test]
+    fn a_closet_is_a_cupboard_not_a_toilet() {
+        for (text, want) in [
+            ("the coat in the closet", "class=coat"),
+            ("the plates in the cupboard", "class=plate"),
+            ("the broom in the broom closet", "class=broom"),
+        ] {
+            assert_eq!(
+                parse(text),
+                vec![want.to_string(), "reference object=cabinet".to_string()],
+                "{text}"
+            );
+        }
+    }
+
     #[test]
     fn words_beside_a_class_in_wordnet_are_read_as_their_kin() {
         let s = Schema::default_schema();
