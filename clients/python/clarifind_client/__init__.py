@@ -184,6 +184,13 @@ class Session:
         return list(self._body.get("ruled_out", []))
 
     @property
+    def instead(self) -> List[str]:
+        """After :meth:`answer`: when the answer named no value of the asked type but said
+        where the object is ("in the kitchen"), what it was read as (``"room=kitchen"``);
+        empty otherwise."""
+        return list(self._body.get("instead", []))
+
+    @property
     def question(self) -> Optional[Question]:
         ask = self._body["next"].get("ask")
         if ask is None:

@@ -70,6 +70,15 @@ class AgainstTheServer(unittest.TestCase):
             s.transcript()
         self.assertEqual(e.exception.status, 404)
 
+    def test_an_answer_that_says_where_the_object_is(self):
+        s = Session.start("the silver fork", base_url=self.url, theta=0.99)
+        self.assertEqual(s.instead, [])
+        s.answer("it's in the dining room")
+        self.assertEqual(s.instead, ["room=dining room"])
+        while s.question is not None:
+            s.answer(s.question.choices[0])
+        self.assertEqual(s.result.room, "dining room")
+
     def test_what_the_description_rules_out(self):
         s = Session.start("a fork that isn't in the kitchen", base_url=self.url, theta=0.0)
         self.assertEqual(

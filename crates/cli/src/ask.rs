@@ -349,9 +349,11 @@ fn scripted_answer(
     match map.get(&q.type_name) {
         Some(text) => {
             writeln!(say, "> {text}")?;
-            session
+            let step = session
                 .answer_text(text)
-                .with_context(|| format!("scripted answer for {}", q.type_name))
+                .with_context(|| format!("scripted answer for {}", q.type_name))?;
+            say_instead(session, q, say)?;
+            Ok(step)
         }
         None => {
             writeln!(
@@ -384,7 +386,10 @@ fn interactive_answer(
             writeln!(say, "{}", line.trim())?;
         }
         match session.answer_text(&line) {
-            Ok(step) => return Ok(step),
+            Ok(step) => {
+                say_instead(session, q, say)?;
+                return Ok(step);
+            }
             // The question stays open: ask again.
             Err(SessionError::Answer { source, .. }) => writeln!(say, "{source}")?,
             Err(e) => return Err(e.into()),
@@ -392,9 +397,34 @@ fn interactive_answer(
     }
 }
 
+/// When the answer said where the object is instead of what was asked, what it was read
+/// as, so the person sees why the question was not asked again.
+fn say_instead(session: &Session, q: &Question, say: &mut dyn Write) -> Result<()> {
+    if let Some(turn) = session
+        .transcript()
+        .last()
+        .filter(|t| !t.instead.is_empty())
+    {
+        writeln!(
+            say,
+            "Read as where it is, instead of the {}: {}",
+            q.type_name,
+            turn.instead.join(", ")
+        )?;
+    }
+    Ok(())
+}
+
 fn print_prediction(p: &Prediction, top: usize, say: &mut dyn Write) -> Result<()> {
     for (title, stage) in [("Room", &p.room), ("Location", &p.location)] {
-        let how = if stage.stated {
+        let prefix = format!("{}=", title.to_lowercase());
+        let answered = p
+            .transcript
+            .iter()
+            .any(|t| t.instead.iter().any(|f| f.starts_with(&prefix)));
+        let how = if stage.stated && answered {
+            " (stated in an answer)".to_string()
+        } else if stage.stated {
             " (stated in the description)".to_string()
         } else {
             format!(" (confidence {:.2})", stage.confidence)

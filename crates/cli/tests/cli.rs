@@ -88,6 +88,29 @@ fn piped_answer_is_read_and_ranking_printed() {
     assert!(out.contains("Location: "), "{out}");
 }
 
+/// Asked whether the fork is clean, the person says where it is: `ask` takes that, says
+/// how it read it, and the room is the one said.
+#[test]
+fn an_answer_that_says_where_the_object_is_is_taken() {
+    let m = fixture_model("instead");
+    let m = m.to_str().unwrap();
+    let o = run_with_stdin(
+        &["ask", "the silver fork", "--model", m],
+        "it's in the dining room\ndon't know\ndon't know\ndon't know\n",
+    );
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{out}\n{err}");
+    assert!(out.contains("Is it clean or dirty?"), "{out}");
+    assert!(
+        out.contains("Read as where it is, instead of the cleanliness: room=dining room"),
+        "{out}"
+    );
+    assert!(
+        out.contains("Room: dining room (stated in an answer)"),
+        "{out}"
+    );
+}
+
 #[test]
 fn scripted_answers_and_json() {
     let m = fixture_model("json");

@@ -126,6 +126,11 @@ pub struct Turn {
     pub question: Question,
     /// The answer's values, empty for "don't know".
     pub answer: Vec<String>,
+    /// What the person said instead of a value of the asked type, as `type=value`
+    /// ("in the kitchen" to "What is it next to?": `room=kitchen`); see
+    /// [`Dialogue::answer_instead`].
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub instead: Vec<String>,
     /// All gains computed for this decision, by type name.
     pub gains: Vec<(String, f64)>,
 }
@@ -214,6 +219,8 @@ pub enum DialogueError {
     BadEvidence(#[source] SchemaError),
     #[error("stored dialogue does not fit the model's schema: {0}")]
     BadState(String),
+    #[error("'{type_name}' cannot stand in for an answer now: only where the object is (the room during the room stage, the location) can")]
+    NotInstead { type_name: String },
 }
 
 /// Where the dialogue is. The location stage carries the room stage's result, so a
@@ -369,6 +376,66 @@ impl Dialogue {
             Answer::Values(v) => !v.is_empty(),
             Answer::Unknown => self.state.config.unknown_counts,
         };
+        self.close(question, gains, names, Vec::new(), counts)
+    }
+
+    /// Answers the open question with where the object is instead of a value of the asked
+    /// type: asked "What is it next to?", a person says "in the kitchen" or "on the
+    /// counter". That is what the robot asks for in the end, so it is taken as an answer:
+    /// evidence from the answer, the question counted and not asked again, and the turn
+    /// records it ([`Turn::instead`]). Only the stage targets may stand in: the room during
+    /// the room stage, and the location; a room said during the location stage would
+    /// contradict the room already predicted, so it is refused there, as is any other
+    /// type, and the question stays open.
+    pub fn answer_instead(&mut self, features: &[Feature]) -> Result<Step, DialogueError> {
+        let open = self
+            .state
+            .open
+            .as_ref()
+            .ok_or(DialogueError::NoOpenQuestion)?;
+        let schema = self.model.schema();
+        for &f in features {
+            schema.check(f).map_err(DialogueError::BadEvidence)?;
+            let may = f.type_id != open.question.type_id
+                && (f.type_id == schema.location()
+                    || (f.type_id == schema.room() && matches!(self.state.phase, Phase::Room)));
+            if !may {
+                return Err(DialogueError::NotInstead {
+                    type_name: schema.type_name(f.type_id).to_string(),
+                });
+            }
+        }
+        if features.is_empty() {
+            return Err(DialogueError::NotInstead {
+                type_name: "nothing".into(),
+            });
+        }
+        let Some(OpenQuestion { question, gains }) = self.state.open.take() else {
+            return Err(DialogueError::NoOpenQuestion);
+        };
+        let mut instead = Vec::new();
+        for &f in features {
+            instead.push(format!(
+                "{}={}",
+                schema.type_name(f.type_id),
+                schema.value_name(f)
+            ));
+            self.state.evidence.push(f, Origin::Answer);
+        }
+        self.close(question, gains, Vec::new(), instead, true)
+    }
+
+    /// Records the answered `question` and takes the next step.
+    fn close(
+        &mut self,
+        question: Question,
+        gains: Vec<Gain>,
+        names: Vec<String>,
+        instead: Vec<String>,
+        counts: bool,
+    ) -> Result<Step, DialogueError> {
+        let schema = self.model.schema();
+        let t = question.type_id;
         if counts {
             self.state.questions_used += 1;
             self.state.stage_questions += 1;
@@ -381,6 +448,7 @@ impl Dialogue {
         self.state.transcript.push(Turn {
             question,
             answer: names,
+            instead,
             gains,
         });
         self.advance()

@@ -742,3 +742,82 @@ fn a_question_offers_no_ruled_out_value() {
     assert_eq!(q.type_name, "colour");
     assert_eq!(q.values, vec!["blue".to_string()]);
 }
+
+/// The room is the kitchen whatever is known; colour decides the location (red -> counter,
+/// blue -> shelf).
+fn colour_places(s: &Schema, e: &Evidence, q: TypeId) -> Vec<f64> {
+    if q == s.room() {
+        vec![1.0, 0.0]
+    } else if q == s.location() {
+        match (has(s, e, "colour", "red"), has(s, e, "colour", "blue")) {
+            (true, false) => vec![1.0, 0.0],
+            (false, true) => vec![0.0, 1.0],
+            _ => vec![0.5, 0.5],
+        }
+    } else {
+        vec![1.0; s.num_values(q)]
+    }
+}
+
+/// Asked its colour, the person says where the object is: that is taken as the answer,
+/// the room stated, the question counted and not asked again.
+#[test]
+fn where_the_object_is_may_stand_in_for_an_answer() {
+    let m = toy(colour_decides);
+    let s = m.schema().clone();
+    let e = Evidence::from_features([s.feature("class", "cup").unwrap()]);
+    let (mut d, step) = start(m.clone(), e.clone(), DialogueConfig::paper(0.65));
+    let Step::Ask(q) = step else { panic!() };
+    assert_eq!(q.type_name, "colour");
+    let office = s.feature("room", "office").unwrap();
+    let Step::Done(p) = d.answer_instead(&[office]).unwrap() else {
+        panic!("a stated room ends the room stage")
+    };
+    assert!(p.room.stated);
+    assert_eq!(p.room.predicted, "office");
+    assert_eq!(p.location.predicted, "shelf");
+    assert_eq!(p.questions_asked, 1);
+    assert!(p.transcript[0].answer.is_empty());
+    assert_eq!(p.transcript[0].instead, vec!["room=office"]);
+
+    // A location said during the room stage is evidence too: the room is still predicted
+    // (0.5, nothing left to ask), the location is the one said.
+    let (mut d, _) = start(m, e, DialogueConfig::paper(0.65));
+    let shelf = s.feature("location", "shelf").unwrap();
+    let Step::Done(p) = d.answer_instead(&[shelf]).unwrap() else {
+        panic!()
+    };
+    assert!(!p.room.stated && p.location.stated);
+    assert_eq!(p.location.predicted, "shelf");
+    assert_eq!(p.transcript[0].instead, vec!["location=shelf"]);
+}
+
+/// Only where the object is stands in for an answer, and a room only while the room is
+/// being found; anything else is refused with the question left open.
+#[test]
+fn what_may_not_stand_in_for_an_answer_keeps_the_question_open() {
+    let m = toy(colour_places);
+    let s = m.schema().clone();
+    let e = Evidence::from_features([s.feature("class", "cup").unwrap()]);
+    let (mut d, step) = start(m, e, DialogueConfig::paper(0.65));
+    let Step::Ask(q) = step else { panic!() };
+    assert_eq!((q.type_name.as_str(), q.stage), ("colour", Stage::Location));
+    for bad in [
+        vec![s.feature("room", "office").unwrap()],
+        vec![s.feature("fullness", "full").unwrap()],
+        vec![s.feature("colour", "red").unwrap()],
+        vec![],
+    ] {
+        let err = d.answer_instead(&bad).unwrap_err();
+        assert!(matches!(err, DialogueError::NotInstead { .. }), "{bad:?}");
+        assert!(d.open_question().is_some());
+    }
+    assert!(d.transcript().is_empty());
+    let counter = s.feature("location", "counter").unwrap();
+    let Step::Done(p) = d.answer_instead(&[counter]).unwrap() else {
+        panic!()
+    };
+    assert_eq!(p.room.predicted, "kitchen");
+    assert!(p.location.stated);
+    assert_eq!(p.location.predicted, "counter");
+}

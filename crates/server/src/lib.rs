@@ -500,7 +500,15 @@ async fn answer_session(
     if matches!(step, Step::Ask(_)) {
         state.metrics.questions_asked.inc();
     }
-    Ok(Json(session_body(&id, &session, &next_of(&step))))
+    let mut body = session_body(&id, &session, &next_of(&step));
+    // What the answer said instead of a value of the asked type ("in the kitchen"), so the
+    // robot can tell the person how it was read.
+    if let (Some(turn), Some(map)) = (session.transcript().last(), body.as_object_mut()) {
+        if !turn.instead.is_empty() {
+            map.insert("instead".into(), json!(turn.instead));
+        }
+    }
+    Ok(Json(body))
 }
 
 async fn get_session(

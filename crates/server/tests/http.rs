@@ -97,6 +97,40 @@ async fn a_whole_dialogue_over_http() {
     assert!(openapi["paths"]["/v1/sessions/{id}/answer"].is_object());
 }
 
+/// An answer that names no value of the asked type but says where the object is: taken
+/// as the answer, and the response says how it was read (`instead`).
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn an_answer_that_says_where_the_object_is_is_taken() {
+    let server = start(memory_state(Duration::from_secs(60), 100)).await;
+    let c = reqwest::Client::new();
+    let b = &server.base;
+    let body = create(
+        &c,
+        b,
+        r#"{"description": "the silver fork", "options": {"theta": 0.99}}"#,
+    )
+    .await;
+    let id = body["session"].as_str().unwrap().to_string();
+    assert_eq!(body["next"]["ask"]["stage"], "room", "{body}");
+    assert!(body.get("instead").is_none(), "{body}");
+    let (status, body) = post(
+        &c,
+        &format!("{b}/v1/sessions/{id}/answer"),
+        r#"{"answer": "it's in the dining room"}"#,
+    )
+    .await;
+    assert_eq!(status, 200, "{body}");
+    assert_eq!(body["instead"], serde_json::json!(["room=dining room"]));
+    let done = finish(&c, &[b], &id, body).await;
+    assert_eq!(done["next"]["done"]["rooms"][0][0], "dining room", "{done}");
+    let (_, state) = get(&c, &format!("{b}/v1/sessions/{id}")).await;
+    assert_eq!(
+        state["transcript"][0]["instead"],
+        serde_json::json!(["room=dining room"]),
+        "{state}"
+    );
+}
+
 /// What the description rules out comes back under `ruled_out`, stays with the stored
 /// session, and gets no probability; a session that rules nothing out has no such field.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

@@ -299,14 +299,46 @@ impl Session {
     }
 
     /// Answers the open question in the person's words ("it's dirty", "black and red",
-    /// "don't know"). An answer that fits no value is an error that lists the accepted
-    /// values, and the question stays open.
+    /// "don't know"). An answer that fits no value of the asked type but says where the
+    /// object is, read as a description is ("in the kitchen", "on the counter", "the
+    /// coffee table" to "What is it next to?"), is taken as that
+    /// ([`Dialogue::answer_instead`]; the turn's `instead` says so). Any other answer
+    /// that fits no value is an error that lists the accepted values, and the question
+    /// stays open.
+    ///
+    /// [`Dialogue::answer_instead`]: clarifind_core::Dialogue::answer_instead
     pub fn answer_text(&mut self, text: &str) -> Result<Step, SessionError> {
         let q = self.question().ok_or(SessionError::Finished)?;
         let (t, accepted) = (q.type_id, q.values.clone());
-        let answer = parse_answer(self.model.schema(), self.parser.lexicon(), t, text)
-            .map_err(|source| SessionError::Answer { source, accepted })?;
-        self.respond(answer)
+        let source = match parse_answer(self.model.schema(), self.parser.lexicon(), t, text) {
+            Ok(answer) => return self.respond(answer),
+            Err(source) => source,
+        };
+        let refused = |source| SessionError::Answer { source, accepted };
+        let schema = self.model.schema();
+        let said: Vec<Feature> = self
+            .parser
+            .parse_lenient(text)
+            .features
+            .iter()
+            .map(|f| f.feature)
+            .filter(|f| f.type_id == schema.room() || f.type_id == schema.location())
+            .collect();
+        if said.is_empty() {
+            return Err(refused(source));
+        }
+        let Progress::Asking(d) = &mut self.progress else {
+            return Err(SessionError::Finished);
+        };
+        match d.answer_instead(&said) {
+            Ok(step) => {
+                self.settle(&step);
+                Ok(step)
+            }
+            // A room once the room is predicted: the answer is refused as it stands.
+            Err(DialogueError::NotInstead { .. }) => Err(refused(source)),
+            Err(e) => Err(e.into()),
+        }
     }
 
     /// Answers the open question with one value of its type.

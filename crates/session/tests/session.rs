@@ -236,3 +236,49 @@ fn answers_by_value_and_skips() {
     assert_eq!(p.questions_asked, 0);
     assert_eq!(session.transcript()[0].answer, Vec::<String>::new());
 }
+
+/// Asked its colour, a person says where the mug is: read as a description is, that
+/// answers the question; what says neither the colour nor where is still refused.
+#[test]
+fn an_answer_that_says_where_the_object_is_is_taken() {
+    let (model, parser) = setup();
+    let (mut session, step) =
+        Session::start(model.clone(), parser.clone(), "the mug", options()).unwrap();
+    let Step::Ask(q) = step else { panic!() };
+    assert_eq!(q.type_name, "colour");
+    let Step::Done(p) = session.answer_text("it's in the office").unwrap() else {
+        panic!("a stated room ends the room stage, and the room decides the place")
+    };
+    assert!(p.room.stated);
+    assert_eq!(p.room.predicted, "office");
+    assert_eq!(p.location.predicted, "shelf");
+    assert_eq!(p.questions_asked, 1);
+    assert!(session.transcript()[0].answer.is_empty());
+    assert_eq!(session.transcript()[0].instead, ["room=office"]);
+    // The stored form keeps it.
+    let state = serde_json::to_string(&session.state()).unwrap();
+    assert!(state.contains("room=office"), "{state}");
+
+    let (mut session, _) =
+        Session::start(model.clone(), parser.clone(), "the mug", options()).unwrap();
+    assert!(matches!(
+        session.answer_text("somewhere, not sure"),
+        Err(SessionError::Answer { .. })
+    ));
+    assert!(session.transcript().is_empty());
+    let Step::Done(p) = session.answer_text("on the counter").unwrap() else {
+        panic!()
+    };
+    assert!(p.location.stated && !p.room.stated);
+    assert_eq!(session.transcript()[0].instead, ["location=counter"]);
+
+    // Of two rooms, not the office is the kitchen, as in a description.
+    let (mut session, _) = Session::start(model, parser, "the mug", options()).unwrap();
+    let Step::Done(p) = session.answer_text("not in the office").unwrap() else {
+        panic!()
+    };
+    assert_eq!(
+        (p.room.predicted.as_str(), p.room.stated),
+        ("kitchen", true)
+    );
+}
