@@ -184,11 +184,11 @@ class Session:
         return list(self._body.get("ruled_out", []))
 
     @property
-    def instead(self) -> List[str]:
-        """After :meth:`answer`: when the answer named no value of the asked type but said
-        where the object is ("in the kitchen"), what it was read as (``"room=kitchen"``);
-        empty otherwise."""
-        return list(self._body.get("instead", []))
+    def also(self) -> List[str]:
+        """After :meth:`answer`: what else the answer said and was taken as evidence, as
+        ``"type=value"`` (``"room=kitchen"`` for "in the kitchen"); when the answer named no
+        value of the asked type, these stood in for it. Empty otherwise."""
+        return list(self._body.get("also", []))
 
     @property
     def question(self) -> Optional[Question]:

@@ -72,9 +72,9 @@ class AgainstTheServer(unittest.TestCase):
 
     def test_an_answer_that_says_where_the_object_is(self):
         s = Session.start("the silver fork", base_url=self.url, theta=0.99)
-        self.assertEqual(s.instead, [])
+        self.assertEqual(s.also, [])
         s.answer("it's in the dining room")
-        self.assertEqual(s.instead, ["room=dining room"])
+        self.assertEqual(s.also, ["room=dining room"])
         while s.question is not None:
             s.answer(s.question.choices[0])
         self.assertEqual(s.result.room, "dining room")

@@ -352,7 +352,7 @@ fn scripted_answer(
             let step = session
                 .answer_text(text)
                 .with_context(|| format!("scripted answer for {}", q.type_name))?;
-            say_instead(session, q, say)?;
+            say_also(session, q, say)?;
             Ok(step)
         }
         None => {
@@ -387,7 +387,7 @@ fn interactive_answer(
         }
         match session.answer_text(&line) {
             Ok(step) => {
-                say_instead(session, q, say)?;
+                say_also(session, q, say)?;
                 return Ok(step);
             }
             // The question stays open: ask again.
@@ -397,20 +397,16 @@ fn interactive_answer(
     }
 }
 
-/// When the answer said where the object is instead of what was asked, what it was read
-/// as, so the person sees why the question was not asked again.
-fn say_instead(session: &Session, q: &Question, say: &mut dyn Write) -> Result<()> {
-    if let Some(turn) = session
-        .transcript()
-        .last()
-        .filter(|t| !t.instead.is_empty())
-    {
-        writeln!(
-            say,
-            "Read as where it is, instead of the {}: {}",
-            q.type_name,
-            turn.instead.join(", ")
-        )?;
+/// What else the answer said and was taken as evidence, so the person sees how it was
+/// read (and, when it stood in for the answer, why the question is not asked again).
+fn say_also(session: &Session, q: &Question, say: &mut dyn Write) -> Result<()> {
+    if let Some(turn) = session.transcript().last().filter(|t| !t.also.is_empty()) {
+        let how = if turn.answer.is_empty() {
+            format!("Read instead of the {}", q.type_name)
+        } else {
+            "Also read from the answer".to_string()
+        };
+        writeln!(say, "{how}: {}", turn.also.join(", "))?;
     }
     Ok(())
 }
@@ -421,7 +417,7 @@ fn print_prediction(p: &Prediction, top: usize, say: &mut dyn Write) -> Result<(
         let answered = p
             .transcript
             .iter()
-            .any(|t| t.instead.iter().any(|f| f.starts_with(&prefix)));
+            .any(|t| t.also.iter().any(|f| f.starts_with(&prefix)));
         let how = if stage.stated && answered {
             " (stated in an answer)".to_string()
         } else if stage.stated {

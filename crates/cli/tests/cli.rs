@@ -89,7 +89,8 @@ fn piped_answer_is_read_and_ranking_printed() {
 }
 
 /// Asked whether the fork is clean, the person says where it is: `ask` takes that, says
-/// how it read it, and the room is the one said.
+/// how it read it, and the room is the one said; an answer that says more than its value
+/// has the rest taken too.
 #[test]
 fn an_answer_that_says_where_the_object_is_is_taken() {
     let m = fixture_model("instead");
@@ -102,11 +103,22 @@ fn an_answer_that_says_where_the_object_is_is_taken() {
     assert!(o.status.success(), "{out}\n{err}");
     assert!(out.contains("Is it clean or dirty?"), "{out}");
     assert!(
-        out.contains("Read as where it is, instead of the cleanliness: room=dining room"),
+        out.contains("Read instead of the cleanliness: room=dining room"),
         "{out}"
     );
     assert!(
         out.contains("Room: dining room (stated in an answer)"),
+        "{out}"
+    );
+    // What else an answer says is taken beside its value, and said.
+    let o = run_with_stdin(
+        &["ask", "the silver fork", "--model", m],
+        "dirty, and it's metal\ndon't know\ndon't know\ndon't know\n",
+    );
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{out}\n{err}");
+    assert!(
+        out.contains("Also read from the answer: material=metal"),
         "{out}"
     );
 }

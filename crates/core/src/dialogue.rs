@@ -126,11 +126,12 @@ pub struct Turn {
     pub question: Question,
     /// The answer's values, empty for "don't know".
     pub answer: Vec<String>,
-    /// What the person said instead of a value of the asked type, as `type=value`
-    /// ("in the kitchen" to "What is it next to?": `room=kitchen`); see
-    /// [`Dialogue::answer_instead`].
+    /// What else the answer said, taken as evidence, as `type=value`: besides a value of
+    /// the asked type ("plastic, next to the sink": `reference object=sink`), or instead
+    /// of one ("in the kitchen" to "What is it next to?": `room=kitchen`, with `answer`
+    /// empty); see [`Dialogue::answer_with`].
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub instead: Vec<String>,
+    pub also: Vec<String>,
     /// All gains computed for this decision, by type name.
     pub gains: Vec<(String, f64)>,
 }
@@ -219,8 +220,8 @@ pub enum DialogueError {
     BadEvidence(#[source] SchemaError),
     #[error("stored dialogue does not fit the model's schema: {0}")]
     BadState(String),
-    #[error("'{type_name}' cannot stand in for an answer now: only where the object is (the room during the room stage, the location) can")]
-    NotInstead { type_name: String },
+    #[error("{type_name} cannot be taken from this answer: it is the asked type, or a room once the room is predicted")]
+    NotAlso { type_name: String },
 }
 
 /// Where the dialogue is. The location stage carries the room stage's result, so a
@@ -346,83 +347,69 @@ impl Dialogue {
 
     /// Answers the open question and takes the next step.
     pub fn answer(&mut self, answer: Answer) -> Result<Step, DialogueError> {
-        let OpenQuestion { question, gains } = self
-            .state
-            .open
-            .take()
-            .ok_or(DialogueError::NoOpenQuestion)?;
-        let schema = self.model.schema();
-        let t = question.type_id;
-        let mut names = Vec::new();
-        if let Answer::Values(values) = &answer {
-            for &v in values {
-                if v.0 >= schema.num_values(t) {
-                    // Put the question back: a bad index must not lose the dialogue state.
-                    let type_name = question.type_name.clone();
-                    self.state.open = Some(OpenQuestion { question, gains });
-                    return Err(DialogueError::BadValue {
-                        type_name,
-                        index: v.0,
-                    });
-                }
-            }
-            for &v in values {
-                let f = Feature::new(t, v);
-                names.push(schema.value_name(f).to_string());
-                self.state.evidence.push(f, Origin::Answer);
-            }
-        }
-        let counts = match &answer {
-            Answer::Values(v) => !v.is_empty(),
-            Answer::Unknown => self.state.config.unknown_counts,
-        };
-        self.close(question, gains, names, Vec::new(), counts)
+        self.answer_with(answer, &[])
     }
 
-    /// Answers the open question with where the object is instead of a value of the asked
-    /// type: asked "What is it next to?", a person says "in the kitchen" or "on the
-    /// counter". That is what the robot asks for in the end, so it is taken as an answer:
-    /// evidence from the answer, the question counted and not asked again, and the turn
-    /// records it ([`Turn::instead`]). Only the stage targets may stand in: the room during
-    /// the room stage, and the location; a room said during the location stage would
-    /// contradict the room already predicted, so it is refused there, as is any other
-    /// type, and the question stays open.
-    pub fn answer_instead(&mut self, features: &[Feature]) -> Result<Step, DialogueError> {
+    /// Answers the open question with `answer` and with what else the person said:
+    /// `also`, values of other types, taken as evidence and recorded in the turn
+    /// ([`Turn::also`]). People answer with what they know: "plastic, and it's next to the
+    /// sink" (asked its material), or "in the kitchen" (asked what it is next to). With no
+    /// value of the asked type, `also` stands in for the answer: the question counts and
+    /// is not asked again. A value of the asked type in `also`, or a room once the room is
+    /// predicted (it would contradict the room already found), is refused
+    /// ([`DialogueError::NotAlso`]); nothing is applied then and the question stays open.
+    pub fn answer_with(&mut self, answer: Answer, also: &[Feature]) -> Result<Step, DialogueError> {
         let open = self
             .state
             .open
             .as_ref()
             .ok_or(DialogueError::NoOpenQuestion)?;
         let schema = self.model.schema();
-        for &f in features {
+        let t = open.question.type_id;
+        if let Answer::Values(values) = &answer {
+            if let Some(v) = values.iter().find(|v| v.0 >= schema.num_values(t)) {
+                return Err(DialogueError::BadValue {
+                    type_name: open.question.type_name.clone(),
+                    index: v.0,
+                });
+            }
+        }
+        for &f in also {
             schema.check(f).map_err(DialogueError::BadEvidence)?;
-            let may = f.type_id != open.question.type_id
-                && (f.type_id == schema.location()
-                    || (f.type_id == schema.room() && matches!(self.state.phase, Phase::Room)));
-            if !may {
-                return Err(DialogueError::NotInstead {
+            let room_too_late =
+                f.type_id == schema.room() && !matches!(self.state.phase, Phase::Room);
+            if f.type_id == t || room_too_late {
+                return Err(DialogueError::NotAlso {
                     type_name: schema.type_name(f.type_id).to_string(),
                 });
             }
         }
-        if features.is_empty() {
-            return Err(DialogueError::NotInstead {
-                type_name: "nothing".into(),
-            });
-        }
         let Some(OpenQuestion { question, gains }) = self.state.open.take() else {
             return Err(DialogueError::NoOpenQuestion);
         };
-        let mut instead = Vec::new();
-        for &f in features {
-            instead.push(format!(
+        let mut names = Vec::new();
+        if let Answer::Values(values) = &answer {
+            for &v in values {
+                let f = Feature::new(t, v);
+                names.push(schema.value_name(f).to_string());
+                self.state.evidence.push(f, Origin::Answer);
+            }
+        }
+        let mut said = Vec::new();
+        for &f in also {
+            said.push(format!(
                 "{}={}",
                 schema.type_name(f.type_id),
                 schema.value_name(f)
             ));
             self.state.evidence.push(f, Origin::Answer);
         }
-        self.close(question, gains, Vec::new(), instead, true)
+        let counts = !also.is_empty()
+            || match &answer {
+                Answer::Values(v) => !v.is_empty(),
+                Answer::Unknown => self.state.config.unknown_counts,
+            };
+        self.close(question, gains, names, said, counts)
     }
 
     /// Records the answered `question` and takes the next step.
@@ -431,7 +418,7 @@ impl Dialogue {
         question: Question,
         gains: Vec<Gain>,
         names: Vec<String>,
-        instead: Vec<String>,
+        also: Vec<String>,
         counts: bool,
     ) -> Result<Step, DialogueError> {
         let schema = self.model.schema();
@@ -448,7 +435,7 @@ impl Dialogue {
         self.state.transcript.push(Turn {
             question,
             answer: names,
-            instead,
+            also,
             gains,
         });
         self.advance()

@@ -770,7 +770,7 @@ fn where_the_object_is_may_stand_in_for_an_answer() {
     let Step::Ask(q) = step else { panic!() };
     assert_eq!(q.type_name, "colour");
     let office = s.feature("room", "office").unwrap();
-    let Step::Done(p) = d.answer_instead(&[office]).unwrap() else {
+    let Step::Done(p) = d.answer_with(Answer::Values(vec![]), &[office]).unwrap() else {
         panic!("a stated room ends the room stage")
     };
     assert!(p.room.stated);
@@ -778,43 +778,61 @@ fn where_the_object_is_may_stand_in_for_an_answer() {
     assert_eq!(p.location.predicted, "shelf");
     assert_eq!(p.questions_asked, 1);
     assert!(p.transcript[0].answer.is_empty());
-    assert_eq!(p.transcript[0].instead, vec!["room=office"]);
+    assert_eq!(p.transcript[0].also, vec!["room=office"]);
 
     // A location said during the room stage is evidence too: the room is still predicted
     // (0.5, nothing left to ask), the location is the one said.
     let (mut d, _) = start(m, e, DialogueConfig::paper(0.65));
     let shelf = s.feature("location", "shelf").unwrap();
-    let Step::Done(p) = d.answer_instead(&[shelf]).unwrap() else {
+    let Step::Done(p) = d.answer_with(Answer::Unknown, &[shelf]).unwrap() else {
         panic!()
     };
     assert!(!p.room.stated && p.location.stated);
     assert_eq!(p.location.predicted, "shelf");
-    assert_eq!(p.transcript[0].instead, vec!["location=shelf"]);
+    assert_eq!(p.questions_asked, 1, "an answer that says something counts");
+    assert_eq!(p.transcript[0].also, vec!["location=shelf"]);
 }
 
-/// Only where the object is stands in for an answer, and a room only while the room is
-/// being found; anything else is refused with the question left open.
+/// What else an answer says is evidence beside its value; a value of the asked type, or a
+/// room once the room is predicted, is refused with the question left open.
 #[test]
-fn what_may_not_stand_in_for_an_answer_keeps_the_question_open() {
+fn what_else_an_answer_says_is_taken_unless_it_contradicts() {
     let m = toy(colour_places);
     let s = m.schema().clone();
     let e = Evidence::from_features([s.feature("class", "cup").unwrap()]);
-    let (mut d, step) = start(m, e, DialogueConfig::paper(0.65));
+    let (mut d, step) = start(m.clone(), e.clone(), DialogueConfig::paper(0.65));
     let Step::Ask(q) = step else { panic!() };
     assert_eq!((q.type_name.as_str(), q.stage), ("colour", Stage::Location));
+    let red = s.value_id(s.type_id("colour").unwrap(), "red").unwrap();
     for bad in [
-        vec![s.feature("room", "office").unwrap()],
-        vec![s.feature("fullness", "full").unwrap()],
-        vec![s.feature("colour", "red").unwrap()],
-        vec![],
+        s.feature("room", "office").unwrap(),
+        s.feature("colour", "blue").unwrap(),
     ] {
-        let err = d.answer_instead(&bad).unwrap_err();
-        assert!(matches!(err, DialogueError::NotInstead { .. }), "{bad:?}");
+        let err = d
+            .answer_with(Answer::Values(vec![red]), &[bad])
+            .unwrap_err();
+        assert!(matches!(err, DialogueError::NotAlso { .. }), "{bad:?}");
         assert!(d.open_question().is_some());
+        assert!(d.transcript().is_empty());
+        assert_eq!(d.evidence().features().count(), 1, "nothing applied");
     }
-    assert!(d.transcript().is_empty());
+    let full = s.feature("fullness", "full").unwrap();
+    let Step::Done(p) = d.answer_with(Answer::Values(vec![red]), &[full]).unwrap() else {
+        panic!()
+    };
+    assert_eq!(p.location.predicted, "counter");
+    assert_eq!(p.transcript[0].answer, vec!["red"]);
+    assert_eq!(p.transcript[0].also, vec!["fullness=full"]);
+    assert!(
+        p.evidence.contains(&"fullness=full".to_string()),
+        "{:?}",
+        p.evidence
+    );
+
+    // In the location stage a location stands in for the answer.
+    let (mut d, _) = start(m, e, DialogueConfig::paper(0.65));
     let counter = s.feature("location", "counter").unwrap();
-    let Step::Done(p) = d.answer_instead(&[counter]).unwrap() else {
+    let Step::Done(p) = d.answer_with(Answer::Values(vec![]), &[counter]).unwrap() else {
         panic!()
     };
     assert_eq!(p.room.predicted, "kitchen");

@@ -501,11 +501,11 @@ async fn answer_session(
         state.metrics.questions_asked.inc();
     }
     let mut body = session_body(&id, &session, &next_of(&step));
-    // What the answer said instead of a value of the asked type ("in the kitchen"), so the
-    // robot can tell the person how it was read.
+    // What else the answer said and was taken ("in the kitchen"), so the robot can tell
+    // the person how it was read.
     if let (Some(turn), Some(map)) = (session.transcript().last(), body.as_object_mut()) {
-        if !turn.instead.is_empty() {
-            map.insert("instead".into(), json!(turn.instead));
+        if !turn.also.is_empty() {
+            map.insert("also".into(), json!(turn.also));
         }
     }
     Ok(Json(body))

@@ -98,7 +98,7 @@ async fn a_whole_dialogue_over_http() {
 }
 
 /// An answer that names no value of the asked type but says where the object is: taken
-/// as the answer, and the response says how it was read (`instead`).
+/// as the answer, and the response says how it was read (`also`).
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn an_answer_that_says_where_the_object_is_is_taken() {
     let server = start(memory_state(Duration::from_secs(60), 100)).await;
@@ -112,7 +112,7 @@ async fn an_answer_that_says_where_the_object_is_is_taken() {
     .await;
     let id = body["session"].as_str().unwrap().to_string();
     assert_eq!(body["next"]["ask"]["stage"], "room", "{body}");
-    assert!(body.get("instead").is_none(), "{body}");
+    assert!(body.get("also").is_none(), "{body}");
     let (status, body) = post(
         &c,
         &format!("{b}/v1/sessions/{id}/answer"),
@@ -120,12 +120,12 @@ async fn an_answer_that_says_where_the_object_is_is_taken() {
     )
     .await;
     assert_eq!(status, 200, "{body}");
-    assert_eq!(body["instead"], serde_json::json!(["room=dining room"]));
+    assert_eq!(body["also"], serde_json::json!(["room=dining room"]));
     let done = finish(&c, &[b], &id, body).await;
     assert_eq!(done["next"]["done"]["rooms"][0][0], "dining room", "{done}");
     let (_, state) = get(&c, &format!("{b}/v1/sessions/{id}")).await;
     assert_eq!(
-        state["transcript"][0]["instead"],
+        state["transcript"][0]["also"],
         serde_json::json!(["room=dining room"]),
         "{state}"
     );

@@ -10,7 +10,7 @@
 
 use clarifind_core::{
     Answer, Dialogue, DialogueConfig, DialogueError, DialogueState, Evidence, Feature,
-    KnowledgeModel, Prediction, Question, Step, TypeId, ValueId,
+    KnowledgeModel, Prediction, Question, Stage, Step, TypeId, ValueId,
 };
 use clarifind_parse::{parse_answer, AnswerError, Found, ParseError, Parser};
 use serde::{Deserialize, Serialize};
@@ -299,46 +299,68 @@ impl Session {
     }
 
     /// Answers the open question in the person's words ("it's dirty", "black and red",
-    /// "don't know"). An answer that fits no value of the asked type but says where the
-    /// object is, read as a description is ("in the kitchen", "on the counter", "the
-    /// coffee table" to "What is it next to?"), is taken as that
-    /// ([`Dialogue::answer_instead`]; the turn's `instead` says so). Any other answer
-    /// that fits no value is an error that lists the accepted values, and the question
-    /// stays open.
+    /// "don't know"). What else the answer says, read as a description is, is evidence
+    /// too ([`Dialogue::answer_with`]; the turn's `also` lists it): where the object is
+    /// ("in the kitchen", "on the counter"), and, asked an attribute, its other attributes
+    /// and what it is next to ("plastic, next to the sink"). Asked what it is or what it
+    /// is next to, an answer that names a thing describes that thing ("the glass jar"), so
+    /// only where the object is is taken from it. An answer with no value of the asked
+    /// type but something else taken stands in for it ("in the kitchen" to "What is it
+    /// next to?"); any other answer that fits no value is an error that lists the
+    /// accepted values, and the question stays open. Nothing the description already
+    /// says is taken twice, and no value contradicts one it gave (a second value of a
+    /// type with one value per object).
     ///
-    /// [`Dialogue::answer_instead`]: clarifind_core::Dialogue::answer_instead
+    /// [`Dialogue::answer_with`]: clarifind_core::Dialogue::answer_with
     pub fn answer_text(&mut self, text: &str) -> Result<Step, SessionError> {
         let q = self.question().ok_or(SessionError::Finished)?;
-        let (t, accepted) = (q.type_id, q.values.clone());
-        let source = match parse_answer(self.model.schema(), self.parser.lexicon(), t, text) {
-            Ok(answer) => return self.respond(answer),
-            Err(source) => source,
-        };
+        let (t, stage, accepted) = (q.type_id, q.stage, q.values.clone());
+        let parsed = parse_answer(self.model.schema(), self.parser.lexicon(), t, text);
+        let also = self.also_said(text, t, stage);
         let refused = |source| SessionError::Answer { source, accepted };
-        let schema = self.model.schema();
-        let said: Vec<Feature> = self
-            .parser
-            .parse_lenient(text)
-            .features
-            .iter()
-            .map(|f| f.feature)
-            .filter(|f| f.type_id == schema.room() || f.type_id == schema.location())
-            .collect();
-        if said.is_empty() {
-            return Err(refused(source));
-        }
+        let answer = match parsed {
+            Ok(answer) => answer,
+            Err(source) if also.is_empty() => return Err(refused(source)),
+            Err(_) => Answer::Values(Vec::new()),
+        };
         let Progress::Asking(d) = &mut self.progress else {
             return Err(SessionError::Finished);
         };
-        match d.answer_instead(&said) {
-            Ok(step) => {
-                self.settle(&step);
-                Ok(step)
+        let step = d.answer_with(answer, &also)?;
+        self.settle(&step);
+        Ok(step)
+    }
+
+    /// The features of `text`, read as a description, that an answer to a question about
+    /// type `asked` (in `stage`) adds besides its value: see [`Session::answer_text`].
+    fn also_said(&self, text: &str, asked: TypeId, stage: Stage) -> Vec<Feature> {
+        let schema = self.model.schema();
+        let (class, reference) = (schema.type_id("class"), schema.type_id("reference object"));
+        let asked_a_thing = Some(asked) == class || Some(asked) == reference;
+        let Progress::Asking(d) = &self.progress else {
+            return Vec::new();
+        };
+        let evidence = d.evidence();
+        let parsed = self.parser.parse_lenient(text);
+        // "The glass jar": the glass is the jar's; "it's plastic, next to the sink": the
+        // plastic is the object's.
+        let describes_another = asked_a_thing
+            && parsed
+                .features
+                .iter()
+                .any(|f| Some(f.feature.type_id) == class);
+        let mut out: Vec<Feature> = Vec::new();
+        for f in parsed.features {
+            let t = f.feature.type_id;
+            let place = t == schema.location() || (t == schema.room() && stage == Stage::Room);
+            let taken = place || (!describes_another && Some(t) != class && !schema.is_target(t));
+            let known = evidence.features().any(|g| g == f.feature)
+                || (!schema.feature_type(t).multi_valued && !evidence.values_of(t).is_empty());
+            if t != asked && taken && !known && !out.contains(&f.feature) {
+                out.push(f.feature);
             }
-            // A room once the room is predicted: the answer is refused as it stands.
-            Err(DialogueError::NotInstead { .. }) => Err(refused(source)),
-            Err(e) => Err(e.into()),
         }
+        out
     }
 
     /// Answers the open question with one value of its type.

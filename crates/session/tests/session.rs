@@ -254,7 +254,7 @@ fn an_answer_that_says_where_the_object_is_is_taken() {
     assert_eq!(p.location.predicted, "shelf");
     assert_eq!(p.questions_asked, 1);
     assert!(session.transcript()[0].answer.is_empty());
-    assert_eq!(session.transcript()[0].instead, ["room=office"]);
+    assert_eq!(session.transcript()[0].also, ["room=office"]);
     // The stored form keeps it.
     let state = serde_json::to_string(&session.state()).unwrap();
     assert!(state.contains("room=office"), "{state}");
@@ -270,7 +270,26 @@ fn an_answer_that_says_where_the_object_is_is_taken() {
         panic!()
     };
     assert!(p.location.stated && !p.room.stated);
-    assert_eq!(session.transcript()[0].instead, ["location=counter"]);
+    assert_eq!(session.transcript()[0].also, ["location=counter"]);
+
+    // What else an answer to its colour says is evidence too.
+    let (mut session, _) =
+        Session::start(model.clone(), parser.clone(), "the mug", options()).unwrap();
+    let Step::Done(p) = session.answer_text("red, and it is clean").unwrap() else {
+        panic!()
+    };
+    assert_eq!(session.transcript()[0].answer, ["red"]);
+    assert_eq!(session.transcript()[0].also, ["cleanliness=clean"]);
+    assert!(p.evidence.contains(&"cleanliness=clean".to_string()));
+    // Nothing the description said is taken twice, nor contradicted.
+    let (mut session, _) =
+        Session::start(model.clone(), parser.clone(), "the dirty mug", options()).unwrap();
+    session.answer_text("blue, it's dirty").unwrap();
+    assert!(session.transcript()[0].also.is_empty());
+    let (mut session, _) =
+        Session::start(model.clone(), parser.clone(), "the dirty mug", options()).unwrap();
+    session.answer_text("blue and clean").unwrap();
+    assert!(session.transcript()[0].also.is_empty());
 
     // Of two rooms, not the office is the kitchen, as in a description.
     let (mut session, _) = Session::start(model, parser, "the mug", options()).unwrap();
@@ -281,4 +300,94 @@ fn an_answer_that_says_where_the_object_is_is_taken() {
         (p.room.predicted.as_str(), p.room.stated),
         ("kitchen", true)
     );
+}
+
+const WITH_REFERENCE: &str = r#"
+name = "toy-ref"
+[[types]]
+name = "class"
+question = "What is it?"
+queryable = true
+values = [{ name = "cup" }, { name = "jar" }]
+[[types]]
+name = "room"
+question = "Which room?"
+queryable = false
+values = [{ name = "kitchen" }, { name = "office" }]
+[[types]]
+name = "location"
+question = "Where?"
+queryable = false
+values = [{ name = "counter" }, { name = "shelf" }]
+[[types]]
+name = "material"
+question = "What is it made of?"
+queryable = true
+values = [{ name = "glass" }, { name = "plastic" }]
+[[types]]
+name = "reference object"
+question = "What is it next to?"
+queryable = true
+values = [{ name = "cup" }, { name = "jar" }]
+"#;
+
+/// What the object is next to decides the room (a jar: the kitchen); nothing else does.
+struct ByReference {
+    schema: Schema,
+}
+
+impl KnowledgeModel for ByReference {
+    fn name(&self) -> String {
+        "by-reference".into()
+    }
+    fn schema(&self) -> &Schema {
+        &self.schema
+    }
+    fn distributions(
+        &self,
+        evidence: &[Evidence],
+        query: TypeId,
+    ) -> Result<Vec<Distribution>, KnowledgeError> {
+        let s = &self.schema;
+        let jar = s.feature("reference object", "jar").unwrap();
+        Ok(evidence
+            .iter()
+            .map(|e| {
+                let p = if query == s.room() && e.features().any(|g| g == jar) {
+                    vec![0.95, 0.05]
+                } else if query == s.room() || query == s.location() {
+                    vec![0.5, 0.5]
+                } else {
+                    vec![1.0; s.num_values(query)]
+                };
+                Distribution::from_scores(p).unwrap()
+            })
+            .collect())
+    }
+}
+
+/// Asked what the cup is next to, an answer that names a thing describes that thing ("the
+/// glass jar": the jar is glass, not the cup); one that names none describes the object
+/// ("it's plastic, next to the jar").
+#[test]
+fn an_answer_naming_a_thing_describes_that_thing() {
+    let schema = Schema::from_toml(WITH_REFERENCE).unwrap();
+    let parser = Arc::new(Parser::new(&schema));
+    let model: Arc<dyn KnowledgeModel> = Arc::new(ByReference { schema });
+    for (answer, also) in [
+        ("the glass jar", vec![]),
+        (
+            "it's plastic, next to the jar",
+            vec!["material=plastic".to_string()],
+        ),
+    ] {
+        let (mut session, step) =
+            Session::start(model.clone(), parser.clone(), "the cup", options()).unwrap();
+        let Step::Ask(q) = step else { panic!() };
+        assert_eq!(q.type_name, "reference object");
+        session.answer_text(answer).unwrap();
+        let turn = &session.transcript()[0];
+        assert_eq!(turn.answer, ["jar"], "{answer}");
+        assert_eq!(turn.also, also, "{answer}");
+    }
 }
