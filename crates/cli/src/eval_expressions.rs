@@ -112,6 +112,9 @@ pub fn run(a: ExpressionArgs) -> Result<()> {
         parser = parser.with_vectors(v);
     }
     let parser = Arc::new(parser);
+    for n in dataset.notes() {
+        eprintln!("warning: {n}");
+    }
     eprintln!(
         "{} objects, {} expressions kept by the upstream filter ({} dropped)",
         dataset.objects.len(),
@@ -210,6 +213,9 @@ pub fn run(a: ExpressionArgs) -> Result<()> {
             let sc = model.schema().clone();
             let ds = ExpressionDataset::load(&a.data, &sc, &FeatureMapping::shipped())
                 .with_context(|| format!("cannot read the Expression Dataset for {label}"))?;
+            for n in ds.notes() {
+                eprintln!("warning ({label}, schema {}): {n}", sc.name());
+            }
             // The paper's 49 classes are read without vectors, as they have no WordNet kin:
             // among so few a word's nearest class is a stranger (the NaLP and TuckER+ rows
             // would move by up to 0.01 with them).
@@ -290,6 +296,18 @@ fn markdown(
             "not fetched (scripts/fetch-glove.sh)"
         }
     );
+    let notes = dataset.notes();
+    if !notes.is_empty() {
+        let _ = writeln!(
+            md,
+            "Feature values the mapping lacks ({}; see `data/mappings/expression_dataset.toml`):\n",
+            notes.len()
+        );
+        for n in &notes {
+            let _ = writeln!(md, "- {n}");
+        }
+        let _ = writeln!(md);
+    }
     let _ = writeln!(
         md,
         "Base and `Inf_Clar` rows (the paper's Table \"MTurkResults_embedding\"):\n"

@@ -74,13 +74,6 @@ pub enum DatasetError {
     NoExpressions { id: u32, path: String },
     #[error("feature mapping {path}: {message}")]
     Mapping { path: String, message: String },
-    #[error("object {id}: feature '{key}' = '{value}' names no {type_name} of the schema; add it to [values.\"{type_name}\"] of the feature mapping")]
-    UnmappedValue {
-        id: u32,
-        key: String,
-        value: String,
-        type_name: String,
-    },
 }
 
 /// How the Object Features Data's keys and strings map onto the schema (a data file).
@@ -119,6 +112,10 @@ impl FeatureMapping {
 pub struct ObjectTruth {
     pub raw: BTreeMap<String, String>,
     values: Vec<Option<Vec<ValueId>>>,
+    /// Values the mapping does not name: read as a description reads them (a typo
+    /// corrected: "dinning table"), or, when nothing reads them, left unknown. Each says
+    /// which, so a new half of the data is scored and the gaps are listed, not hidden.
+    pub notes: Vec<String>,
 }
 
 impl ObjectTruth {
@@ -134,7 +131,11 @@ impl ObjectTruth {
         }
     }
 
-    /// Builds the truth from an upstream feature dict.
+    /// Builds the truth from an upstream feature dict. A value neither the mapping nor the
+    /// schema's words name is read as a description would read it (typos corrected); if
+    /// that finds no value of the type either, the feature is unknown (the simulated user
+    /// says "don't know", and an unknown room or location is not scored). Both are noted
+    /// ([`ObjectTruth::notes`]), with the line to add to the mapping.
     pub fn from_raw(
         id: u32,
         raw: &BTreeMap<String, String>,
@@ -143,6 +144,7 @@ impl ObjectTruth {
         mapping: &FeatureMapping,
     ) -> Result<Self, DatasetError> {
         let mut values: Vec<Option<Vec<ValueId>>> = vec![None; schema.types().len()];
+        let mut notes = Vec::new();
         for (key, value) in raw {
             let Some(type_name) = mapping.keys.get(key) else {
                 continue;
@@ -168,15 +170,31 @@ impl ObjectTruth {
                     Some(target) => vec![target.clone()],
                     None => parser.values_named(&p, type_name),
                 };
-                let ids: Vec<ValueId> =
+                let mut ids: Vec<ValueId> =
                     names.iter().filter_map(|n| schema.value_id(t, n)).collect();
                 if ids.is_empty() {
-                    return Err(DatasetError::UnmappedValue {
-                        id,
-                        key: key.clone(),
-                        value: p,
-                        type_name: type_name.clone(),
-                    });
+                    ids = parser
+                        .parse_lenient(&p)
+                        .features
+                        .iter()
+                        .filter(|f| f.feature.type_id == t && f.backoff.is_none())
+                        .map(|f| f.feature.value)
+                        .collect();
+                    let fix = format!("add it to [values.\"{type_name}\"] of data/mappings/expression_dataset.toml");
+                    if ids.is_empty() {
+                        notes.push(format!(
+                            "object {id}: {key} '{p}' names no {type_name} of the schema and is taken as unknown; {fix}"
+                        ));
+                        continue;
+                    }
+                    let read: Vec<&str> = ids
+                        .iter()
+                        .map(|&v| schema.value_name(clarifind_core::Feature::new(t, v)))
+                        .collect();
+                    notes.push(format!(
+                        "object {id}: {key} '{p}' read as {} (as a description reads it); {fix} to be sure",
+                        read.join(", ")
+                    ));
                 }
                 for v in ids {
                     if !found.contains(&v) {
@@ -191,6 +209,7 @@ impl ObjectTruth {
         Ok(Self {
             raw: raw.clone(),
             values,
+            notes,
         })
     }
 }
@@ -220,6 +239,14 @@ pub struct ExpressionDataset {
 }
 
 impl ExpressionDataset {
+    /// Every object's [`ObjectTruth::notes`]: the feature values the mapping lacks.
+    pub fn notes(&self) -> Vec<&str> {
+        self.objects
+            .iter()
+            .flat_map(|o| o.truth.notes.iter().map(String::as_str))
+            .collect()
+    }
+
     /// Reads the upstream layout under `root` and applies the upstream filter.
     pub fn load(
         root: &Path,
@@ -694,14 +721,34 @@ mod tests {
         assert_eq!(t.answer(schema.room()), Answer::Unknown);
     }
 
+    /// A value the mapping does not name is read as a description reads it, or else left
+    /// unknown; either way it is noted, never dropped silently, and the object is kept.
     #[test]
-    fn an_unmappable_value_is_an_error_not_a_silent_unknown() {
+    fn an_unmapped_value_is_read_or_unknown_and_noted() {
         let schema = Schema::default_schema();
-        let parser = Parser::new(&schema);
-        let raw: BTreeMap<String, String> =
-            [("material".to_string(), "unobtainium".to_string())].into();
-        let err = ObjectTruth::from_raw(4, &raw, &schema, &parser, &FeatureMapping::shipped())
-            .unwrap_err();
-        assert!(err.to_string().contains("unobtainium"), "{err}");
+        let parser = Parser::with_sources(&schema, clarifind_parse::LexiconSources::SCHEMA);
+        let raw: BTreeMap<String, String> = [
+            ("material".to_string(), "unobtainium".to_string()),
+            ("specific_place".to_string(), "on dinning table".to_string()),
+            ("color".to_string(), "red".to_string()),
+        ]
+        .into();
+        let t =
+            ObjectTruth::from_raw(4, &raw, &schema, &parser, &FeatureMapping::shipped()).unwrap();
+        let material = schema.type_id("material").unwrap();
+        assert_eq!(t.answer(material), Answer::Unknown);
+        let location = schema.location();
+        assert_eq!(
+            t.values(location),
+            Some(&[schema.value_id(location, "kitchen table").unwrap()][..])
+        );
+        assert_eq!(t.notes.len(), 2, "{:?}", t.notes);
+        assert!(t.notes.iter().any(|n| n.contains("'unobtainium'")
+            && n.contains("taken as unknown")
+            && n.contains("expression_dataset.toml")));
+        assert!(t
+            .notes
+            .iter()
+            .any(|n| n.contains("'dinning table' read as kitchen table")));
     }
 }
