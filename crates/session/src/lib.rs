@@ -302,14 +302,14 @@ impl Session {
     /// "don't know"). What else the answer says, read as a description is, is evidence
     /// too ([`Dialogue::answer_with`]; the turn's `also` lists it): where the object is
     /// ("in the kitchen", "on the counter"), and, asked an attribute, its other attributes
-    /// and what it is next to ("plastic, next to the sink"). Asked what it is or what it
-    /// is next to, an answer that names a thing describes that thing ("the glass jar"), so
-    /// only where the object is is taken from it. An answer with no value of the asked
+    /// and what it is next to ("plastic, next to the sink"). Asked what it is next to, an
+    /// answer that names a thing describes that thing ("the glass jar"), so only where
+    /// the object is is taken from it. An answer with no value of the asked
     /// type but something else taken stands in for it ("in the kitchen" to "What is it
     /// next to?"); any other answer that fits no value is an error that lists the
     /// accepted values, and the question stays open. Nothing the description already
-    /// says is taken twice, and no value contradicts one it gave (a second value of a
-    /// type with one value per object).
+    /// says is taken twice, and no value contradicts what it gave (a second value of a
+    /// type with one value per object, or a value it rules out).
     ///
     /// [`Dialogue::answer_with`]: clarifind_core::Dialogue::answer_with
     pub fn answer_text(&mut self, text: &str) -> Result<Step, SessionError> {
@@ -336,15 +336,15 @@ impl Session {
     fn also_said(&self, text: &str, asked: TypeId, stage: Stage) -> Vec<Feature> {
         let schema = self.model.schema();
         let (class, reference) = (schema.type_id("class"), schema.type_id("reference object"));
-        let asked_a_thing = Some(asked) == class || Some(asked) == reference;
         let Progress::Asking(d) = &self.progress else {
             return Vec::new();
         };
         let evidence = d.evidence();
         let parsed = self.parser.parse_lenient(text);
-        // "The glass jar": the glass is the jar's; "it's plastic, next to the sink": the
-        // plastic is the object's.
-        let describes_another = asked_a_thing
+        // Asked what the object is next to, "the glass jar": the glass is the jar's; "it's
+        // plastic, next to the sink": the plastic is the object's. Asked what the object
+        // is, the thing named is the object, and so are its attributes.
+        let describes_another = Some(asked) == reference
             && parsed
                 .features
                 .iter()
@@ -355,6 +355,7 @@ impl Session {
             let place = t == schema.location() || (t == schema.room() && stage == Stage::Room);
             let taken = place || (!describes_another && Some(t) != class && !schema.is_target(t));
             let known = evidence.features().any(|g| g == f.feature)
+                || evidence.is_ruled_out(f.feature)
                 || (!schema.feature_type(t).multi_valued && !evidence.values_of(t).is_empty());
             if t != asked && taken && !known && !out.contains(&f.feature) {
                 out.push(f.feature);

@@ -318,7 +318,7 @@ values = [{ name = "kitchen" }, { name = "office" }]
 name = "location"
 question = "Where?"
 queryable = false
-values = [{ name = "counter" }, { name = "shelf" }]
+values = [{ name = "counter" }, { name = "shelf" }, { name = "floor" }]
 [[types]]
 name = "material"
 question = "What is it made of?"
@@ -355,7 +355,7 @@ impl KnowledgeModel for ByReference {
             .map(|e| {
                 let p = if query == s.room() && e.features().any(|g| g == jar) {
                     vec![0.95, 0.05]
-                } else if query == s.room() || query == s.location() {
+                } else if query == s.room() {
                     vec![0.5, 0.5]
                 } else {
                     vec![1.0; s.num_values(query)]
@@ -390,4 +390,65 @@ fn an_answer_naming_a_thing_describes_that_thing() {
         assert_eq!(turn.answer, ["jar"], "{answer}");
         assert_eq!(turn.also, also, "{answer}");
     }
+}
+
+/// The room is decided by what the object is (a jar: the kitchen).
+struct ByClass {
+    schema: Schema,
+}
+
+impl KnowledgeModel for ByClass {
+    fn name(&self) -> String {
+        "by-class".into()
+    }
+    fn schema(&self) -> &Schema {
+        &self.schema
+    }
+    fn distributions(
+        &self,
+        evidence: &[Evidence],
+        query: TypeId,
+    ) -> Result<Vec<Distribution>, KnowledgeError> {
+        let s = &self.schema;
+        let jar = s.feature("class", "jar").unwrap();
+        Ok(evidence
+            .iter()
+            .map(|e| {
+                let p = if query == s.room() && e.features().any(|g| g == jar) {
+                    vec![0.95, 0.05]
+                } else if query == s.room() {
+                    vec![0.5, 0.5]
+                } else {
+                    vec![1.0; s.num_values(query)]
+                };
+                Distribution::from_scores(p).unwrap()
+            })
+            .collect())
+    }
+}
+
+/// Asked what the object is, the thing named is the object: "a glass jar" is glass. What
+/// the description rules out is not taken back from an answer.
+#[test]
+fn asked_what_it_is_the_answer_describes_the_object() {
+    let schema = Schema::from_toml(WITH_REFERENCE).unwrap();
+    let parser = Arc::new(Parser::new(&schema));
+    let model: Arc<dyn KnowledgeModel> = Arc::new(ByClass { schema });
+    let lenient = SessionOptions {
+        lenient: true,
+        ..options()
+    };
+    let (mut session, step) =
+        Session::start(model.clone(), parser.clone(), "the thing", lenient.clone()).unwrap();
+    let Step::Ask(q) = step else { panic!() };
+    assert_eq!(q.type_name, "class");
+    session.answer_text("a glass jar").unwrap();
+    assert_eq!(session.transcript()[0].answer, ["jar"]);
+    assert_eq!(session.transcript()[0].also, ["material=glass"]);
+
+    let (mut session, _) =
+        Session::start(model, parser, "the thing not on the counter", lenient).unwrap();
+    session.answer_text("a jar, on the counter").unwrap();
+    assert_eq!(session.transcript()[0].answer, ["jar"]);
+    assert!(session.transcript()[0].also.is_empty());
 }
