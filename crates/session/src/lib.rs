@@ -304,10 +304,11 @@ impl Session {
     /// ("in the kitchen", "on the counter"), and, asked an attribute, its other attributes
     /// and what it is next to ("plastic, next to the sink"). Asked what it is next to, an
     /// answer that names a thing describes that thing ("the glass jar"), so only where
-    /// the object is is taken from it. An answer with no value of the asked
-    /// type but something else taken stands in for it ("in the kitchen" to "What is it
-    /// next to?"); any other answer that fits no value is an error that lists the
-    /// accepted values, and the question stays open. Nothing the description already
+    /// the object is is taken from it. An answer with no value of the asked type but one
+    /// that says where the object is stands in for it ("in the kitchen" to "What is it
+    /// next to?"), and only that is taken from it; any other answer that fits no value
+    /// ("purple" to "Is it clean or dirty?") is an error that lists the accepted values,
+    /// and the question stays open. Nothing the description already
     /// says is taken twice, and no value contradicts what it gave (a second value of a
     /// type with one value per object, or a value it rules out).
     ///
@@ -318,10 +319,22 @@ impl Session {
         let parsed = parse_answer(self.model.schema(), self.parser.lexicon(), t, text);
         let also = self.also_said(text, t, stage);
         let refused = |source| SessionError::Answer { source, accepted };
-        let answer = match parsed {
-            Ok(answer) => answer,
-            Err(source) if also.is_empty() => return Err(refused(source)),
-            Err(_) => Answer::Values(Vec::new()),
+        // With no value of the asked type, only where the object is stands in for one: a
+        // bare "purple" to "Is it clean or dirty?" is more likely a question misheard
+        // than a colour volunteered, and is asked again.
+        let (answer, also) = match parsed {
+            Ok(answer) => (answer, also),
+            Err(source) => {
+                let schema = self.model.schema();
+                let places: Vec<Feature> = also
+                    .into_iter()
+                    .filter(|f| f.type_id == schema.room() || f.type_id == schema.location())
+                    .collect();
+                if places.is_empty() {
+                    return Err(refused(source));
+                }
+                (Answer::Values(Vec::new()), places)
+            }
         };
         let Progress::Asking(d) = &mut self.progress else {
             return Err(SessionError::Finished);

@@ -265,6 +265,11 @@ fn an_answer_that_says_where_the_object_is_is_taken() {
         session.answer_text("somewhere, not sure"),
         Err(SessionError::Answer { .. })
     ));
+    // No colour and nothing of where it is: a question misheard, asked again.
+    assert!(matches!(
+        session.answer_text("it's clean"),
+        Err(SessionError::Answer { .. })
+    ));
     assert!(session.transcript().is_empty());
     let Step::Done(p) = session.answer_text("on the counter").unwrap() else {
         panic!()
