@@ -191,6 +191,12 @@ class Session:
         return list(self._body.get("also", []))
 
     @property
+    def also_ruled_out(self) -> List[str]:
+        """After :meth:`answer`: what the answer said the object is not ("not in the
+        kitchen"), ruled out, as ``"type=value"``. Empty otherwise."""
+        return list(self._body.get("also_ruled_out", []))
+
+    @property
     def question(self) -> Optional[Question]:
         ask = self._body["next"].get("ask")
         if ask is None:

@@ -78,6 +78,9 @@ class AgainstTheServer(unittest.TestCase):
         while s.question is not None:
             s.answer(s.question.choices[0])
         self.assertEqual(s.result.room, "dining room")
+        s = Session.start("the silver fork", base_url=self.url, theta=0.99)
+        s.answer("no idea, but it's not in the kitchen")
+        self.assertEqual(s.also_ruled_out, ["room=kitchen"])
 
     def test_what_the_description_rules_out(self):
         s = Session.start("a fork that isn't in the kitchen", base_url=self.url, theta=0.0)

@@ -400,13 +400,22 @@ fn interactive_answer(
 /// What else the answer said and was taken as evidence, so the person sees how it was
 /// read (and, when it stood in for the answer, why the question is not asked again).
 fn say_also(session: &Session, q: &Question, say: &mut dyn Write) -> Result<()> {
-    if let Some(turn) = session.transcript().last().filter(|t| !t.also.is_empty()) {
+    let Some(turn) = session.transcript().last() else {
+        return Ok(());
+    };
+    let said: Vec<String> = turn
+        .also
+        .iter()
+        .cloned()
+        .chain(turn.ruled_out.iter().map(|f| format!("not {f}")))
+        .collect();
+    if !said.is_empty() {
         let how = if turn.answer.is_empty() {
             format!("Read instead of the {}", q.type_name)
         } else {
             "Also read from the answer".to_string()
         };
-        writeln!(say, "{how}: {}", turn.also.join(", "))?;
+        writeln!(say, "{how}: {}", said.join(", "))?;
     }
     Ok(())
 }

@@ -121,6 +121,18 @@ fn an_answer_that_says_where_the_object_is_is_taken() {
         out.contains("Also read from the answer: material=metal"),
         "{out}"
     );
+    let o = run_with_stdin(
+        &["ask", "the silver fork", "--model", m],
+        "dirty, but not in the kitchen\ndon't know\ndon't know\ndon't know\n",
+    );
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{out}\n{err}");
+    assert!(
+        out.contains("Also read from the answer: not room=kitchen"),
+        "{out}"
+    );
+    let room = out.lines().find(|l| l.starts_with("Room:")).unwrap();
+    assert!(!room.starts_with("Room: kitchen"), "{out}");
 }
 
 #[test]

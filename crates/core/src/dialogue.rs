@@ -132,8 +132,27 @@ pub struct Turn {
     /// empty); see [`Dialogue::answer_with`].
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub also: Vec<String>,
+    /// What the answer said the object is not, ruled out as a description's negation is
+    /// ("dirty, and not in the kitchen": `room=kitchen`); see [`Dialogue::answer_with`].
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub ruled_out: Vec<String>,
     /// All gains computed for this decision, by type name.
     pub gains: Vec<(String, f64)>,
+}
+
+/// What an answer says besides a value of the asked type ([`Dialogue::answer_with`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Said {
+    /// Values of other types, taken as evidence.
+    pub also: Vec<Feature>,
+    /// Values the object is not, ruled out.
+    pub ruled_out: Vec<Feature>,
+}
+
+impl Said {
+    pub fn is_empty(&self) -> bool {
+        self.also.is_empty() && self.ruled_out.is_empty()
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -347,18 +366,19 @@ impl Dialogue {
 
     /// Answers the open question and takes the next step.
     pub fn answer(&mut self, answer: Answer) -> Result<Step, DialogueError> {
-        self.answer_with(answer, &[])
+        self.answer_with(answer, &Said::default())
     }
 
-    /// Answers the open question with `answer` and with what else the person said:
-    /// `also`, values of other types, taken as evidence and recorded in the turn
-    /// ([`Turn::also`]). People answer with what they know: "plastic, and it's next to the
-    /// sink" (asked its material), or "in the kitchen" (asked what it is next to). With no
-    /// value of the asked type, `also` stands in for the answer: the question counts and
-    /// is not asked again. A value of the asked type in `also`, or a room once the room is
+    /// Answers the open question with `answer` and with what else the person said
+    /// (`said`): values of other types, taken as evidence ([`Turn::also`]), and values
+    /// the object is not, ruled out ([`Turn::ruled_out`]). People answer with what they
+    /// know: "plastic, and it's next to the sink" (asked its material), "in the kitchen"
+    /// or "not in the kitchen" (asked what it is next to). With no value of the asked
+    /// type, what else was said stands in for the answer: the question counts and is not
+    /// asked again. A value of the asked type among them, or a room once the room is
     /// predicted (it would contradict the room already found), is refused
     /// ([`DialogueError::NotAlso`]); nothing is applied then and the question stays open.
-    pub fn answer_with(&mut self, answer: Answer, also: &[Feature]) -> Result<Step, DialogueError> {
+    pub fn answer_with(&mut self, answer: Answer, said: &Said) -> Result<Step, DialogueError> {
         let open = self
             .state
             .open
@@ -374,7 +394,7 @@ impl Dialogue {
                 });
             }
         }
-        for &f in also {
+        for &f in said.also.iter().chain(&said.ruled_out) {
             schema.check(f).map_err(DialogueError::BadEvidence)?;
             let room_too_late =
                 f.type_id == schema.room() && !matches!(self.state.phase, Phase::Room);
@@ -395,21 +415,21 @@ impl Dialogue {
                 self.state.evidence.push(f, Origin::Answer);
             }
         }
-        let mut said = Vec::new();
-        for &f in also {
-            said.push(format!(
-                "{}={}",
-                schema.type_name(f.type_id),
-                schema.value_name(f)
-            ));
+        let pair = |f: Feature| format!("{}={}", schema.type_name(f.type_id), schema.value_name(f));
+        let also: Vec<String> = said.also.iter().map(|&f| pair(f)).collect();
+        let ruled_out: Vec<String> = said.ruled_out.iter().map(|&f| pair(f)).collect();
+        for &f in &said.also {
             self.state.evidence.push(f, Origin::Answer);
         }
-        let counts = !also.is_empty()
+        for &f in &said.ruled_out {
+            self.state.evidence.rule_out(f);
+        }
+        let counts = !said.is_empty()
             || match &answer {
                 Answer::Values(v) => !v.is_empty(),
                 Answer::Unknown => self.state.config.unknown_counts,
             };
-        self.close(question, gains, names, said, counts)
+        self.close(question, gains, names, (also, ruled_out), counts)
     }
 
     /// Records the answered `question` and takes the next step.
@@ -418,7 +438,7 @@ impl Dialogue {
         question: Question,
         gains: Vec<Gain>,
         names: Vec<String>,
-        also: Vec<String>,
+        (also, ruled_out): (Vec<String>, Vec<String>),
         counts: bool,
     ) -> Result<Step, DialogueError> {
         let schema = self.model.schema();
@@ -436,6 +456,7 @@ impl Dialogue {
             question,
             answer: names,
             also,
+            ruled_out,
             gains,
         });
         self.advance()

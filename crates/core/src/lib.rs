@@ -15,7 +15,7 @@ pub mod schema;
 pub use clarify::{AnswerPrior, Gain, Policy};
 pub use dialogue::{
     Answer, Dialogue, DialogueConfig, DialogueError, DialogueState, Phase, Prediction, Question,
-    Stage, Step,
+    Said, Stage, Step,
 };
 pub use distribution::{entropy, Distribution};
 pub use evidence::{Evidence, Origin};

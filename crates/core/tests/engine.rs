@@ -743,6 +743,13 @@ fn a_question_offers_no_ruled_out_value() {
     assert_eq!(q.values, vec!["blue".to_string()]);
 }
 
+fn also(f: Feature) -> Said {
+    Said {
+        also: vec![f],
+        ..Said::default()
+    }
+}
+
 /// The room is the kitchen whatever is known; colour decides the location (red -> counter,
 /// blue -> shelf).
 fn colour_places(s: &Schema, e: &Evidence, q: TypeId) -> Vec<f64> {
@@ -770,7 +777,10 @@ fn where_the_object_is_may_stand_in_for_an_answer() {
     let Step::Ask(q) = step else { panic!() };
     assert_eq!(q.type_name, "colour");
     let office = s.feature("room", "office").unwrap();
-    let Step::Done(p) = d.answer_with(Answer::Values(vec![]), &[office]).unwrap() else {
+    let Step::Done(p) = d
+        .answer_with(Answer::Values(vec![]), &also(office))
+        .unwrap()
+    else {
         panic!("a stated room ends the room stage")
     };
     assert!(p.room.stated);
@@ -784,7 +794,7 @@ fn where_the_object_is_may_stand_in_for_an_answer() {
     // (0.5, nothing left to ask), the location is the one said.
     let (mut d, _) = start(m, e, DialogueConfig::paper(0.65));
     let shelf = s.feature("location", "shelf").unwrap();
-    let Step::Done(p) = d.answer_with(Answer::Unknown, &[shelf]).unwrap() else {
+    let Step::Done(p) = d.answer_with(Answer::Unknown, &also(shelf)).unwrap() else {
         panic!()
     };
     assert!(!p.room.stated && p.location.stated);
@@ -809,7 +819,7 @@ fn what_else_an_answer_says_is_taken_unless_it_contradicts() {
         s.feature("colour", "blue").unwrap(),
     ] {
         let err = d
-            .answer_with(Answer::Values(vec![red]), &[bad])
+            .answer_with(Answer::Values(vec![red]), &also(bad))
             .unwrap_err();
         assert!(matches!(err, DialogueError::NotAlso { .. }), "{bad:?}");
         assert!(d.open_question().is_some());
@@ -817,7 +827,10 @@ fn what_else_an_answer_says_is_taken_unless_it_contradicts() {
         assert_eq!(d.evidence().features().count(), 1, "nothing applied");
     }
     let full = s.feature("fullness", "full").unwrap();
-    let Step::Done(p) = d.answer_with(Answer::Values(vec![red]), &[full]).unwrap() else {
+    let Step::Done(p) = d
+        .answer_with(Answer::Values(vec![red]), &also(full))
+        .unwrap()
+    else {
         panic!()
     };
     assert_eq!(p.location.predicted, "counter");
@@ -832,10 +845,35 @@ fn what_else_an_answer_says_is_taken_unless_it_contradicts() {
     // In the location stage a location stands in for the answer.
     let (mut d, _) = start(m, e, DialogueConfig::paper(0.65));
     let counter = s.feature("location", "counter").unwrap();
-    let Step::Done(p) = d.answer_with(Answer::Values(vec![]), &[counter]).unwrap() else {
+    let Step::Done(p) = d
+        .answer_with(Answer::Values(vec![]), &also(counter))
+        .unwrap()
+    else {
         panic!()
     };
     assert_eq!(p.room.predicted, "kitchen");
     assert!(p.location.stated);
     assert_eq!(p.location.predicted, "counter");
+}
+
+/// What an answer says the object is not is ruled out, and may stand in for the answer.
+#[test]
+fn what_an_answer_rules_out_is_ruled_out() {
+    let m = toy(colour_decides);
+    let s = m.schema().clone();
+    let e = Evidence::from_features([s.feature("class", "cup").unwrap()]);
+    let (mut d, _) = start(m, e, DialogueConfig::paper(0.65));
+    let kitchen = s.feature("room", "kitchen").unwrap();
+    let not_kitchen = Said {
+        ruled_out: vec![kitchen],
+        ..Said::default()
+    };
+    let Step::Done(p) = d.answer_with(Answer::Values(vec![]), &not_kitchen).unwrap() else {
+        panic!("of two rooms one is left")
+    };
+    assert_eq!(p.room.predicted, "office");
+    assert_eq!(p.room.ranked[1].probability, 0.0);
+    assert_eq!(p.questions_asked, 1);
+    assert_eq!(p.transcript[0].ruled_out, vec!["room=kitchen"]);
+    assert!(p.transcript[0].also.is_empty());
 }

@@ -507,6 +507,9 @@ async fn answer_session(
         if !turn.also.is_empty() {
             map.insert("also".into(), json!(turn.also));
         }
+        if !turn.ruled_out.is_empty() {
+            map.insert("also_ruled_out".into(), json!(turn.ruled_out));
+        }
     }
     Ok(Json(body))
 }

@@ -129,6 +129,28 @@ async fn an_answer_that_says_where_the_object_is_is_taken() {
         serde_json::json!(["room=dining room"]),
         "{state}"
     );
+
+    // What the answer says the object is not comes back under `also_ruled_out`.
+    let body = create(
+        &c,
+        b,
+        r#"{"description": "the silver fork", "options": {"theta": 0.99}}"#,
+    )
+    .await;
+    let id = body["session"].as_str().unwrap().to_string();
+    let (status, body) = post(
+        &c,
+        &format!("{b}/v1/sessions/{id}/answer"),
+        r#"{"answer": "no idea, but it's not in the kitchen"}"#,
+    )
+    .await;
+    assert_eq!(status, 200, "{body}");
+    assert_eq!(body["also_ruled_out"], serde_json::json!(["room=kitchen"]));
+    assert!(body.get("also").is_none(), "{body}");
+    let done = finish(&c, &[b], &id, body).await;
+    let rooms = done["next"]["done"]["rooms"].as_array().unwrap();
+    let kitchen = rooms.iter().find(|r| r[0] == "kitchen").unwrap();
+    assert_eq!(kitchen[1].as_f64(), Some(0.0), "{done}");
 }
 
 /// What the description rules out comes back under `ruled_out`, stays with the stored

@@ -10,7 +10,7 @@
 
 use clarifind_core::{
     Answer, Dialogue, DialogueConfig, DialogueError, DialogueState, Evidence, Feature,
-    KnowledgeModel, Prediction, Question, Stage, Step, TypeId, ValueId,
+    KnowledgeModel, Prediction, Question, Said, Stage, Step, TypeId, ValueId,
 };
 use clarifind_parse::{parse_answer, AnswerError, Found, ParseError, Parser};
 use serde::{Deserialize, Serialize};
@@ -301,35 +301,39 @@ impl Session {
     /// Answers the open question in the person's words ("it's dirty", "black and red",
     /// "don't know"). What else the answer says, read as a description is, is evidence
     /// too ([`Dialogue::answer_with`]; the turn's `also` lists it): where the object is
-    /// ("in the kitchen", "on the counter"), and, asked an attribute, its other attributes
-    /// and what it is next to ("plastic, next to the sink"). Asked what it is next to, an
+    /// ("in the kitchen", "on the counter"), and besides a value its other attributes and
+    /// what it is next to ("plastic, next to the sink"). Asked what it is next to, an
     /// answer that names a thing describes that thing ("the glass jar"), so only where
-    /// the object is is taken from it. An answer with no value of the asked type but one
-    /// that says where the object is stands in for it ("in the kitchen" to "What is it
-    /// next to?"), and only that is taken from it; any other answer that fits no value
+    /// the object is is taken from it. What the answer says the object is not is ruled
+    /// out, as a description's negation is (the turn's `ruled_out`: "dirty, not in the
+    /// kitchen"). An answer with no value of the asked type but one that says where the
+    /// object is, or is not, stands in for it ("in the kitchen" to "What is it next
+    /// to?"), and only that is taken from it; any other answer that fits no value
     /// ("purple" to "Is it clean or dirty?") is an error that lists the accepted values,
-    /// and the question stays open. Nothing the description already
-    /// says is taken twice, and no value contradicts what it gave (a second value of a
-    /// type with one value per object, or a value it rules out).
+    /// and the question stays open. Nothing the description already says is taken twice,
+    /// and no value contradicts what it gave (a second value of a type with one value per
+    /// object, a value it rules out, or a value it states ruled out).
     ///
     /// [`Dialogue::answer_with`]: clarifind_core::Dialogue::answer_with
     pub fn answer_text(&mut self, text: &str) -> Result<Step, SessionError> {
         let q = self.question().ok_or(SessionError::Finished)?;
         let (t, stage, accepted) = (q.type_id, q.stage, q.values.clone());
         let parsed = parse_answer(self.model.schema(), self.parser.lexicon(), t, text);
-        let also = self.also_said(text, t, stage);
+        let said = self.also_said(text, t, stage);
         let refused = |source| SessionError::Answer { source, accepted };
-        // With no value of the asked type, only where the object is stands in for one: a
-        // bare "purple" to "Is it clean or dirty?" is more likely a question misheard
-        // than a colour volunteered, and is asked again.
-        let (answer, also) = match parsed {
-            Ok(answer) => (answer, also),
+        // With no value of the asked type, only where the object is (or is not) stands in
+        // for one: a bare "purple" to "Is it clean or dirty?" is more likely a question
+        // misheard than a colour volunteered, and is asked again.
+        let (answer, said) = match parsed {
+            Ok(answer) => (answer, said),
             Err(source) => {
                 let schema = self.model.schema();
-                let places: Vec<Feature> = also
-                    .into_iter()
-                    .filter(|f| f.type_id == schema.room() || f.type_id == schema.location())
-                    .collect();
+                let place =
+                    |f: &Feature| f.type_id == schema.room() || f.type_id == schema.location();
+                let places = Said {
+                    also: said.also.into_iter().filter(place).collect(),
+                    ruled_out: said.ruled_out.into_iter().filter(place).collect(),
+                };
                 if places.is_empty() {
                     return Err(refused(source));
                 }
@@ -339,18 +343,18 @@ impl Session {
         let Progress::Asking(d) = &mut self.progress else {
             return Err(SessionError::Finished);
         };
-        let step = d.answer_with(answer, &also)?;
+        let step = d.answer_with(answer, &said)?;
         self.settle(&step);
         Ok(step)
     }
 
-    /// The features of `text`, read as a description, that an answer to a question about
-    /// type `asked` (in `stage`) adds besides its value: see [`Session::answer_text`].
-    fn also_said(&self, text: &str, asked: TypeId, stage: Stage) -> Vec<Feature> {
+    /// What `text`, read as a description, adds to an answer to a question about type
+    /// `asked` (in `stage`) besides its value: see [`Session::answer_text`].
+    fn also_said(&self, text: &str, asked: TypeId, stage: Stage) -> Said {
         let schema = self.model.schema();
         let (class, reference) = (schema.type_id("class"), schema.type_id("reference object"));
         let Progress::Asking(d) = &self.progress else {
-            return Vec::new();
+            return Said::default();
         };
         let evidence = d.evidence();
         let parsed = self.parser.parse_lenient(text);
@@ -362,19 +366,32 @@ impl Session {
                 .features
                 .iter()
                 .any(|f| Some(f.feature.type_id) == class);
-        let mut out: Vec<Feature> = Vec::new();
-        for f in parsed.features {
-            let t = f.feature.type_id;
+        let taken = |t: TypeId| {
             let place = t == schema.location() || (t == schema.room() && stage == Stage::Room);
-            let taken = place || (!describes_another && Some(t) != class && !schema.is_target(t));
-            let known = evidence.features().any(|g| g == f.feature)
-                || evidence.is_ruled_out(f.feature)
-                || (!schema.feature_type(t).multi_valued && !evidence.values_of(t).is_empty());
-            if t != asked && taken && !known && !out.contains(&f.feature) {
-                out.push(f.feature);
+            t != asked
+                && (place || (!describes_another && Some(t) != class && !schema.is_target(t)))
+        };
+        let stated = |f: Feature| evidence.features().any(|g| g == f);
+        let mut said = Said::default();
+        for f in parsed.features.iter().map(|f| f.feature) {
+            let known = stated(f)
+                || evidence.is_ruled_out(f)
+                || (!schema.feature_type(f.type_id).multi_valued
+                    && !evidence.values_of(f.type_id).is_empty());
+            if taken(f.type_id) && !known && !said.also.contains(&f) {
+                said.also.push(f);
             }
         }
-        out
+        for f in parsed.ruled_out.iter().map(|f| f.feature) {
+            if taken(f.type_id)
+                && !stated(f)
+                && !evidence.is_ruled_out(f)
+                && !said.ruled_out.contains(&f)
+            {
+                said.ruled_out.push(f);
+            }
+        }
+        said
     }
 
     /// Answers the open question with one value of its type.

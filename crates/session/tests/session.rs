@@ -379,6 +379,16 @@ fn an_answer_naming_a_thing_describes_that_thing() {
     let schema = Schema::from_toml(WITH_REFERENCE).unwrap();
     let parser = Arc::new(Parser::new(&schema));
     let model: Arc<dyn KnowledgeModel> = Arc::new(ByReference { schema });
+    // What an answer says the object is not is ruled out, as in a description.
+    let (mut session, _) =
+        Session::start(model.clone(), parser.clone(), "the cup", options()).unwrap();
+    let Step::Done(p) = session.answer_text("the jar, not on the counter").unwrap() else {
+        panic!("the jar decides the room")
+    };
+    assert_eq!(session.transcript()[0].answer, ["jar"]);
+    assert_eq!(session.transcript()[0].ruled_out, ["location=counter"]);
+    let last = p.location.ranked.last().unwrap();
+    assert_eq!((last.value.as_str(), last.probability), ("counter", 0.0));
     for (answer, also) in [
         ("the glass jar", vec![]),
         (
