@@ -97,15 +97,11 @@ async fn a_whole_dialogue_over_http() {
     assert!(openapi["paths"]["/v1/sessions/{id}/answer"].is_object());
 }
 
-/// An answer that names no value of the asked type but says where the object is: taken
-/// as the answer, and the response says how it was read (`also`).
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn an_answer_that_says_where_the_object_is_is_taken() {
-    let server = start(memory_state(Duration::from_secs(60), 100)).await;
-    let c = reqwest::Client::new();
-    let b = &server.base;
+/// A session on "the silver fork" that asks (θ 0.99), with its first question answered:
+/// the session id and the answer's response.
+async fn fork_answered(c: &reqwest::Client, b: &str, answer: &str) -> (String, serde_json::Value) {
     let body = create(
-        &c,
+        c,
         b,
         r#"{"description": "the silver fork", "options": {"theta": 0.99}}"#,
     )
@@ -114,12 +110,24 @@ async fn an_answer_that_says_where_the_object_is_is_taken() {
     assert_eq!(body["next"]["ask"]["stage"], "room", "{body}");
     assert!(body.get("also").is_none(), "{body}");
     let (status, body) = post(
-        &c,
+        c,
         &format!("{b}/v1/sessions/{id}/answer"),
-        r#"{"answer": "it's in the dining room"}"#,
+        &serde_json::json!({ "answer": answer }).to_string(),
     )
     .await;
     assert_eq!(status, 200, "{body}");
+    (id, body)
+}
+
+/// An answer that names no value of the asked type but says where the object is: taken
+/// as the answer, and the response says how it was read (`also`); what it says the object
+/// is not comes back under `also_ruled_out`.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn an_answer_that_says_where_the_object_is_is_taken() {
+    let server = start(memory_state(Duration::from_secs(60), 100)).await;
+    let c = reqwest::Client::new();
+    let b = &server.base;
+    let (id, body) = fork_answered(&c, b, "it's in the dining room").await;
     assert_eq!(body["also"], serde_json::json!(["room=dining room"]));
     let done = finish(&c, &[b], &id, body).await;
     assert_eq!(done["next"]["done"]["rooms"][0][0], "dining room", "{done}");
@@ -130,21 +138,7 @@ async fn an_answer_that_says_where_the_object_is_is_taken() {
         "{state}"
     );
 
-    // What the answer says the object is not comes back under `also_ruled_out`.
-    let body = create(
-        &c,
-        b,
-        r#"{"description": "the silver fork", "options": {"theta": 0.99}}"#,
-    )
-    .await;
-    let id = body["session"].as_str().unwrap().to_string();
-    let (status, body) = post(
-        &c,
-        &format!("{b}/v1/sessions/{id}/answer"),
-        r#"{"answer": "no idea, but it's not in the kitchen"}"#,
-    )
-    .await;
-    assert_eq!(status, 200, "{body}");
+    let (id, body) = fork_answered(&c, b, "no idea, but it's not in the kitchen").await;
     assert_eq!(body["also_ruled_out"], serde_json::json!(["room=kitchen"]));
     assert!(body.get("also").is_none(), "{body}");
     let done = finish(&c, &[b], &id, body).await;

@@ -36,14 +36,27 @@ queryable = true
 values = [{ name = "clean" }, { name = "dirty" }]
 "#;
 
-/// Red things are in the kitchen, blue ones in the office; the room decides the place.
-struct Toy {
+/// The scores of a query's values for one evidence set.
+type Rule = fn(&Schema, &Evidence, TypeId) -> Vec<f64>;
+
+/// A model given by a rule.
+struct RuleModel {
+    name: &'static str,
     schema: Schema,
+    rule: Rule,
 }
 
-impl KnowledgeModel for Toy {
+impl RuleModel {
+    fn on(schema: &str, name: &'static str, rule: Rule) -> (Arc<dyn KnowledgeModel>, Arc<Parser>) {
+        let schema = Schema::from_toml(schema).unwrap();
+        let parser = Arc::new(Parser::new(&schema));
+        (Arc::new(Self { name, schema, rule }), parser)
+    }
+}
+
+impl KnowledgeModel for RuleModel {
     fn name(&self) -> String {
-        "toy".into()
+        self.name.into()
     }
     fn schema(&self) -> &Schema {
         &self.schema
@@ -53,39 +66,39 @@ impl KnowledgeModel for Toy {
         evidence: &[Evidence],
         query: TypeId,
     ) -> Result<Vec<Distribution>, KnowledgeError> {
-        let s = &self.schema;
-        let has = |e: &Evidence, t: &str, v: &str| {
-            let f = s.feature(t, v).unwrap();
-            e.features().any(|g| g == f)
-        };
         Ok(evidence
             .iter()
-            .map(|e| {
-                let p = if query == s.room() {
-                    match (has(e, "colour", "red"), has(e, "colour", "blue")) {
-                        (true, false) => vec![0.95, 0.05],
-                        (false, true) => vec![0.05, 0.95],
-                        _ => vec![0.5, 0.5],
-                    }
-                } else if query == s.location() {
-                    if has(e, "room", "kitchen") {
-                        vec![0.9, 0.1]
-                    } else {
-                        vec![0.1, 0.9]
-                    }
-                } else {
-                    vec![1.0; s.num_values(query)]
-                };
-                Distribution::from_scores(p).unwrap()
-            })
+            .map(|e| Distribution::from_scores((self.rule)(&self.schema, e, query)).unwrap())
             .collect())
     }
 }
 
+fn has(s: &Schema, e: &Evidence, t: &str, v: &str) -> bool {
+    let f = s.feature(t, v).unwrap();
+    e.features().any(|g| g == f)
+}
+
+/// Red things are in the kitchen, blue ones in the office; the room decides the place.
+fn colour_decides(s: &Schema, e: &Evidence, query: TypeId) -> Vec<f64> {
+    if query == s.room() {
+        match (has(s, e, "colour", "red"), has(s, e, "colour", "blue")) {
+            (true, false) => vec![0.95, 0.05],
+            (false, true) => vec![0.05, 0.95],
+            _ => vec![0.5, 0.5],
+        }
+    } else if query == s.location() {
+        if has(s, e, "room", "kitchen") {
+            vec![0.9, 0.1]
+        } else {
+            vec![0.1, 0.9]
+        }
+    } else {
+        vec![1.0; s.num_values(query)]
+    }
+}
+
 fn setup() -> (Arc<dyn KnowledgeModel>, Arc<Parser>) {
-    let schema = Schema::from_toml(TOY).unwrap();
-    let parser = Arc::new(Parser::new(&schema));
-    (Arc::new(Toy { schema }), parser)
+    RuleModel::on(TOY, "toy", colour_decides)
 }
 
 fn options() -> SessionOptions {
@@ -336,39 +349,24 @@ queryable = true
 values = [{ name = "cup" }, { name = "jar" }]
 "#;
 
-/// What the object is next to decides the room (a jar: the kitchen); nothing else does.
-struct ByReference {
-    schema: Schema,
+/// A jar decides the room (the kitchen), as `decider` (what the object is, or what it is
+/// next to); nothing else is known.
+fn jar_decides(s: &Schema, e: &Evidence, query: TypeId, decider: &str) -> Vec<f64> {
+    if query == s.room() && has(s, e, decider, "jar") {
+        vec![0.95, 0.05]
+    } else if query == s.room() {
+        vec![0.5, 0.5]
+    } else {
+        vec![1.0; s.num_values(query)]
+    }
 }
 
-impl KnowledgeModel for ByReference {
-    fn name(&self) -> String {
-        "by-reference".into()
-    }
-    fn schema(&self) -> &Schema {
-        &self.schema
-    }
-    fn distributions(
-        &self,
-        evidence: &[Evidence],
-        query: TypeId,
-    ) -> Result<Vec<Distribution>, KnowledgeError> {
-        let s = &self.schema;
-        let jar = s.feature("reference object", "jar").unwrap();
-        Ok(evidence
-            .iter()
-            .map(|e| {
-                let p = if query == s.room() && e.features().any(|g| g == jar) {
-                    vec![0.95, 0.05]
-                } else if query == s.room() {
-                    vec![0.5, 0.5]
-                } else {
-                    vec![1.0; s.num_values(query)]
-                };
-                Distribution::from_scores(p).unwrap()
-            })
-            .collect())
-    }
+fn jar_next_to_it(s: &Schema, e: &Evidence, query: TypeId) -> Vec<f64> {
+    jar_decides(s, e, query, "reference object")
+}
+
+fn jar_it_is(s: &Schema, e: &Evidence, query: TypeId) -> Vec<f64> {
+    jar_decides(s, e, query, "class")
 }
 
 /// Asked what the cup is next to, an answer that names a thing describes that thing ("the
@@ -376,9 +374,7 @@ impl KnowledgeModel for ByReference {
 /// ("it's plastic, next to the jar").
 #[test]
 fn an_answer_naming_a_thing_describes_that_thing() {
-    let schema = Schema::from_toml(WITH_REFERENCE).unwrap();
-    let parser = Arc::new(Parser::new(&schema));
-    let model: Arc<dyn KnowledgeModel> = Arc::new(ByReference { schema });
+    let (model, parser) = RuleModel::on(WITH_REFERENCE, "jar-next-to-it", jar_next_to_it);
     // What an answer says the object is not is ruled out, as in a description.
     let (mut session, _) =
         Session::start(model.clone(), parser.clone(), "the cup", options()).unwrap();
@@ -407,48 +403,11 @@ fn an_answer_naming_a_thing_describes_that_thing() {
     }
 }
 
-/// The room is decided by what the object is (a jar: the kitchen).
-struct ByClass {
-    schema: Schema,
-}
-
-impl KnowledgeModel for ByClass {
-    fn name(&self) -> String {
-        "by-class".into()
-    }
-    fn schema(&self) -> &Schema {
-        &self.schema
-    }
-    fn distributions(
-        &self,
-        evidence: &[Evidence],
-        query: TypeId,
-    ) -> Result<Vec<Distribution>, KnowledgeError> {
-        let s = &self.schema;
-        let jar = s.feature("class", "jar").unwrap();
-        Ok(evidence
-            .iter()
-            .map(|e| {
-                let p = if query == s.room() && e.features().any(|g| g == jar) {
-                    vec![0.95, 0.05]
-                } else if query == s.room() {
-                    vec![0.5, 0.5]
-                } else {
-                    vec![1.0; s.num_values(query)]
-                };
-                Distribution::from_scores(p).unwrap()
-            })
-            .collect())
-    }
-}
-
 /// Asked what the object is, the thing named is the object: "a glass jar" is glass. What
 /// the description rules out is not taken back from an answer.
 #[test]
 fn asked_what_it_is_the_answer_describes_the_object() {
-    let schema = Schema::from_toml(WITH_REFERENCE).unwrap();
-    let parser = Arc::new(Parser::new(&schema));
-    let model: Arc<dyn KnowledgeModel> = Arc::new(ByClass { schema });
+    let (model, parser) = RuleModel::on(WITH_REFERENCE, "jar-it-is", jar_it_is);
     let lenient = SessionOptions {
         lenient: true,
         ..options()
