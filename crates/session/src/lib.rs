@@ -308,7 +308,7 @@ impl Session {
     /// out, as a description's negation is (the turn's `ruled_out`: "dirty, not in the
     /// kitchen"). An answer with no value of the asked type but one that says where the
     /// object is, or is not, stands in for it ("in the kitchen" to "What is it next
-    /// to?"), and only that is taken from it; any other answer that fits no value
+    /// to?"), with the rest of what it says; any other answer that fits no value
     /// ("purple" to "Is it clean or dirty?") is an error that lists the accepted values,
     /// and the question stays open. Nothing the description already says is taken twice,
     /// and no value contradicts what it gave (a second value of a type with one value per
@@ -321,23 +321,20 @@ impl Session {
         let parsed = parse_answer(self.model.schema(), self.parser.lexicon(), t, text);
         let said = self.also_said(text, t, stage);
         let refused = |source| SessionError::Answer { source, accepted };
-        // With no value of the asked type, only where the object is (or is not) stands in
-        // for one: a bare "purple" to "Is it clean or dirty?" is more likely a question
-        // misheard than a colour volunteered, and is asked again.
+        // With no value of the asked type, where the object is (or is not) stands in for
+        // one, and then the rest of what was said is taken with it ("dirty, and not in the
+        // kitchen"); without a place, a bare "purple" to "Is it clean or dirty?" is more
+        // likely a question misheard than a colour volunteered, and is asked again.
         let (answer, said) = match parsed {
             Ok(answer) => (answer, said),
             Err(source) => {
                 let schema = self.model.schema();
                 let place =
                     |f: &Feature| f.type_id == schema.room() || f.type_id == schema.location();
-                let places = Said {
-                    also: said.also.into_iter().filter(place).collect(),
-                    ruled_out: said.ruled_out.into_iter().filter(place).collect(),
-                };
-                if places.is_empty() {
+                if !said.also.iter().chain(&said.ruled_out).any(place) {
                     return Err(refused(source));
                 }
-                (Answer::Values(Vec::new()), places)
+                (Answer::Values(Vec::new()), said)
             }
         };
         let Progress::Asking(d) = &mut self.progress else {

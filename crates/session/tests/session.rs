@@ -284,11 +284,22 @@ fn an_answer_that_says_where_the_object_is_is_taken() {
         Err(SessionError::Answer { .. })
     ));
     assert!(session.transcript().is_empty());
+    assert!(session.transcript().is_empty());
     let Step::Done(p) = session.answer_text("on the counter").unwrap() else {
         panic!()
     };
     assert!(p.location.stated && !p.room.stated);
     assert_eq!(session.transcript()[0].also, ["location=counter"]);
+
+    // With a place, what else the answer says comes with it.
+    let (mut session, _) =
+        Session::start(model.clone(), parser.clone(), "the mug", options()).unwrap();
+    session.answer_text("it's clean, on the shelf").unwrap();
+    assert!(session.transcript()[0].answer.is_empty());
+    assert_eq!(
+        session.transcript()[0].also,
+        ["cleanliness=clean", "location=shelf"]
+    );
 
     // What else an answer to its colour says is evidence too.
     let (mut session, _) =
