@@ -95,12 +95,17 @@ fn piped_answer_is_read_and_ranking_printed() {
 fn an_answer_that_says_where_the_object_is_is_taken() {
     let m = fixture_model("instead");
     let m = m.to_str().unwrap();
-    let o = run_with_stdin(
-        &["ask", "the silver fork", "--model", m],
-        "it's in the dining room\ndon't know\ndon't know\ndon't know\n",
-    );
-    let (out, err) = text(&o);
-    assert!(o.status.success(), "{out}\n{err}");
+    // `ask` with `first` answering the first question and "don't know" the rest: stdout.
+    let answering = |first: &str| {
+        let o = run_with_stdin(
+            &["ask", "the silver fork", "--model", m],
+            &format!("{first}\ndon't know\ndon't know\ndon't know\n"),
+        );
+        let (out, err) = text(&o);
+        assert!(o.status.success(), "{out}\n{err}");
+        out
+    };
+    let out = answering("it's in the dining room");
     assert!(out.contains("Is it clean or dirty?"), "{out}");
     assert!(
         out.contains("Read instead of the cleanliness: room=dining room"),
@@ -111,22 +116,12 @@ fn an_answer_that_says_where_the_object_is_is_taken() {
         "{out}"
     );
     // What else an answer says is taken beside its value, and said.
-    let o = run_with_stdin(
-        &["ask", "the silver fork", "--model", m],
-        "dirty, and it's metal\ndon't know\ndon't know\ndon't know\n",
-    );
-    let (out, err) = text(&o);
-    assert!(o.status.success(), "{out}\n{err}");
+    let out = answering("dirty, and it's metal");
     assert!(
         out.contains("Also read from the answer: material=metal"),
         "{out}"
     );
-    let o = run_with_stdin(
-        &["ask", "the silver fork", "--model", m],
-        "dirty, but not in the kitchen\ndon't know\ndon't know\ndon't know\n",
-    );
-    let (out, err) = text(&o);
-    assert!(o.status.success(), "{out}\n{err}");
+    let out = answering("dirty, but not in the kitchen");
     assert!(
         out.contains("Also read from the answer: not room=kitchen"),
         "{out}"

@@ -6,7 +6,7 @@
 
 use crate::clarify::{candidate_types, choose_question, Gain, Policy};
 use crate::distribution::Distribution;
-use crate::evidence::{Evidence, Origin};
+use crate::evidence::{label, Evidence, Origin};
 use crate::knowledge::{KnowledgeError, KnowledgeModel};
 use crate::schema::{Feature, Schema, SchemaError, TypeId, ValueId};
 use rand::SeedableRng;
@@ -415,9 +415,8 @@ impl Dialogue {
                 self.state.evidence.push(f, Origin::Answer);
             }
         }
-        let pair = |f: Feature| format!("{}={}", schema.type_name(f.type_id), schema.value_name(f));
-        let also: Vec<String> = said.also.iter().map(|&f| pair(f)).collect();
-        let ruled_out: Vec<String> = said.ruled_out.iter().map(|&f| pair(f)).collect();
+        let also: Vec<String> = said.also.iter().map(|&f| label(schema, f)).collect();
+        let ruled_out: Vec<String> = said.ruled_out.iter().map(|&f| label(schema, f)).collect();
         for &f in &said.also {
             self.state.evidence.push(f, Origin::Answer);
         }
@@ -429,20 +428,6 @@ impl Dialogue {
                 Answer::Values(v) => !v.is_empty(),
                 Answer::Unknown => self.state.config.unknown_counts,
             };
-        self.close(question, gains, names, (also, ruled_out), counts)
-    }
-
-    /// Records the answered `question` and takes the next step.
-    fn close(
-        &mut self,
-        question: Question,
-        gains: Vec<Gain>,
-        names: Vec<String>,
-        (also, ruled_out): (Vec<String>, Vec<String>),
-        counts: bool,
-    ) -> Result<Step, DialogueError> {
-        let schema = self.model.schema();
-        let t = question.type_id;
         if counts {
             self.state.questions_used += 1;
             self.state.stage_questions += 1;

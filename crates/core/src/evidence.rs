@@ -166,6 +166,7 @@ impl Evidence {
     }
 }
 
-fn label(schema: &Schema, f: Feature) -> String {
+/// A pair as `type=value`.
+pub(crate) fn label(schema: &Schema, f: Feature) -> String {
     format!("{}={}", schema.type_name(f.type_id), schema.value_name(f))
 }
