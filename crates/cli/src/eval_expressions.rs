@@ -10,6 +10,7 @@ use clarifind_eval::expressions::{
 use clarifind_eval::Majority;
 use clarifind_parse::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
+use std::collections::HashMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -160,6 +161,7 @@ pub fn run(a: ExpressionArgs) -> Result<()> {
         )),
         Err(e) => eprintln!("no majority baseline row: {e:#}"),
     }
+    let mut labelled = Vec::new();
     for s in &specs {
         let m = crate::models::load(Some(s))?;
         // A model file is labelled by its file name; an LLM by its model
@@ -171,7 +173,15 @@ pub fn run(a: ExpressionArgs) -> Result<()> {
                 .unwrap_or_else(|| s.clone()),
             _ => m.name(),
         };
-        models.push((label, m));
+        labelled.push((label, m, s.clone()));
+    }
+    // Rows are matched by label (a model's informative row to its base row), so two files
+    // with one name (models/cooccur.json beside a retrained target/cooccur.json) are told
+    // apart by the path given.
+    let stems: Vec<String> = labelled.iter().map(|(l, _, _)| l.clone()).collect();
+    for (label, m, spec) in labelled {
+        let unique = stems.iter().filter(|l| **l == label).count() == 1;
+        models.push((if unique { label } else { spec }, m));
     }
     // What each model is run under follows from what it can do: a model that ignores the
     // evidence (the majority baseline) has only the base condition, and only a model that
@@ -197,6 +207,7 @@ pub fn run(a: ExpressionArgs) -> Result<()> {
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     let mut results: Vec<(String, ConditionResult)> = Vec::new();
+    let mut other_schemas: HashMap<String, (ExpressionDataset, Arc<Parser>)> = HashMap::new();
     for (label, model) in &models {
         let conds = conditions_of(model);
         if conditions.contains(&Condition::ModelChosen) && !model.chooses_questions() {
@@ -205,22 +216,26 @@ pub fn run(a: ExpressionArgs) -> Result<()> {
             );
         }
         // A model trained on another schema (the paper's closed vocabulary) reads the
-        // dataset and the descriptions with its own schema: ids are per schema.
-        let own;
-        let (ds, pa) = if model.schema().signature() == schema.signature() {
+        // dataset and the descriptions with its own schema: ids are per schema. Each such
+        // schema's reading is made (and its notes printed) once, for all its models.
+        let signature = model.schema().signature();
+        let (ds, pa) = if signature == schema.signature() {
             (&dataset, &parser)
         } else {
-            let sc = model.schema().clone();
-            let ds = ExpressionDataset::load(&a.data, &sc, &FeatureMapping::shipped())
-                .with_context(|| format!("cannot read the Expression Dataset for {label}"))?;
-            for n in ds.notes() {
-                eprintln!("warning ({label}, schema {}): {n}", sc.name());
+            if !other_schemas.contains_key(&signature) {
+                let sc = model.schema().clone();
+                let ds = ExpressionDataset::load(&a.data, &sc, &FeatureMapping::shipped())
+                    .with_context(|| format!("cannot read the Expression Dataset for {label}"))?;
+                for n in ds.notes() {
+                    eprintln!("warning (schema {}): {n}", sc.name());
+                }
+                // The paper's 49 classes are read without vectors, as they have no WordNet
+                // kin: among so few a word's nearest class is a stranger (the NaLP and
+                // TuckER+ rows would move by up to 0.01 with them).
+                other_schemas.insert(signature.clone(), (ds, Arc::new(Parser::new(&sc))));
             }
-            // The paper's 49 classes are read without vectors, as they have no WordNet kin:
-            // among so few a word's nearest class is a stranger (the NaLP and TuckER+ rows
-            // would move by up to 0.01 with them).
-            own = (ds, Arc::new(Parser::new(&sc)));
-            (&own.0, &own.1)
+            let (ds, pa) = &other_schemas[&signature];
+            (ds, pa)
         };
         for &c in &conds {
             bar.set_message(format!("{label} / {}", c.name()));

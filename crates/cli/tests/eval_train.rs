@@ -64,6 +64,89 @@ fn eval_expressions_writes_tables_json_and_plot() {
     assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg"));
 }
 
+/// Two model files of one name (a shipped model beside a retrained one) are told apart by
+/// their paths: each informative row is paired with its own model's base row.
+#[test]
+fn eval_expressions_tells_two_models_of_one_name_apart() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = dataset(tmp.path());
+    let other = tmp.path().join("cooccur.json");
+    std::fs::copy(root().join("models/cooccur-mean.json"), &other).unwrap();
+    let o = bin()
+        .current_dir(root())
+        .args([
+            "eval",
+            "expressions",
+            "--model",
+            "models/cooccur.json",
+            "--model",
+        ])
+        .arg(&other)
+        .args([
+            "--condition",
+            "base",
+            "--condition",
+            "informative",
+            "--data",
+        ])
+        .arg(&data)
+        .output()
+        .unwrap();
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{out}\n{err}");
+    let row = |label: &str| {
+        out.lines()
+            .find(|l| l.starts_with(&format!("| {label} | 3 | cup |")))
+            .unwrap_or_else(|| panic!("no per-object row for {label} in\n{out}"))
+            .to_string()
+    };
+    let (shipped, copied) = (
+        row("models/cooccur.json"),
+        row(&other.display().to_string()),
+    );
+    assert_ne!(
+        shipped.split_once(" | 3 |").map(|x| x.1),
+        copied.split_once(" | 3 |").map(|x| x.1),
+        "the product and the mean rule score alike?\n{out}"
+    );
+    assert!(!out.contains("| cooccur | "), "{out}");
+}
+
+/// A feature value the mapping lacks is noted once per schema the dataset is read with,
+/// not once per model: the two paper-schema models (NaLP, TuckER+) share one reading.
+#[test]
+fn eval_expressions_notes_an_unmapped_value_once_per_schema() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = dataset(tmp.path());
+    std::fs::copy(
+        root().join("tests/fixtures/expressions/features-unmapped.pkl"),
+        data.join("object_features_data.obj"),
+    )
+    .unwrap();
+    let o = bin()
+        .current_dir(root())
+        .args(["eval", "expressions", "--condition", "base"])
+        .args([
+            "--model",
+            "models/nalp.json",
+            "--model",
+            "models/tucker.json",
+        ])
+        .arg("--data")
+        .arg(&data)
+        .output()
+        .unwrap();
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{out}\n{err}");
+    let warnings: Vec<&str> = err
+        .lines()
+        .filter(|l| l.starts_with("warning") && l.contains("unobtainium"))
+        .collect();
+    // One for the open schema the dataset is first read with, one for the paper's.
+    assert_eq!(warnings.len(), 2, "{err}");
+    assert!(warnings[1].contains("schema paper"), "{err}");
+}
+
 #[test]
 fn eval_expressions_without_data_says_where_it_looked() {
     let o = bin()
