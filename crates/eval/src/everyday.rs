@@ -99,8 +99,9 @@ pub const FURNITURE_AS_PLACE: &str = "a location";
 
 /// Asks `model` for the room of "the <object>" of every probe, with only the class the
 /// parser reads as evidence, and the reference object it reads from a compound's modifier
-/// (the "dish" of "dish soap": what the name says the thing is kept by); a colour or other
-/// word in the name is dropped: the probe is about the kind of thing.
+/// (the "dish" of "dish soap": what the name says the thing is kept by) or from the probe
+/// itself ("mug next to the car": what the thing is next to); a colour or other word in
+/// the name is dropped: the probe is about the kind of thing and what it is by.
 pub fn run_probes(
     model: &dyn KnowledgeModel,
     parser: &Parser,
@@ -148,11 +149,11 @@ pub fn run_probes(
         };
         let mut evidence = clarifind_core::Evidence::new().with_description(&description);
         evidence.push(found.feature, clarifind_core::Origin::Description);
-        for f in parsed
-            .features
-            .iter()
-            .filter(|f| f.backoff == Some(clarifind_parse::COMPOUND_MODIFIER))
-        {
+        let reference = schema.type_id("reference object");
+        for f in parsed.features.iter().filter(|f| {
+            f.backoff == Some(clarifind_parse::COMPOUND_MODIFIER)
+                || (Some(f.feature.type_id) == reference && f.feature != found.feature)
+        }) {
             evidence.push(f.feature, clarifind_core::Origin::Description);
         }
         let d = model.distribution(&evidence, room)?;
