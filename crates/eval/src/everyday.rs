@@ -296,4 +296,45 @@ mod tests {
             )
         );
     }
+    /// A probe that names what the thing is next to is asked with it: "the cup next to the
+    /// bed" is ranked from the cup and the bed, "the cup" from the cup alone.
+    #[test]
+    fn a_reference_object_the_probe_names_is_evidence() {
+        use crate::test_support::inst;
+        use clarifind_core::corpus::Split;
+        let s = clarifind_core::Schema::default_schema();
+        let mut train = Vec::new();
+        for _ in 0..3 {
+            train.push(inst(
+                &s,
+                &[("class", "cup"), ("room", "kitchen")],
+                Split::Train,
+            ));
+        }
+        for _ in 0..6 {
+            train.push(inst(
+                &s,
+                &[("reference object", "bed"), ("room", "bedroom")],
+                Split::Train,
+            ));
+        }
+        let m =
+            clarifind_cooccur::CooccurModel::build(s.clone(), &train, Default::default()).unwrap();
+        let parser = Parser::new(&s);
+        let probe = |o: &str| Probe {
+            object: o.into(),
+            rooms: vec!["bedroom".into()],
+            category: "c".into(),
+        };
+        let r = run_probes(&m, &parser, &[probe("cup"), probe("cup next to the bed")]).unwrap();
+        let p = |r: &ProbeResult, room: &str| {
+            r.ranked
+                .iter()
+                .find(|(x, _)| x == room)
+                .map_or(0.0, |(_, p)| *p)
+        };
+        assert_eq!(r[1].read_as, Some(("cup".into(), None)));
+        assert_eq!(r[0].ranked[0].0, "kitchen");
+        assert!(p(&r[1], "bedroom") > 2.0 * p(&r[0], "bedroom"), "{r:?}");
+    }
 }
