@@ -49,7 +49,8 @@ probed=()
 for m in ensemble cooccur cooccur-mean transformer; do
   if [ -f "models/$m.json" ]; then probed+=(--model "models/$m.json"); fi
 done
-lists=(everyday everyday-second everyday-third everyday-fourth everyday-fifth everyday-sixth everyday-seventh)
+# next-to: the thing named with what it is next to ("the blanket next to the car").
+lists=(everyday everyday-second everyday-third everyday-fourth everyday-fifth everyday-sixth everyday-seventh next-to)
 for list in "${lists[@]}"; do
   $bin eval everyday --probes "data/probes/$list.tsv" "${probed[@]}" --out "target/$list.md" >/dev/null
 done

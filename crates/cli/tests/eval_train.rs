@@ -18,6 +18,22 @@ fn text(o: &Output) -> (String, String) {
     )
 }
 
+/// Runs `clarifind eval expressions ARGS --data DATA` from the repository root, as a user
+/// would; fails the test unless it succeeds; its stdout and stderr.
+fn eval_expressions(data: &Path, args: &[&str]) -> (String, String) {
+    let o = bin()
+        .current_dir(root())
+        .args(["eval", "expressions"])
+        .args(args)
+        .arg("--data")
+        .arg(data)
+        .output()
+        .unwrap();
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{out}\n{err}");
+    (out, err)
+}
+
 #[test]
 fn eval_expressions_writes_tables_json_and_plot() {
     let tmp = tempfile::tempdir().unwrap();
@@ -27,26 +43,20 @@ fn eval_expressions_writes_tables_json_and_plot() {
         tmp.path().join("r.json"),
         tmp.path().join("r.svg"),
     );
-    let o = bin()
-        .current_dir(root())
-        .args([
-            "eval",
-            "expressions",
+    let path = |p: &Path| p.display().to_string();
+    let (out, err) = eval_expressions(
+        &data,
+        &[
             "--model",
             "models/cooccur.json",
-            "--data",
-        ])
-        .arg(&data)
-        .arg("--out")
-        .arg(&md)
-        .arg("--json")
-        .arg(&json)
-        .arg("--plot")
-        .arg(&svg)
-        .output()
-        .unwrap();
-    let (out, err) = text(&o);
-    assert!(o.status.success(), "{out}\n{err}");
+            "--out",
+            &path(&md),
+            "--json",
+            &path(&json),
+            "--plot",
+            &path(&svg),
+        ],
+    );
     assert!(err.contains("5 expressions kept"), "{err}");
     for needle in [
         "Inf_Clar",
@@ -72,38 +82,27 @@ fn eval_expressions_tells_two_models_of_one_name_apart() {
     let data = dataset(tmp.path());
     let other = tmp.path().join("cooccur.json");
     std::fs::copy(root().join("models/cooccur-mean.json"), &other).unwrap();
-    let o = bin()
-        .current_dir(root())
-        .args([
-            "eval",
-            "expressions",
+    let other_path = other.display().to_string();
+    let (out, _) = eval_expressions(
+        &data,
+        &[
             "--model",
             "models/cooccur.json",
             "--model",
-        ])
-        .arg(&other)
-        .args([
+            &other_path,
             "--condition",
             "base",
             "--condition",
             "informative",
-            "--data",
-        ])
-        .arg(&data)
-        .output()
-        .unwrap();
-    let (out, err) = text(&o);
-    assert!(o.status.success(), "{out}\n{err}");
+        ],
+    );
     let row = |label: &str| {
         out.lines()
             .find(|l| l.starts_with(&format!("| {label} | 3 | cup |")))
             .unwrap_or_else(|| panic!("no per-object row for {label} in\n{out}"))
             .to_string()
     };
-    let (shipped, copied) = (
-        row("models/cooccur.json"),
-        row(&other.display().to_string()),
-    );
+    let (shipped, copied) = (row("models/cooccur.json"), row(&other_path));
     assert_ne!(
         shipped.split_once(" | 3 |").map(|x| x.1),
         copied.split_once(" | 3 |").map(|x| x.1),
@@ -123,21 +122,17 @@ fn eval_expressions_notes_an_unmapped_value_once_per_schema() {
         data.join("object_features_data.obj"),
     )
     .unwrap();
-    let o = bin()
-        .current_dir(root())
-        .args(["eval", "expressions", "--condition", "base"])
-        .args([
+    let (_, err) = eval_expressions(
+        &data,
+        &[
+            "--condition",
+            "base",
             "--model",
             "models/nalp.json",
             "--model",
             "models/tucker.json",
-        ])
-        .arg("--data")
-        .arg(&data)
-        .output()
-        .unwrap();
-    let (out, err) = text(&o);
-    assert!(o.status.success(), "{out}\n{err}");
+        ],
+    );
     let warnings: Vec<&str> = err
         .lines()
         .filter(|l| l.starts_with("warning") && l.contains("unobtainium"))

@@ -564,12 +564,19 @@ pub fn near_rooms(records: &[InstanceRecord], near_weight: f64) -> Vec<InstanceR
 /// a fork seen beside a dining table) also say X is in the rooms that Y or L is found in.
 /// Per class, source and split, the rooms of every such instance's Y (L) are mixed,
 /// weighted by the instance's weight, into one distribution H, and derived instances
-/// (class X, room R) carry H(R) × the mean weight of those instances × `hop_weight`
+/// X in room R carry H(R) × the mean weight of those instances × `hop_weight`
 /// (`data/mappings/hop.toml`, chosen on validation): all of a source's furniture for X
 /// counts as about one instance of evidence, since ConceptNet's seven edges for a stapler
 /// (desk, desktop, cabinet, ... in two editions) are not seven sightings of its room.
 /// Most of what ConceptNet and COCO know is of this kind, and without it a class known
 /// only by its furniture has no room at all.
+///
+/// A derived instance is its original with the room added and the location (which the
+/// room was read from) left out: it keeps the class, the attributes and the reference
+/// object, so "cup AtLocation car" gives (cup, next to a car, garage) and models learn
+/// what being next to a car says from every such pairing. Originals that say the same of
+/// X are merged, one derived instance per room; each instance's part of the mass is its
+/// share of the weight, so X's own rooms are as they would be from (class, room) alone.
 ///
 /// Y's and L's rooms are counted on every split of the observed (not derived) instances,
 /// but never on X's own: what a held-out desk says about offices may tell where a
@@ -634,9 +641,12 @@ pub fn hop_rooms(records: &[InstanceRecord], hop_weight: f64, lift: bool) -> Vec
             })
             .collect()
     };
-    // (class, source, split) -> (mixed rooms, total weight, instances).
+    // (class, source, split) -> (mixed rooms, total weight, instances, what each
+    // instance says of the object with its rooms and weight).
     type Key = (String, String, Option<Split>);
-    let mut mixed: BTreeMap<Key, (Rooms, f64, usize)> = BTreeMap::new();
+    type Features = Vec<(String, String)>;
+    type Said = (Features, Rooms, f64);
+    let mut mixed: BTreeMap<Key, (Rooms, f64, usize, Vec<Said>)> = BTreeMap::new();
     for r in records.iter().filter(observed) {
         if get(r, "room").is_some() {
             continue;
@@ -671,39 +681,68 @@ pub fn hop_rooms(records: &[InstanceRecord], hop_weight: f64, lift: bool) -> Vec
         }
         let entry = mixed
             .entry((class, r.source.clone(), r.split))
-            .or_insert_with(|| (Rooms::new(), 0.0, 0));
+            .or_insert_with(|| (Rooms::new(), 0.0, 0, Vec::new()));
         let n = via.len() as f64;
+        let mut rooms = Rooms::new();
         for d in via {
             let total: f64 = d.values().sum();
             for (room, w) in d {
-                *entry.0.entry(room).or_default() += r.weight * w / total / n;
+                *rooms.entry(room).or_default() += w / total / n;
             }
+        }
+        for (room, share) in &rooms {
+            *entry.0.entry(room.clone()).or_default() += r.weight * share;
         }
         entry.1 += r.weight;
         entry.2 += 1;
+        // The location is what the object is found on, which the room was read from;
+        // the rest (the class, its attributes, what it is next to) stays with the room.
+        let said: Features = r
+            .features
+            .iter()
+            .filter(|(k, _)| k != "location")
+            .cloned()
+            .collect();
+        entry.3.push((said, rooms, r.weight));
     }
     let mut out = Vec::new();
-    for ((class, source, split), (rooms, total, count)) in mixed {
+    for ((class, source, split), (rooms, total, count, said)) in mixed {
         if total <= 0.0 {
             continue;
         }
         let mass = hop_weight * total / count as f64;
-        for (room, w) in rooms {
-            let share = w / total;
-            if share < MIN_SHARE {
-                continue;
+        let kept: BTreeSet<&String> = rooms
+            .iter()
+            .filter(|(_, w)| *w / total >= MIN_SHARE)
+            .map(|(room, _)| room)
+            .collect();
+        // Instances that say the same of the object are one derived instance per room.
+        let mut merged: BTreeMap<(Features, &String), f64> = BTreeMap::new();
+        for (features, shares, weight) in &said {
+            for (room, share) in shares {
+                if let Some(room) = kept.get(room) {
+                    *merged.entry((features.clone(), room)).or_default() +=
+                        mass * weight * share / total;
+                }
             }
-            out.push(class_in_room(
-                &class,
-                &room,
-                mass * share,
-                HOP_SOURCE,
-                format!(
-                    "{source}/{class}/{}/{room}",
-                    split.map_or("unsplit", Split::name)
-                ),
+        }
+        for ((features, room), weight) in merged {
+            let mut id = format!(
+                "{source}/{class}/{}/{room}",
+                split.map_or("unsplit", Split::name)
+            );
+            for (k, v) in features.iter().filter(|(k, _)| k != "class") {
+                id.push_str(&format!("/{k}={v}"));
+            }
+            let mut features = features;
+            features.push(("room".into(), room.clone()));
+            out.push(InstanceRecord {
+                features,
+                weight,
+                source: HOP_SOURCE.into(),
+                source_id: id,
                 split,
-            ));
+            });
         }
     }
     out

@@ -554,7 +554,7 @@ fn real_sources_headline_counts() {
     assert_eq!(c["conceptnet"], 5429);
     assert_eq!(c["coco"], 768);
     assert_eq!(c["near"], 37588);
-    assert_eq!(c["hop"], 6980);
+    assert_eq!(c["hop"], 19512);
     assert_eq!(c["kin"], 3173);
     assert_eq!(c["neighbour"], 5017);
     assert_no_leak(&b.records);
@@ -879,10 +879,16 @@ fn hop_rooms_put_a_class_where_its_furniture_is() {
         .collect();
     rows.sort_by(|a, b| a.0.cmp(&b.0));
     assert_eq!(rows.len(), 2, "{rows:?}");
-    assert_eq!(rows[0].0, "cn/stapler/validation/bedroom");
-    assert_eq!(rows[0].1, "class=stapler room=bedroom");
+    assert_eq!(
+        rows[0].0,
+        "cn/stapler/validation/bedroom/reference object=desk"
+    );
+    assert_eq!(
+        rows[0].1,
+        "class=stapler reference object=desk room=bedroom"
+    );
     assert!((rows[0].2 - 0.75).abs() < 1e-12, "{rows:?}");
-    assert_eq!(rows[1].1, "class=stapler room=office");
+    assert_eq!(rows[1].1, "class=stapler reference object=desk room=office");
     assert!((rows[1].2 - 2.25).abs() < 1e-12, "{rows:?}");
     assert!(got
         .iter()
@@ -932,6 +938,83 @@ fn hop_rooms_put_a_class_where_its_furniture_is() {
         .collect();
     assert_eq!(shelf, vec!["class=stapler room=bedroom 2"]);
     assert!(hop_rooms(&v, 0.0, false).is_empty());
+}
+
+/// A hop instance keeps what its original says of the object but its location: a red
+/// cup by a desk (weight 1), a cup by a bed (weight 3) and a cup on a shelf (weight 2),
+/// with desks and shelves only in offices and beds only in bedrooms, give mass
+/// 1 × 6 / 3 = 2 split by weight: (red cup by a desk, office) 1/3, (cup by a bed,
+/// bedroom) 1 and (cup, office) 2/3, the shelf left out. The cup's own rooms (office 1,
+/// bedroom 1) are what the mixed H = (0.5, 0.5) gives.
+#[test]
+fn hop_instances_keep_what_the_original_says_of_the_object() {
+    use clarifind_corpus::hop_rooms;
+    let v = vec![
+        record(
+            "cn",
+            "desk",
+            &[("class", "desk"), ("room", "office")],
+            1.0,
+            Split::Train,
+        ),
+        record(
+            "cn",
+            "bed",
+            &[("class", "bed"), ("room", "bedroom")],
+            1.0,
+            Split::Train,
+        ),
+        record(
+            "cn",
+            "book/shelf",
+            &[("class", "book"), ("location", "shelf"), ("room", "office")],
+            1.0,
+            Split::Train,
+        ),
+        record(
+            "cn",
+            "cup/desk",
+            &[
+                ("class", "cup"),
+                ("colour", "red"),
+                ("reference object", "desk"),
+            ],
+            1.0,
+            Split::Train,
+        ),
+        record(
+            "cn",
+            "cup/bed",
+            &[("class", "cup"), ("reference object", "bed")],
+            3.0,
+            Split::Train,
+        ),
+        record(
+            "cn",
+            "cup/shelf",
+            &[("class", "cup"), ("location", "shelf")],
+            2.0,
+            Split::Train,
+        ),
+    ];
+    let mut got: Vec<(String, f64)> = hop_rooms(&v, 1.0, false)
+        .iter()
+        .map(|r| (feats(r).join(" "), r.weight))
+        .collect();
+    got.sort_by(|a, b| a.0.cmp(&b.0));
+    let want = [
+        (
+            "class=cup colour=red reference object=desk room=office",
+            1.0 / 3.0,
+        ),
+        ("class=cup reference object=bed room=bedroom", 1.0),
+        ("class=cup room=office", 2.0 / 3.0),
+    ];
+    assert_eq!(got.len(), want.len(), "{got:?}");
+    for ((features, weight), (want_features, want_weight)) in got.iter().zip(want) {
+        assert_eq!(features, want_features);
+        assert!((weight - want_weight).abs() < 1e-12, "{got:?}");
+    }
 }
 
 /// The vocabulary on the fixtures, read through the installed WordNet: which ConceptNet
