@@ -234,11 +234,20 @@ fn run_everyday(a: EverydayArgs) -> Result<()> {
         }
         let _ = writeln!(misses, "\n{name}: probes whose first room is not plausible\n\n| object | read as | plausible | ranked first | rank of a plausible room |\n|---|---|---|---|---:|");
         for r in results.iter().filter(|r| r.plausible_rank() != Some(1)) {
-            let read = match &r.read_as {
+            let mut read = match &r.read_as {
                 None => "not understood".to_string(),
                 Some((c, None)) => c.clone(),
                 Some((c, Some(how))) => format!("{c} ({how})"),
             };
+            if !r.next_to.is_empty() {
+                read.push_str(&format!(", next to {}", r.next_to.join(", ")));
+            }
+            if r.read_as.is_some() && !r.not_understood.is_empty() {
+                read.push_str(&format!(
+                    "; not understood: {}",
+                    r.not_understood.join(", ")
+                ));
+            }
             let top = r
                 .ranked
                 .first()

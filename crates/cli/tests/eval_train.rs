@@ -516,7 +516,7 @@ fn eval_everyday_counts_plausible_rooms_and_refuses_a_bad_list() {
     let probes = tmp.path().join("p.tsv");
     std::fs::write(
         &probes,
-        "# object\trooms\tcategory\nfork\tkitchen|dining room\ttableware\ntoothbrush\tbathroom\ttoiletries\nqwzxv\tgarage\ttools\nnightstand\tbedroom\tfurniture\n",
+        "# object\trooms\tcategory\nfork\tkitchen|dining room\ttableware\ntoothbrush\tbathroom\ttoiletries\nqwzxv\tgarage\ttools\nnightstand\tbedroom\tfurniture\nspoon next to the car\tbathroom\tnext to\ncup next to the zzqxw\tbathroom\tnext to\n",
     )
     .unwrap();
     let everyday = |extra: &[&Path]| {
@@ -538,11 +538,11 @@ fn eval_everyday_counts_plausible_rooms_and_refuses_a_bad_list() {
     let o = everyday(&[Path::new("--out"), &md]);
     let (out, err) = text(&o);
     assert!(o.status.success(), "{out}\n{err}");
-    // Three of four understood; the fork's first room is a plausible one, and the
+    // Five of six understood; the fork's first room is a plausible one, and the
     // nightstand, which the schema has only as a location (the bedside table), is ranked
     // by that location.
     assert!(
-        out.contains("| cooccur-product | all | 4 | 3 (0.75) |"),
+        out.contains("| cooccur-product | all | 6 | 5 (0.83) |"),
         "{out}"
     );
     assert!(
@@ -555,6 +555,15 @@ fn eval_everyday_counts_plausible_rooms_and_refuses_a_bad_list() {
     );
     assert!(
         out.contains("| qwzxv | not understood | garage | – | – |"),
+        "{out}"
+    );
+    // A miss says what the thing was asked with, and what nothing read.
+    assert!(
+        out.contains("| spoon next to the car | spoon, next to car | bathroom | "),
+        "{out}"
+    );
+    assert!(
+        out.contains("| cup next to the zzqxw | cup; not understood: zzqxw | bathroom | "),
         "{out}"
     );
     assert_eq!(std::fs::read_to_string(&md).unwrap(), out);

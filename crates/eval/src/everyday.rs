@@ -82,6 +82,12 @@ pub struct ProbeResult {
     /// Rooms ranked by the model from the class (or the location) alone, empty when
     /// not understood.
     pub ranked: Vec<(String, f64)>,
+    /// The reference objects asked with it (a compound's modifier, or what the probe
+    /// says it is next to).
+    pub next_to: Vec<String>,
+    /// Words of the probe that nothing read ("fireplace" in "basket next to the
+    /// fireplace"), so a miss can be told from a misreading.
+    pub not_understood: Vec<String>,
 }
 
 impl ProbeResult {
@@ -137,6 +143,8 @@ pub fn run_probes(
                 probe: p.clone(),
                 read_as: None,
                 ranked: Vec::new(),
+                next_to: Vec::new(),
+                not_understood: parsed.unrecognized.clone(),
             });
             continue;
         };
@@ -150,11 +158,13 @@ pub fn run_probes(
         let mut evidence = clarifind_core::Evidence::new().with_description(&description);
         evidence.push(found.feature, clarifind_core::Origin::Description);
         let reference = schema.type_id("reference object");
+        let mut next_to = Vec::new();
         for f in parsed.features.iter().filter(|f| {
             f.backoff == Some(clarifind_parse::COMPOUND_MODIFIER)
                 || (Some(f.feature.type_id) == reference && f.feature != found.feature)
         }) {
             evidence.push(f.feature, clarifind_core::Origin::Description);
+            next_to.push(schema.value_name(f.feature).to_string());
         }
         let d = model.distribution(&evidence, room)?;
         let ranked = d
@@ -173,6 +183,8 @@ pub fn run_probes(
             probe: p.clone(),
             read_as: Some((schema.value_name(found.feature).to_string(), how)),
             ranked,
+            next_to,
+            not_understood: parsed.unrecognized.clone(),
         });
     }
     Ok(out)
@@ -258,16 +270,22 @@ mod tests {
                 probe: probe("fork", &["kitchen"], "tableware"),
                 read_as: Some(("fork".into(), None)),
                 ranked: ranked(&["kitchen", "garage", "bathroom"]),
+                next_to: Vec::new(),
+                not_understood: Vec::new(),
             },
             ProbeResult {
                 probe: probe("hammer", &["garage"], "tools"),
                 read_as: Some(("hammer".into(), None)),
                 ranked: ranked(&["kitchen", "bathroom", "garage"]),
+                next_to: Vec::new(),
+                not_understood: Vec::new(),
             },
             ProbeResult {
                 probe: probe("gizmo", &["garage"], "tools"),
                 read_as: None,
                 ranked: Vec::new(),
+                next_to: Vec::new(),
+                not_understood: vec!["gizmo".into()],
             },
         ];
         assert_eq!(results[1].plausible_rank(), Some(3));
@@ -334,6 +352,8 @@ mod tests {
                 .map_or(0.0, |(_, p)| *p)
         };
         assert_eq!(r[1].read_as, Some(("cup".into(), None)));
+        assert_eq!(r[1].next_to, vec!["bed".to_string()]);
+        assert!(r[0].next_to.is_empty() && r[1].not_understood.is_empty());
         assert_eq!(r[0].ranked[0].0, "kitchen");
         assert!(p(&r[1], "bedroom") > 2.0 * p(&r[0], "bedroom"), "{r:?}");
     }
