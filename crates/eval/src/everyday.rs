@@ -314,6 +314,7 @@ mod tests {
             )
         );
     }
+
     /// A probe that names what the thing is next to is asked with it: "the cup next to the
     /// bed" is ranked from the cup and the bed, "the cup" from the cup alone.
     #[test]
