@@ -373,8 +373,7 @@ impl Session {
         for f in parsed.features.iter().map(|f| f.feature) {
             let known = stated(f)
                 || evidence.is_ruled_out(f)
-                || (!schema.feature_type(f.type_id).multi_valued
-                    && !evidence.values_of(f.type_id).is_empty());
+                || (!schema.feature_type(f.type_id).multi_valued && evidence.has_type(f.type_id));
             if taken(f.type_id) && !known && !said.also.contains(&f) {
                 said.also.push(f);
             }
