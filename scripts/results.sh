@@ -32,6 +32,9 @@ done
 
 $bin eval corpus --corpus corpus --split validation "${open[@]}" --out target/validation.md >/dev/null
 $bin eval corpus --corpus corpus --split test "${open[@]}" --out target/test.md >/dev/null
+# The user experiment played on the validation split: each held-out object asked for by its
+# class alone, the simulated user answering from the instance.
+$bin eval dialogues --corpus corpus --split validation "${open[@]}" --out target/dialogues.md >/dev/null
 $bin eval expressions --data "$data" "${models[@]}" --out target/expressions.md \
   --json target/expressions.json --plot docs/img/expressions.svg >/dev/null
 $bin eval expressions --data "$data" "${models[@]}" --use-stated-places \
@@ -67,7 +70,7 @@ def put(doc, name, path):
     if n != 1:
         raise SystemExit(f"docs/results.md has no {name} markers")
     return new
-for name in ["validation", "test", "leave-out", "compounds", "compounds-test", *sys.argv[1:], "expressions", "expressions-stated", "parser", "parser-general"]:
+for name in ["validation", "dialogues", "test", "leave-out", "compounds", "compounds-test", *sys.argv[1:], "expressions", "expressions-stated", "parser", "parser-general"]:
     doc = put(doc, name, f"target/{name}.md")
 open("docs/results.md", "w").write(doc)
 PY

@@ -20,6 +20,35 @@ pub enum EvalCommand {
     /// Compound names held out: their rooms and locations from the head noun alone, and
     /// with the modifier read as a reference object (as the parser reads "dish soap").
     Compounds(CompoundsArgs),
+    /// Dialogues on a corpus split: each held-out object asked for by its class alone, a
+    /// simulated user answering from the instance; room and location HIT@k with no
+    /// question and after informative questions.
+    Dialogues(DialoguesArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct DialoguesArgs {
+    /// Models to evaluate (repeatable); default: the shipped model.
+    #[arg(long)]
+    pub model: Vec<String>,
+    #[arg(long, default_value = "corpus")]
+    pub corpus: PathBuf,
+    #[arg(long, value_enum, default_value_t = SplitArg::Validation)]
+    pub split: SplitArg,
+    /// Confidence threshold for every model; default: each model's own.
+    #[arg(long)]
+    pub threshold: Option<f64>,
+    #[arg(long, default_value_t = 2)]
+    pub max_questions: usize,
+    /// p'(v) in the information gain: uniform (the paper) or the model's prediction.
+    #[arg(long, value_enum, default_value_t = crate::ask::PriorArg::Uniform)]
+    pub answer_prior: crate::ask::PriorArg,
+    /// Also write the table as Markdown here.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Also write the results as JSON here.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
 }
 
 #[derive(Debug, clap::Args)]
@@ -91,7 +120,99 @@ pub fn run(cmd: EvalCommand) -> Result<()> {
         EvalCommand::Parser(a) => crate::eval_expressions::run_parser(a),
         EvalCommand::Everyday(a) => run_everyday(a),
         EvalCommand::Compounds(a) => run_compounds(a),
+        EvalCommand::Dialogues(a) => run_dialogues(a),
     }
+}
+
+/// `clarifind eval dialogues`: `clarifind_eval::dialogues` on each model, one table.
+fn run_dialogues(a: DialoguesArgs) -> Result<()> {
+    use clarifind_eval::dialogues::{evaluate_dialogues, DialogueOptions};
+    use indicatif::{ProgressBar, ProgressStyle};
+    if let Some(t) = a.threshold {
+        anyhow::ensure!(
+            (0.0..=1.0).contains(&t),
+            "--threshold must lie in [0, 1], got {t}"
+        );
+    }
+    let split = split_of(a.split);
+    let specs = model_specs(&a.model);
+    let file = crate::train::corpus_file(&a.corpus)?;
+    let options = DialogueOptions {
+        threshold: a.threshold,
+        max_questions: a.max_questions,
+        answer_prior: match a.answer_prior {
+            crate::ask::PriorArg::Uniform => clarifind_core::AnswerPrior::Uniform,
+            crate::ask::PriorArg::Model => clarifind_core::AnswerPrior::Model,
+        },
+    };
+    let mut results = Vec::new();
+    for spec in &specs {
+        let model = crate::models::load(*spec)?;
+        let instances = read_instances(&file, model.schema())?;
+        let played =
+            clarifind_eval::dialogues::dialogue_instances(&instances, split, model.schema());
+        let bar = ProgressBar::new(played.len() as u64);
+        bar.set_style(
+            ProgressStyle::with_template("{bar:40} {pos}/{len} instances {elapsed} {msg}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        bar.set_message(model.name());
+        let mut r = evaluate_dialogues(&model, &instances, split, &options, &mut || bar.inc(1))?;
+        bar.finish_and_clear();
+        if let Some(s) = spec {
+            r.model = format!("{} ({s})", r.model);
+        }
+        results.push(r);
+    }
+    let mut md = String::new();
+    let models: String = a.model.iter().map(|m| format!(" --model {m}")).collect();
+    let _ = writeln!(
+        md,
+        "Corpus `{c}`, split `{s}` (`clarifind eval dialogues --corpus {c} --split {s}{models}`): every scored instance with a room and a class, asked for by its class alone; the simulated user answers from the instance's features (\"don't know\" for a type it does not state, which uses up no question); at most {q} questions; HIT@k weighted by instance weight.\n",
+        c = a.corpus.display(),
+        s = split.name(),
+        q = a.max_questions,
+    );
+    let _ = writeln!(
+        md,
+        "| model | dialogues | run | R_H@1 | R_H@3 | L_H@1 | L_H@3 | questions |\n|---|---|---|---:|---:|---:|---:|---:|"
+    );
+    for r in &results {
+        for (set, runs) in [("all", &r.all), ("with an answer", &r.answerable)] {
+            for (run, s) in [
+                ("class alone".to_string(), &runs.class_alone),
+                (
+                    format!("Inf_Clar (θ={:.2})", r.threshold),
+                    &runs.informative,
+                ),
+            ] {
+                let _ = writeln!(
+                    md,
+                    "| {} | {set} ({}) | {run} | {:.3} | {:.3} | {:.3} | {:.3} | {:.2} |",
+                    r.model,
+                    runs.dialogues,
+                    s.room.hit1,
+                    s.room.hit3,
+                    s.location.hit1,
+                    s.location.hit3,
+                    s.mean_questions
+                );
+            }
+        }
+    }
+    let _ = writeln!(
+        md,
+        "\n\"with an answer\": the dialogues whose instance states some type a question can ask about (a reference object, a colour, a material, a cleanliness or a fullness)."
+    );
+    print!("{md}");
+    if let Some(p) = &a.out {
+        std::fs::write(p, &md).with_context(|| format!("cannot write {}", p.display()))?;
+    }
+    if let Some(p) = &a.json {
+        std::fs::write(p, serde_json::to_string_pretty(&results)?)
+            .with_context(|| format!("cannot write {}", p.display()))?;
+    }
+    Ok(())
 }
 
 /// Each `--model` given, or the shipped model (`None`) when there is none.

@@ -511,6 +511,81 @@ fn leave_out_scores_each_source_without_it() {
 }
 
 #[test]
+fn eval_dialogues_plays_the_split_and_refuses_a_bad_threshold() {
+    let tmp = tempfile::tempdir().unwrap();
+    let corpus = three_way_corpus(tmp.path());
+    let model = tmp.path().join("cooccur.json");
+    let o = bin()
+        .args([
+            "train",
+            "--model",
+            "cooccur",
+            "--combine",
+            "product",
+            "--corpus",
+        ])
+        .arg(&corpus)
+        .arg("--out")
+        .arg(&model)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{:?}", text(&o));
+    let (md, json) = (tmp.path().join("d.md"), tmp.path().join("d.json"));
+    let o = bin()
+        .args(["eval", "dialogues", "--corpus"])
+        .arg(&corpus)
+        .arg("--model")
+        .arg(&model)
+        .arg("--out")
+        .arg(&md)
+        .arg("--json")
+        .arg(&json)
+        .output()
+        .unwrap();
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{out}\n{err}");
+    assert!(out.contains("split `validation`"), "{out}");
+    for row in ["| class alone |", "| Inf_Clar (θ="] {
+        assert_eq!(out.matches(row).count(), 2, "{row}: {out}");
+    }
+    assert_eq!(std::fs::read_to_string(&md).unwrap(), out);
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let all = &v[0]["all"];
+    assert!(all["dialogues"].as_u64().unwrap() > 0, "{v}");
+    // Every instance of this corpus states more than its class and room, so every dialogue
+    // can be answered; below θ the informative run asks, the class-alone run never does.
+    assert_eq!(v[0]["answerable"]["dialogues"], all["dialogues"], "{v}");
+    let questions = |run: &str| all[run]["mean_questions"].as_f64().unwrap();
+    assert_eq!(questions("class_alone"), 0.0, "{v}");
+    assert!(questions("informative") > 0.0, "{v}");
+    let o = bin()
+        .args(["eval", "dialogues", "--threshold", "1.5", "--corpus"])
+        .arg(&corpus)
+        .arg("--model")
+        .arg(&model)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(
+        text(&o)
+            .1
+            .contains("--threshold must lie in [0, 1], got 1.5"),
+        "{:?}",
+        text(&o)
+    );
+    let o = bin()
+        .args(["eval", "dialogues", "--corpus"])
+        .arg(tmp.path().join("nosuch"))
+        .arg("--model")
+        .arg(&model)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(text(&o).1.contains("nosuch"), "{:?}", text(&o));
+}
+
+#[test]
 fn eval_everyday_counts_plausible_rooms_and_refuses_a_bad_list() {
     let tmp = tempfile::tempdir().unwrap();
     let probes = tmp.path().join("p.tsv");

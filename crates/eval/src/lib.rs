@@ -9,6 +9,7 @@
 //! ranked pessimistically.
 
 pub mod compounds;
+pub mod dialogues;
 pub mod everyday;
 pub mod expressions;
 pub mod parser_eval;

@@ -280,8 +280,27 @@ impl Parsed {
 pub enum ParseError {
     #[error("the description is empty")]
     Empty,
-    #[error("no word of the description is known (not understood: {})", unrecognized.join(", "))]
-    NothingKnown { unrecognized: Vec<String> },
+    #[error(
+        "no word of the description is known ({})",
+        nothing_known(unrecognized, function_words)
+    )]
+    NothingKnown {
+        unrecognized: Vec<String>,
+        /// The words read as names of nothing ("the", "a", "it"): said back when they are
+        /// all there was, so that the user sees why nothing was read.
+        function_words: Vec<String>,
+    },
+}
+
+fn nothing_known(unrecognized: &[String], function_words: &[String]) -> String {
+    if unrecognized.is_empty() {
+        format!(
+            "only words that name no thing, place or property: {}",
+            function_words.join(", ")
+        )
+    } else {
+        format!("not understood: {}", unrecognized.join(", "))
+    }
 }
 
 #[derive(Debug, Clone)]
@@ -455,8 +474,13 @@ impl Parser {
             return Err(ParseError::Empty);
         }
         if parsed.features.is_empty() {
+            let function_words = tokenize(text)
+                .into_iter()
+                .filter(|t| !is_boundary(t) && !parsed.unrecognized.contains(t))
+                .collect();
             return Err(ParseError::NothingKnown {
                 unrecognized: parsed.unrecognized,
+                function_words,
             });
         }
         Ok(parsed)
@@ -1613,6 +1637,14 @@ mod tests {
             Parser::new(&s).parse("the thingamajig"),
             Err(ParseError::NothingKnown { .. })
         ));
+        // A description of function words alone says which words it had, not an empty
+        // list of words not understood.
+        let only = Parser::new(&s).parse("The one, it").unwrap_err();
+        assert_eq!(
+            only.to_string(),
+            "no word of the description is known (only words that name no thing, place or \
+             property: the, one, it)"
+        );
     }
 
     /// Words no source names reach a known class: through WordNet's hypernyms (the
