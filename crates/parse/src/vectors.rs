@@ -174,13 +174,21 @@ pub struct NearestClass {
 }
 
 impl NearestClass {
+    /// [`MAX_RANK`] keeps rare words from being guessed at; a class name is no guess (the
+    /// schema vouches for it), so its vector is kept whatever its rank: "humidifier" (rank
+    /// 138,055) lies 0.80 from the dehumidifier (rank 175,961), which under the limit had
+    /// no vector, so the humidifier was left unread.
     pub fn new(vectors: WordVectors, schema: &Schema, type_id: TypeId) -> Self {
         let names = schema
             .feature_type(type_id)
             .values
             .iter()
             .enumerate()
-            .filter_map(|(j, v)| vectors.phrase(&v.name).map(|x| (ValueId(j), x)))
+            .filter_map(|(j, v)| {
+                vectors
+                    .phrase_within(&v.name, usize::MAX)
+                    .map(|x| (ValueId(j), x))
+            })
             .collect();
         Self {
             vectors,
@@ -254,5 +262,28 @@ mod tests {
         // cos 45° = 0.707 to both: just above the floor, the earlier value (cup) wins.
         assert_eq!(n.nearest("zzz").map(|x| x.0), Some(val));
         assert!(n.nearest("unknownword").is_none());
+    }
+
+    /// A word rarer than [`MAX_RANK`] is not guessed at, but a class name that rare is
+    /// still a place to land: "beaker" (common) is read as the cup even when "cup" comes
+    /// after the first MAX_RANK words, and the rare word itself is not read.
+    #[test]
+    fn a_rare_class_name_keeps_its_vector_and_a_rare_word_is_not_guessed() {
+        let schema = Schema::paper();
+        let class = schema.type_id("class").unwrap();
+        let mut words: Vec<String> = vec!["beaker".into()];
+        words.extend((1..MAX_RANK).map(|i| format!("filler{i}")));
+        words.push("cup".into());
+        words.push("beakerish".into());
+        let mut data = vec![0.9, 0.1];
+        data.extend(std::iter::repeat_n([0.0, 1.0], MAX_RANK - 1).flatten());
+        data.extend([1.0, 0.0, 0.9, 0.1]);
+        let n = NearestClass::new(WordVectors::from_parts(words, 2, data), &schema, class);
+        let (val, _) = n.nearest("beaker").unwrap();
+        assert_eq!(
+            schema.value_name(clarifind_core::Feature::new(class, val)),
+            "cup"
+        );
+        assert!(n.nearest("beakerish").is_none());
     }
 }
