@@ -5,9 +5,9 @@ use anyhow::{Context, Result};
 use clarifind_core::Schema;
 use clarifind_parse::lexicon::PAPER_SCHEMA_NAME;
 use clarifind_parse::wordnet::{
-    adjectival_to_text, artifacts_to_text, derive_adjectival, derive_artifacts, derive_kin,
-    derive_lexicon, derive_not_objects, derive_things, kin_to_tsv, not_objects_to_text,
-    things_to_text, to_tsv, SenseOverrides, WordNet,
+    adjectival_to_text, artifacts_to_text, derive_adjectival, derive_artifacts, derive_describing,
+    derive_kin, derive_lexicon, derive_not_objects, derive_things, describing_to_text, kin_to_tsv,
+    not_objects_to_text, things_to_text, to_tsv, SenseOverrides, WordNet,
 };
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -80,6 +80,13 @@ pub fn run(cmd: LexiconCommand) -> Result<()> {
         &not_objects,
         not_objects_to_text(&not_objects, &source),
         "words never guessed as objects",
+    )?;
+    let describing = derive_describing(&wn);
+    write_list(
+        "wordnet-describing.txt",
+        &describing,
+        describing_to_text(&describing, &source),
+        "of them adjectives that name no thing (no compound's modifier)",
     )?;
     let artifacts = derive_artifacts(&wn);
     write_list(

@@ -24,6 +24,9 @@ pub const SHIPPED_KIN: &str = include_str!("../../../data/lexicon/wordnet-kin.ts
 /// Words never guessed as objects (animals and body parts first, adjectives that name no
 /// thing; see [`crate::wordnet::derive_not_objects`]), for every schema.
 pub const SHIPPED_NOT_OBJECTS: &str = include_str!("../../../data/lexicon/wordnet-not-objects.txt");
+/// The adjectives among them that name no thing (see
+/// [`crate::wordnet::derive_describing`]): no compound's modifier.
+pub const SHIPPED_DESCRIBING: &str = include_str!("../../../data/lexicon/wordnet-describing.txt");
 
 /// One-word nouns one of whose two first WordNet senses is an artifact: the compound
 /// modifiers read as reference objects ([`crate::wordnet::derive_artifacts`]), for every

@@ -340,6 +340,10 @@ pub struct Parser {
     /// Words never guessed as objects, by typo or vectors: animals and body parts, and
     /// adjectives that name no thing (`data/lexicon/wordnet-not-objects.txt`).
     not_objects: std::sync::Arc<std::collections::HashSet<String>>,
+    /// Of them, the adjectives (`data/lexicon/wordnet-describing.txt`): before a noun they
+    /// describe it ("a wet rug"), where an animal or a body part makes a compound with it
+    /// ("hair dye").
+    describing: std::sync::Arc<std::collections::HashSet<String>>,
     /// Words that, right before the head noun, name what the object is kept by or used
     /// with (`data/lexicon/wordnet-artifacts.txt`; empty without the WordNet word lists).
     artifacts: std::sync::Arc<std::collections::HashSet<String>>,
@@ -392,6 +396,11 @@ impl Parser {
             }),
             not_objects: std::sync::Arc::new(if sources.wordnet {
                 crate::wordnet::parse_not_objects(crate::lexicon::SHIPPED_NOT_OBJECTS)
+            } else {
+                Default::default()
+            }),
+            describing: std::sync::Arc::new(if sources.wordnet {
+                crate::wordnet::parse_not_objects(crate::lexicon::SHIPPED_DESCRIBING)
             } else {
                 Default::default()
             }),
@@ -619,6 +628,35 @@ impl Parser {
             if let Some((i, v)) = found {
                 let word = parsed.unrecognized.remove(i);
                 read_as_class(parsed, word, v, "word vectors");
+                return;
+            }
+            // A compound of two words neither of which is read as a thing ("hair dye",
+            // or "drying rack", whose rack is only a place): the sum of its words'
+            // vectors lies nearer its kind than either word does (hair colour 0.86,
+            // towel rack 0.88), so the last such compound is read as that class. Its
+            // modifier may be a body part or an animal ("hair dye", "cat litter"), not
+            // an adjective ("a wet rug" is the floor), and its head is no animal; each
+            // word has a vector of its own, or the compound would be one word's guess.
+            let head_unread = |head: &String| {
+                (parsed.unrecognized.contains(head) && !is_participle(head)) || names_a_thing(head)
+            };
+            let compound = tokens.windows(2).rev().find_map(|w| {
+                let (first, head) = (&w[0], &w[1]);
+                if !parsed.unrecognized.contains(first)
+                    || self.describing.contains(&canon(first))
+                    || self.is_no_object(head)
+                    || !head_unread(head)
+                    || !(n.has_vector(first) && n.has_vector(head))
+                {
+                    return None;
+                }
+                let text = format!("{first} {head}");
+                n.nearest(&text)
+                    .map(|(v, _)| (first.clone(), head.clone(), text, v))
+            });
+            if let Some((first, head, text, v)) = compound {
+                parsed.unrecognized.retain(|w| *w != first && *w != head);
+                read_as_class(parsed, text, v, "word vectors");
                 return;
             }
         }
@@ -1663,8 +1701,15 @@ mod tests {
             Err(ParseError::NothingKnown { .. })
         ));
         // A toy vector space where "blorft" points at "remote" and "zzz" at nothing.
-        let words = vec!["remote".into(), "blorft".into(), "zzz".into(), "bed".into()];
-        let data = vec![1.0, 0.0, 0.95, 0.3, -1.0, 0.0, 0.0, 1.0];
+        // "nix" is blorft's opposite: a compound of the two has no direction at all.
+        let words = vec![
+            "remote".into(),
+            "blorft".into(),
+            "zzz".into(),
+            "bed".into(),
+            "nix".into(),
+        ];
+        let data = vec![1.0, 0.0, 0.95, 0.3, -1.0, 0.0, 0.0, 1.0, -0.95, -0.3];
         let v = crate::vectors::WordVectors::from_parts(words, 2, data);
         let p = Parser::new(&s).with_vectors(v);
         let got = p.parse("the blorft next to the bed").unwrap();
@@ -1701,9 +1746,16 @@ mod tests {
         let got = p.parse("the blorft fork").unwrap();
         assert!(got.features.iter().all(|f| f.backoff.is_none()));
         // Compounds are head-final: an unknown word before another unknown word is no
-        // guess at the object, whatever the vectors say of it ("zzz" lies nowhere).
+        // guess at the object, whatever the vectors say of it; the two words together
+        // are, where their vectors' sum lies near a class (blorft + zzz: the bed, 0.99),
+        // and nothing is read where it lies nowhere (blorft + nix).
+        let got = p.parse("the blorft zzz").unwrap();
+        assert_eq!(s.value_name(got.features[0].feature), "bed");
+        assert_eq!(got.features[0].text, "blorft zzz");
+        assert_eq!(got.features[0].backoff, Some("word vectors"));
+        assert!(got.unrecognized.is_empty(), "{:?}", got.unrecognized);
         assert!(matches!(
-            p.parse("the blorft zzz"),
+            p.parse("the blorft nix"),
             Err(ParseError::NothingKnown { .. })
         ));
         let got = p.parse("the zzz blorft").unwrap();
@@ -2462,6 +2514,36 @@ mod tests {
             names(&p.parse("the amber cup").unwrap()),
             vec!["class=cup", "colour=gold"]
         );
+    }
+
+    /// Two unknown words make a compound read by the sum of their vectors when neither
+    /// alone lies near a class; a body part may be its modifier ("hair dye"), an adjective
+    /// that names no thing may not ("wet" describes the dye). By hand, in a toy space where
+    /// "detergent" is (1, 0): "dye" (0.5, -0.8) lies 0.53 from it, under the floor; hair and
+    /// wet (0.6, 0.8) add up with it to (1.1, 0), cosine 1.
+    #[test]
+    fn two_unknown_words_are_read_as_one_compound_unless_the_first_describes() {
+        let s = Schema::default_schema();
+        let words = vec![
+            "detergent".into(),
+            "hair".into(),
+            "wet".into(),
+            "dye".into(),
+        ];
+        let data = vec![1.0, 0.0, 0.6, 0.8, 0.6, 0.8, 0.5, -0.8];
+        let v = crate::vectors::WordVectors::from_parts(words, 2, data);
+        let p = Parser::new(&s).with_vectors(v);
+        let got = p.parse("the hair dye").unwrap();
+        assert_eq!(s.value_name(got.features[0].feature), "detergent");
+        assert_eq!(got.features[0].text, "hair dye");
+        assert!(matches!(
+            p.parse("the wet dye"),
+            Err(ParseError::NothingKnown { .. })
+        ));
+        assert!(matches!(
+            p.parse("the dye"),
+            Err(ParseError::NothingKnown { .. })
+        ));
     }
 
     /// An adjective that names no thing is no guess at an object, however near a class

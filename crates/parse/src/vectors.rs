@@ -213,6 +213,11 @@ impl NearestClass {
         self.vectors.is_own_word(word, correction)
     }
 
+    /// Whether `word` has a vector (it is among the [`MAX_RANK`] most frequent).
+    pub fn has_vector(&self, word: &str) -> bool {
+        self.vectors.phrase(word).is_some()
+    }
+
     /// The nearest value to `word` and its cosine similarity, when at least
     /// [`MIN_SIMILARITY`]. Ties go to the earlier value.
     pub fn nearest(&self, word: &str) -> Option<(ValueId, f32)> {

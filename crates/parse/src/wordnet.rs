@@ -715,19 +715,50 @@ pub fn derive_not_objects(wn: &WordNet) -> Vec<String> {
         .filter(|(lemma, _)| plain(lemma))
         .filter(|(_, senses)| first_kind(senses).is_some_and(|k| NOT_OBJECT_LEXFILES.contains(&k)))
         .map(|(lemma, _)| lemma.clone());
-    let descriptions = wn.adjectives.iter().filter(|a| plain(a)).filter(|a| {
-        !wn.senses.get(*a).is_some_and(|senses| {
-            senses
-                .iter()
-                .take(2)
-                .filter_map(|s| wn.synsets.get(s))
-                .any(|x| THING_LEXFILES.contains(&x.lexfile))
-        })
-    });
-    let mut out: Vec<String> = animals.chain(descriptions.cloned()).collect();
+    let mut out: Vec<String> = animals.chain(derive_describing(wn)).collect();
     out.sort();
     out.dedup();
     out
+}
+
+/// The adjectives that name no thing, of [`derive_not_objects`]
+/// (`data/lexicon/wordnet-describing.txt`): neither of their two first noun senses, if they
+/// have any, is a thing. Unlike an animal or a body part, such a word before a noun
+/// describes it and makes no compound with it: "a wet rug" is a rug, while "hair dye" and
+/// "cat litter" are things of their own that the rug is not.
+pub fn derive_describing(wn: &WordNet) -> Vec<String> {
+    let plain = |lemma: &String| lemma.chars().all(char::is_alphabetic);
+    let mut out: Vec<String> = wn
+        .adjectives
+        .iter()
+        .filter(|a| plain(a))
+        .filter(|a| {
+            !wn.senses.get(*a).is_some_and(|senses| {
+                senses
+                    .iter()
+                    .take(2)
+                    .filter_map(|s| wn.synsets.get(s))
+                    .any(|x| THING_LEXFILES.contains(&x.lexfile))
+            })
+        })
+        .cloned()
+        .collect();
+    out.sort();
+    out.dedup();
+    out
+}
+
+/// The describing-words list as shipped: one word a line.
+pub fn describing_to_text(words: &[String], wordnet_dir: &str) -> String {
+    generated_file(
+        &[
+            "Adjectives that name no thing (of the words never guessed as objects): before a",
+            "noun they describe it and make no compound with it (\"a wet rug\" is a rug).",
+        ],
+        wordnet_dir,
+        None,
+        words.iter().cloned(),
+    )
 }
 
 /// Lexicographer files of things (wndb(5)): noun.artifact, noun.food, noun.object,
@@ -1527,6 +1558,11 @@ mod shipped {
             not_objects_to_text(&derive_not_objects(&wn), "/usr/share/wordnet")
                 == crate::lexicon::SHIPPED_NOT_OBJECTS,
             "data/lexicon/wordnet-not-objects.txt is stale: run `clarifind lexicon wordnet` (scripts/regenerate.sh)"
+        );
+        assert!(
+            describing_to_text(&derive_describing(&wn), "/usr/share/wordnet")
+                == crate::lexicon::SHIPPED_DESCRIBING,
+            "data/lexicon/wordnet-describing.txt is stale: run `clarifind lexicon wordnet` (scripts/regenerate.sh)"
         );
         assert!(
             artifacts_to_text(&derive_artifacts(&wn), "/usr/share/wordnet")
