@@ -26,6 +26,29 @@ pub enum PriorArg {
     Model,
 }
 
+impl From<PriorArg> for AnswerPrior {
+    fn from(p: PriorArg) -> Self {
+        match p {
+            PriorArg::Uniform => AnswerPrior::Uniform,
+            PriorArg::Model => AnswerPrior::Model,
+        }
+    }
+}
+
+/// The question budget and the information gain's answer prior, for the evaluations that
+/// play dialogues with a simulated user.
+#[derive(Debug, clap::Args)]
+pub struct QuestionArgs {
+    /// Confidence threshold for every model; default: each model's own.
+    #[arg(long)]
+    pub threshold: Option<f64>,
+    #[arg(long, default_value_t = 2)]
+    pub max_questions: usize,
+    /// p'(v) in the information gain: uniform (the paper) or the model's prediction.
+    #[arg(long, value_enum, default_value_t = PriorArg::Uniform)]
+    pub answer_prior: PriorArg,
+}
+
 #[derive(Debug, clap::Args)]
 pub struct AskArgs {
     /// What to find, in your own words ("the silver fork next to the sink").
@@ -183,10 +206,7 @@ pub fn run(args: AskArgs) -> Result<()> {
         max_questions: args.max_questions,
         policy: match args.policy {
             PolicyArg::Informative => Policy::Informative {
-                prior: match args.answer_prior {
-                    PriorArg::Uniform => AnswerPrior::Uniform,
-                    PriorArg::Model => AnswerPrior::Model,
-                },
+                prior: args.answer_prior.into(),
             },
             PolicyArg::Random => Policy::Random,
             PolicyArg::None => Policy::None,

@@ -35,14 +35,8 @@ pub struct DialoguesArgs {
     pub corpus: PathBuf,
     #[arg(long, value_enum, default_value_t = SplitArg::Validation)]
     pub split: SplitArg,
-    /// Confidence threshold for every model; default: each model's own.
-    #[arg(long)]
-    pub threshold: Option<f64>,
-    #[arg(long, default_value_t = 2)]
-    pub max_questions: usize,
-    /// p'(v) in the information gain: uniform (the paper) or the model's prediction.
-    #[arg(long, value_enum, default_value_t = crate::ask::PriorArg::Uniform)]
-    pub answer_prior: crate::ask::PriorArg,
+    #[command(flatten)]
+    pub questions: crate::ask::QuestionArgs,
     /// Also write the table as Markdown here.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -128,7 +122,7 @@ pub fn run(cmd: EvalCommand) -> Result<()> {
 fn run_dialogues(a: DialoguesArgs) -> Result<()> {
     use clarifind_eval::dialogues::{evaluate_dialogues, DialogueOptions};
     use indicatif::{ProgressBar, ProgressStyle};
-    if let Some(t) = a.threshold {
+    if let Some(t) = a.questions.threshold {
         anyhow::ensure!(
             (0.0..=1.0).contains(&t),
             "--threshold must lie in [0, 1], got {t}"
@@ -138,12 +132,9 @@ fn run_dialogues(a: DialoguesArgs) -> Result<()> {
     let specs = model_specs(&a.model);
     let file = crate::train::corpus_file(&a.corpus)?;
     let options = DialogueOptions {
-        threshold: a.threshold,
-        max_questions: a.max_questions,
-        answer_prior: match a.answer_prior {
-            crate::ask::PriorArg::Uniform => clarifind_core::AnswerPrior::Uniform,
-            crate::ask::PriorArg::Model => clarifind_core::AnswerPrior::Model,
-        },
+        threshold: a.questions.threshold,
+        max_questions: a.questions.max_questions,
+        answer_prior: a.questions.answer_prior.into(),
     };
     let mut results = Vec::new();
     for spec in &specs {
@@ -171,7 +162,7 @@ fn run_dialogues(a: DialoguesArgs) -> Result<()> {
         "Corpus `{c}`, split `{s}` (`clarifind eval dialogues --corpus {c} --split {s}{models}`): every scored instance with a room and a class, asked for by its class alone; the simulated user answers from the instance's features (\"don't know\" for a type it does not state, which uses up no question); at most {q} questions; HIT@k weighted by instance weight.\n",
         c = a.corpus.display(),
         s = split.name(),
-        q = a.max_questions,
+        q = a.questions.max_questions,
     );
     let _ = writeln!(
         md,

@@ -2,7 +2,7 @@
 
 use anyhow::{bail, Context, Result};
 use clarifind_core::corpus::read_instances;
-use clarifind_core::{AnswerPrior, KnowledgeModel, Schema};
+use clarifind_core::{KnowledgeModel, Schema};
 use clarifind_eval::expressions::{
     evaluate_expressions, Condition, ConditionResult, ExpressionDataset, ExpressionOptions,
     FeatureMapping,
@@ -56,14 +56,8 @@ pub struct ExpressionArgs {
     /// Corpus for the majority-class baseline row.
     #[arg(long, default_value = "corpus")]
     pub corpus: PathBuf,
-    /// Confidence threshold for every model; default: each model's own.
-    #[arg(long)]
-    pub threshold: Option<f64>,
-    #[arg(long, default_value_t = 2)]
-    pub max_questions: usize,
-    /// p'(v) in the information gain: uniform (the paper) or the model's prediction.
-    #[arg(long, value_enum, default_value_t = crate::ask::PriorArg::Uniform)]
-    pub answer_prior: crate::ask::PriorArg,
+    #[command(flatten)]
+    pub questions: crate::ask::QuestionArgs,
     /// Use rooms and locations stated in a description as evidence (the paper drops them).
     #[arg(long)]
     pub use_stated_places: bool,
@@ -144,12 +138,9 @@ pub fn run(a: ExpressionArgs) -> Result<()> {
         a.condition.iter().map(|&c| c.into()).collect()
     };
     let options = ExpressionOptions {
-        threshold: a.threshold,
-        max_questions: a.max_questions,
-        answer_prior: match a.answer_prior {
-            crate::ask::PriorArg::Uniform => AnswerPrior::Uniform,
-            crate::ask::PriorArg::Model => AnswerPrior::Model,
-        },
+        threshold: a.questions.threshold,
+        max_questions: a.questions.max_questions,
+        answer_prior: a.questions.answer_prior.into(),
         use_stated_places: a.use_stated_places,
         seed: a.seed,
     };
@@ -304,7 +295,7 @@ fn markdown(
         } else {
             "paper protocol: stated rooms/locations not used"
         },
-        a.max_questions,
+        a.questions.max_questions,
         if vectors {
             "loaded (open vocabulary)"
         } else {
