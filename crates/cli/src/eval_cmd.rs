@@ -22,7 +22,7 @@ pub enum EvalCommand {
     Compounds(CompoundsArgs),
     /// Dialogues on a corpus split: each held-out object asked for by its class alone, a
     /// simulated user answering from the instance; room and location HIT@k with no
-    /// question and after informative questions.
+    /// question, after random and after informative questions.
     Dialogues(DialoguesArgs),
 }
 
@@ -172,6 +172,7 @@ fn run_dialogues(a: DialoguesArgs) -> Result<()> {
         for (set, runs) in [("all", &r.all), ("with an answer", &r.answerable)] {
             for (run, s) in [
                 ("class alone".to_string(), &runs.class_alone),
+                (format!("random (θ={:.2})", r.threshold), &runs.random),
                 (
                     format!("Inf_Clar (θ={:.2})", r.threshold),
                     &runs.informative,
@@ -195,6 +196,32 @@ fn run_dialogues(a: DialoguesArgs) -> Result<()> {
         md,
         "\n\"with an answer\": the dialogues whose instance states some type a question can ask about (a reference object, a colour, a material, a cleanliness or a fullness)."
     );
+    // A source whose instances state no location has no location HIT@1.
+    let change = |a: &clarifind_core::metrics::HitScores,
+                  b: &clarifind_core::metrics::HitScores| {
+        if a.n == 0 {
+            "–".to_string()
+        } else {
+            format!("{:.3} → {:.3}", a.hit1, b.hit1)
+        }
+    };
+    let _ = writeln!(
+        md,
+        "\nThe dialogues with an answer by source (class alone → Inf_Clar):\n\n| model | source | dialogues | R_H@1 | L_H@1 | questions |\n|---|---|---:|---|---|---:|"
+    );
+    for r in &results {
+        for (source, runs) in &r.answerable_by_source {
+            let _ = writeln!(
+                md,
+                "| {} | {source} | {} | {} | {} | {:.2} |",
+                r.model,
+                runs.dialogues,
+                change(&runs.class_alone.room, &runs.informative.room),
+                change(&runs.class_alone.location, &runs.informative.location),
+                runs.informative.mean_questions
+            );
+        }
+    }
     print!("{md}");
     if let Some(p) = &a.out {
         std::fs::write(p, &md).with_context(|| format!("cannot write {}", p.display()))?;

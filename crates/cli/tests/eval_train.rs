@@ -545,7 +545,7 @@ fn eval_dialogues_plays_the_split_and_refuses_a_bad_threshold() {
     let (out, err) = text(&o);
     assert!(o.status.success(), "{out}\n{err}");
     assert!(out.contains("split `validation`"), "{out}");
-    for row in ["| class alone |", "| Inf_Clar (θ="] {
+    for row in ["| class alone |", "| random (θ=", "| Inf_Clar (θ="] {
         assert_eq!(out.matches(row).count(), 2, "{row}: {out}");
     }
     assert_eq!(std::fs::read_to_string(&md).unwrap(), out);

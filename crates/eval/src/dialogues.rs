@@ -5,9 +5,9 @@
 //! for by its class alone ("the mug"), the sparsest description people give. The
 //! simulated user answers every question from the instance's own features, "don't know"
 //! for a type it does not state (which, as in the paper's protocol, uses up no question).
-//! Two runs per model, as the expression tables' `base` and `Inf_Clar` rows: no question
-//! and the location from the class alone, and informative questions below the model's θ
-//! with the predicted room added before the location. Room and location HIT@k are
+//! Three runs per model, as the expression tables' `base`, random and `Inf_Clar` rows: no
+//! question and the location from the class alone, then random or informative questions
+//! below the model's θ with the predicted room added before the location. Room and location HIT@k are
 //! weighted by instance weight, as `eval corpus` weighs them.
 //!
 //! Why: the development half is 10 objects, and its room HIT@1 after questions moves by
@@ -35,13 +35,16 @@ pub struct DialogueScores {
     pub mean_questions: f64,
 }
 
-/// The two runs on one set of dialogues.
+/// The three runs on one set of dialogues.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct Runs {
     /// Dialogues played.
     pub dialogues: usize,
     /// From the class alone, no question (the `base` condition).
     pub class_alone: DialogueScores,
+    /// Random questions below θ, at most `max_questions`, iterative (the paper's ablation
+    /// row 3); seeded by the dialogue's position, so the same command gives the same run.
+    pub random: DialogueScores,
     /// Informative questions below θ, at most `max_questions`, iterative (`Inf_Clar`).
     pub informative: DialogueScores,
 }
@@ -56,6 +59,8 @@ pub struct DialogueEval {
     /// Those of them that state some type a question could ask about (not the class, the
     /// room or the location): where a question can be answered at all.
     pub answerable: Runs,
+    /// The answerable dialogues of each source, by source name: where the questions help.
+    pub answerable_by_source: std::collections::BTreeMap<String, Runs>,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -156,7 +161,7 @@ pub fn dialogue_instances<'a>(
         .collect()
 }
 
-/// Plays both runs on every scored instance of `split` that has a room and a class, in
+/// Plays the three runs on every scored instance of `split` that has a room and a class, in
 /// corpus order. `progress` is called once per instance.
 pub fn evaluate_dialogues(
     model: &Arc<dyn KnowledgeModel>,
@@ -189,6 +194,14 @@ pub fn evaluate_dialogues(
         DialogueConfig {
             threshold,
             max_questions: options.max_questions,
+            policy: Policy::Random,
+            iterative: true,
+            unknown_counts: false,
+            seed: 0,
+        },
+        DialogueConfig {
+            threshold,
+            max_questions: options.max_questions,
             policy: Policy::Informative {
                 prior: options.answer_prior,
             },
@@ -197,30 +210,35 @@ pub fn evaluate_dialogues(
             seed: 0,
         },
     ];
-    // [set][run]: set 0 every dialogue, set 1 the answerable ones.
-    let mut tallies: [[Tally; 2]; 2] = Default::default();
-    for inst in &chosen {
+    // [set][run]: set 0 every dialogue, set 1 the answerable ones; by source, the
+    // answerable ones of each.
+    let mut tallies: [[Tally; 3]; 2] = Default::default();
+    let mut by_source: std::collections::BTreeMap<String, [Tally; 3]> = Default::default();
+    for (i, inst) in chosen.iter().enumerate() {
         let answerable = is_answerable(inst);
         for (run, config) in runs.iter().enumerate() {
-            let played = play(model, inst, class, config.clone())?;
+            let mut config = config.clone();
+            config.seed = i as u64;
+            let played = play(model, inst, class, config)?;
             tallies[0][run].add(&played, inst.weight);
             if answerable {
                 tallies[1][run].add(&played, inst.weight);
+                by_source.entry(inst.source.clone()).or_default()[run].add(&played, inst.weight);
             }
         }
         progress();
     }
-    let [all, answerable] = tallies.map(|[class_alone, informative]| Runs {
-        dialogues: class_alone.dialogues,
-        class_alone: class_alone.scores(),
-        informative: informative.scores(),
-    });
+    let [all, answerable] = tallies.map(Tally::runs);
     Ok(DialogueEval {
         model: model.name(),
         split: split.name().to_string(),
         threshold,
         all,
         answerable,
+        answerable_by_source: by_source
+            .into_iter()
+            .map(|(source, t)| (source, Tally::runs(t)))
+            .collect(),
     })
 }
 
@@ -245,6 +263,16 @@ impl Tally {
         self.questions += played.questions as f64 * weight;
         self.weight += weight;
         self.dialogues += 1;
+    }
+
+    /// The class-alone, random and informative tallies of one set of dialogues.
+    fn runs([class_alone, random, informative]: [Tally; 3]) -> Runs {
+        Runs {
+            dialogues: class_alone.dialogues,
+            class_alone: class_alone.scores(),
+            random: random.scores(),
+            informative: informative.scores(),
+        }
     }
 
     fn scores(&self) -> DialogueScores {
@@ -356,6 +384,9 @@ mod tests {
         assert_eq!(r.answerable.class_alone.room.hit1, 0.0);
         assert_eq!(r.answerable.informative.room.hit1, 1.0);
         assert_eq!(r.answerable.informative.mean_questions, 1.0);
+        // Every test instance is of source "t": its answerable dialogues are all of them.
+        assert_eq!(r.answerable_by_source.len(), 1);
+        assert_eq!(r.answerable_by_source["t"], r.answerable);
         // No instance states a location: none is scored.
         assert_eq!(r.all.informative.location.n, 0);
         // A threshold of 0 asks nothing: the informative run is the class alone, iterative.
