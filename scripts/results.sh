@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Writes every table of docs/results.md (and docs/img/expressions.svg) from the shipped
+# Writes every table of docs/results.md (and docs/img/expressions.svg, dialogues.svg) from the shipped
 # models, the shipped corpus and the Expression Dataset's development half. Needs no
 # training; takes a few minutes on 2 cores.
 #
@@ -34,7 +34,8 @@ $bin eval corpus --corpus corpus --split validation "${open[@]}" --out target/va
 $bin eval corpus --corpus corpus --split test "${open[@]}" --out target/test.md >/dev/null
 # The user experiment played on the validation split: each held-out object asked for by its
 # class alone, the simulated user answering from the instance.
-$bin eval dialogues --corpus corpus --split validation "${open[@]}" --out target/dialogues.md >/dev/null
+$bin eval dialogues --corpus corpus --split validation "${open[@]}" --out target/dialogues.md \
+  --plot docs/img/dialogues.svg >/dev/null
 $bin eval expressions --data "$data" "${models[@]}" --out target/expressions.md \
   --json target/expressions.json --plot docs/img/expressions.svg >/dev/null
 $bin eval expressions --data "$data" "${models[@]}" --use-stated-places \

@@ -43,6 +43,10 @@ pub struct DialoguesArgs {
     /// Also write the results as JSON here.
     #[arg(long)]
     pub json: Option<PathBuf>,
+    /// Also write a bar chart (SVG) of the dialogues with an answer here: HIT@k of each
+    /// model's three runs.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
 }
 
 #[derive(Debug, clap::Args)]
@@ -225,6 +229,31 @@ fn run_dialogues(a: DialoguesArgs) -> Result<()> {
     print!("{md}");
     if let Some(p) = &a.out {
         std::fs::write(p, &md).with_context(|| format!("cannot write {}", p.display()))?;
+    }
+    if let Some(p) = &a.plot {
+        let groups: Vec<(String, [f64; 4])> = results
+            .iter()
+            .flat_map(|r| {
+                let runs = &r.answerable;
+                [
+                    ("class alone", &runs.class_alone),
+                    ("random", &runs.random),
+                    ("Inf_Clar", &runs.informative),
+                ]
+                .map(|(run, s)| {
+                    (
+                        format!("{} / {run}", r.model),
+                        [s.room.hit1, s.room.hit3, s.location.hit1, s.location.hit3],
+                    )
+                })
+            })
+            .collect();
+        let caption = format!(
+            "Dialogues on the {} split, with an answer: HIT@k by model and run",
+            split.name()
+        );
+        crate::plot::hit_bars(p, &caption, &groups)
+            .with_context(|| format!("cannot write the plot {}", p.display()))?;
     }
     if let Some(p) = &a.json {
         std::fs::write(p, serde_json::to_string_pretty(&results)?)

@@ -23,15 +23,21 @@ pub fn condition_bars(path: &Path, results: &[(String, ConditionResult)]) -> Res
             )
         })
         .collect();
+    hit_bars(
+        path,
+        "Expression Dataset: HIT@k by model and condition",
+        &groups,
+    )
+}
+
+/// One group of four bars (room/location HIT@1/@3) per labelled result, under `caption`.
+pub fn hit_bars(path: &Path, caption: &str, groups: &[(String, [f64; 4])]) -> Result<()> {
     let width = (120 + 90 * groups.len()).max(640) as u32;
     let root = SVGBackend::new(path, (width, 570)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| anyhow!("{e}"))?;
     let n = groups.len() as f64;
     let mut chart = ChartBuilder::on(&root)
-        .caption(
-            "Expression Dataset: HIT@k by model and condition",
-            ("sans-serif", 20),
-        )
+        .caption(caption, ("sans-serif", 20))
         .margin(12)
         .x_label_area_size(200)
         .y_label_area_size(50)

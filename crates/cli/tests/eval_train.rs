@@ -530,7 +530,11 @@ fn eval_dialogues_plays_the_split_and_refuses_a_bad_threshold() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{:?}", text(&o));
-    let (md, json) = (tmp.path().join("d.md"), tmp.path().join("d.json"));
+    let (md, json, svg) = (
+        tmp.path().join("d.md"),
+        tmp.path().join("d.json"),
+        tmp.path().join("d.svg"),
+    );
     let o = bin()
         .args(["eval", "dialogues", "--corpus"])
         .arg(&corpus)
@@ -540,11 +544,15 @@ fn eval_dialogues_plays_the_split_and_refuses_a_bad_threshold() {
         .arg(&md)
         .arg("--json")
         .arg(&json)
+        .arg("--plot")
+        .arg(&svg)
         .output()
         .unwrap();
     let (out, err) = text(&o);
     assert!(o.status.success(), "{out}\n{err}");
     assert!(out.contains("split `validation`"), "{out}");
+    let plot = std::fs::read_to_string(&svg).unwrap();
+    assert!(plot.starts_with("<svg") && plot.contains("Dialogues on the validation split"));
     for row in ["| class alone |", "| random (θ=", "| Inf_Clar (θ="] {
         assert_eq!(out.matches(row).count(), 2, "{row}: {out}");
     }
