@@ -143,7 +143,7 @@ fn run_dialogues(a: DialoguesArgs) -> Result<()> {
     let mut results = Vec::new();
     for spec in &specs {
         let model = crate::models::load(*spec)?;
-        let instances = read_instances(&file, model.schema())?;
+        let instances = model_instances(&file, model.as_ref())?;
         let played =
             clarifind_eval::dialogues::dialogue_instances(&instances, split, model.schema());
         let bar = ProgressBar::new(played.len() as u64);
@@ -262,6 +262,26 @@ fn run_dialogues(a: DialoguesArgs) -> Result<()> {
     Ok(())
 }
 
+/// The corpus read with `model`'s schema. A corpus of another vocabulary (the open corpus
+/// and a model of the paper's 49 classes) is refused with the model's name and what to
+/// do, not only the first line it cannot read.
+fn model_instances(
+    file: &std::path::Path,
+    model: &dyn clarifind_core::KnowledgeModel,
+) -> Result<Vec<clarifind_core::corpus::Instance>> {
+    read_instances(file, model.schema()).map_err(|e| match e {
+        clarifind_core::corpus::CorpusError::Unknown { .. } => {
+            anyhow::Error::new(e).context(format!(
+                "model '{}' (schema '{}') cannot read the corpus {}: evaluate it on a corpus of its schema, or retrain it on this one",
+                model.name(),
+                model.schema().name(),
+                file.display()
+            ))
+        }
+        e => e.into(),
+    })
+}
+
 /// Each `--model` given, or the shipped model (`None`) when there is none.
 fn model_specs(models: &[String]) -> Vec<Option<&str>> {
     if models.is_empty() {
@@ -299,7 +319,7 @@ fn run_compounds(a: CompoundsArgs) -> Result<()> {
     let mut results = Vec::new();
     for (i, spec) in specs.into_iter().enumerate() {
         let model = crate::models::load(spec)?;
-        let instances = read_instances(&file, model.schema())?;
+        let instances = model_instances(&file, model.as_ref())?;
         let parser = clarifind_parse::Parser::new(model.schema());
         let r = evaluate_compounds(model.as_ref(), &parser, &instances, split)?;
         for (reading, s) in [
@@ -452,7 +472,7 @@ fn run_corpus(a: CorpusArgs) -> Result<()> {
     let mut majority_done = false;
     for spec in &specs {
         let model = crate::models::load(*spec)?;
-        let instances = read_instances(&file, model.schema())?;
+        let instances = model_instances(&file, model.as_ref())?;
         if !majority_done {
             let maj = Majority::new(model.schema().clone(), &instances);
             results.push(evaluate_corpus(&maj, &instances, split)?);

@@ -582,6 +582,22 @@ fn eval_dialogues_plays_the_split_and_refuses_a_bad_threshold() {
         "{:?}",
         text(&o)
     );
+    // A model of the paper's 49 classes cannot read the open corpus: it is named, with
+    // what to do.
+    let o = bin()
+        .args(["eval", "dialogues", "--corpus"])
+        .arg(root().join("corpus"))
+        .arg("--model")
+        .arg(root().join("models/nalp.json"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = text(&o).1;
+    assert!(
+        err.contains("model 'nalp' (schema 'paper-objectFeatures') cannot read the corpus")
+            && err.contains("retrain it on this one"),
+        "{err}"
+    );
     let o = bin()
         .args(["eval", "dialogues", "--corpus"])
         .arg(tmp.path().join("nosuch"))
