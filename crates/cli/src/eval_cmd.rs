@@ -389,8 +389,20 @@ fn run_everyday(a: EverydayArgs) -> Result<()> {
         "| model | category | probes | understood | plausible room first | in the top 3 |\n|---|---|---:|---:|---:|---:|"
     );
     let mut misses = String::new();
-    for (i, spec) in specs.into_iter().enumerate() {
-        let model = crate::models::load(spec)?;
+    let models = specs
+        .iter()
+        .map(|spec| crate::models::load(*spec))
+        .collect::<Result<Vec<_>>>()?;
+    // Rows are labelled by the model's name; two files of one name (the shipped product
+    // beside a retrained one) by their paths too.
+    let names: Vec<String> = models.iter().map(|m| m.name()).collect();
+    for (i, (model, spec)) in models.iter().zip(&specs).enumerate() {
+        let name = match spec {
+            Some(s) if names.iter().filter(|n| **n == names[i]).count() > 1 => {
+                format!("{} ({s})", names[i])
+            }
+            _ => names[i].clone(),
+        };
         let schema = model.schema().clone();
         let rooms: Vec<&str> = schema
             .feature_type(schema.room())
@@ -404,7 +416,6 @@ fn run_everyday(a: EverydayArgs) -> Result<()> {
             parser = parser.with_vectors(v.clone());
         }
         let results = run_probes(model.as_ref(), &parser, &probes)?;
-        let name = model.name();
         for (category, c) in count_by_category(&results) {
             let share = |k: usize| format!("{k} ({:.2})", k as f64 / c.probes.max(1) as f64);
             let _ = writeln!(

@@ -666,6 +666,20 @@ fn eval_everyday_counts_plausible_rooms_and_refuses_a_bad_list() {
         "{out}"
     );
     assert_eq!(std::fs::read_to_string(&md).unwrap(), out);
+    // Two files of one model name are told apart by their paths.
+    let copy = tmp.path().join("cooccur.json");
+    std::fs::copy(root().join("models/cooccur.json"), &copy).unwrap();
+    let o = everyday(&[Path::new("--model"), &copy]);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{out}\n{err}");
+    assert!(
+        out.contains("| cooccur-product (models/cooccur.json) | all | 6 |")
+            && out.contains(&format!(
+                "| cooccur-product ({}) | all | 6 |",
+                copy.display()
+            )),
+        "{out}"
+    );
     std::fs::write(&probes, "fork\tkitchn\ttableware\n").unwrap();
     let o = everyday(&[]);
     let (_, err) = text(&o);
