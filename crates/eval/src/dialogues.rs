@@ -7,8 +7,8 @@
 //! for a type it does not state (which, as in the paper's protocol, uses up no question).
 //! Three runs per model, as the expression tables' `base`, random and `Inf_Clar` rows: no
 //! question and the location from the class alone, then random or informative questions
-//! below the model's θ with the predicted room added before the location. Room and location HIT@k are
-//! weighted by instance weight, as `eval corpus` weighs them.
+//! below the model's θ with the predicted room added before the location. Room and
+//! location HIT@k are weighted by instance weight, as `eval corpus` weighs them.
 //!
 //! Why: the development half is 10 objects, and its room HIT@1 after questions moves by
 //! whole objects (35–40 expressions each); the validation split has thousands of objects

@@ -282,24 +282,36 @@ pub enum ParseError {
     Empty,
     #[error(
         "no word of the description is known ({})",
-        nothing_known(unrecognized, function_words)
+        nothing_known(unrecognized, ruled_out, function_words)
     )]
     NothingKnown {
         unrecognized: Vec<String>,
-        /// The words read as names of nothing ("the", "a", "it"): said back when they are
-        /// all there was, so that the user sees why nothing was read.
+        /// What the description says the object is not ("not red"): known words, but no
+        /// evidence of what it is.
+        ruled_out: Vec<String>,
+        /// The other words, read as names of nothing ("the", "a", "it"): said back when
+        /// they are all there was, so that the user sees why nothing was read.
         function_words: Vec<String>,
     },
 }
 
-fn nothing_known(unrecognized: &[String], function_words: &[String]) -> String {
-    if unrecognized.is_empty() {
+fn nothing_known(
+    unrecognized: &[String],
+    ruled_out: &[String],
+    function_words: &[String],
+) -> String {
+    if !unrecognized.is_empty() {
+        format!("not understood: {}", unrecognized.join(", "))
+    } else if !ruled_out.is_empty() {
+        format!(
+            "it says only what the object is not: {}; say what it is, or something it is",
+            ruled_out.join(", ")
+        )
+    } else {
         format!(
             "only words that name no thing, place or property: {}",
             function_words.join(", ")
         )
-    } else {
-        format!("not understood: {}", unrecognized.join(", "))
     }
 }
 
@@ -483,12 +495,22 @@ impl Parser {
             return Err(ParseError::Empty);
         }
         if parsed.features.is_empty() {
+            let ruled_out: Vec<String> = parsed.ruled_out.iter().map(|f| f.text.clone()).collect();
+            let read: Vec<&str> = ruled_out
+                .iter()
+                .flat_map(|t| t.split_whitespace())
+                .collect();
             let function_words = tokenize(text)
                 .into_iter()
-                .filter(|t| !is_boundary(t) && !parsed.unrecognized.contains(t))
+                .filter(|t| {
+                    !is_boundary(t)
+                        && !parsed.unrecognized.contains(t)
+                        && !read.contains(&t.as_str())
+                })
                 .collect();
             return Err(ParseError::NothingKnown {
                 unrecognized: parsed.unrecognized,
+                ruled_out,
                 function_words,
             });
         }
@@ -1682,6 +1704,15 @@ mod tests {
             only.to_string(),
             "no word of the description is known (only words that name no thing, place or \
              property: the, one, it)"
+        );
+        // One that says only what the object is not says so.
+        let not = Parser::new(&s)
+            .parse("the one that is not red")
+            .unwrap_err();
+        assert_eq!(
+            not.to_string(),
+            "no word of the description is known (it says only what the object is not: red; \
+             say what it is, or something it is)"
         );
     }
 
