@@ -160,10 +160,19 @@ fn run_dialogues(a: DialoguesArgs) -> Result<()> {
         results.push(r);
     }
     let mut md = String::new();
-    let models: String = a.model.iter().map(|m| format!(" --model {m}")).collect();
+    let mut flags: String = a.model.iter().map(|m| format!(" --model {m}")).collect();
+    if let Some(t) = a.questions.threshold {
+        flags.push_str(&format!(" --threshold {t}"));
+    }
+    if a.questions.max_questions != 2 {
+        flags.push_str(&format!(" --max-questions {}", a.questions.max_questions));
+    }
+    if a.questions.answer_prior == crate::ask::PriorArg::Model {
+        flags.push_str(" --answer-prior model");
+    }
     let _ = writeln!(
         md,
-        "Corpus `{c}`, split `{s}` (`clarifind eval dialogues --corpus {c} --split {s}{models}`): every scored instance with a room and a class, asked for by its class alone; the simulated user answers from the instance's features (\"don't know\" for a type it does not state, which uses up no question); at most {q} questions; HIT@k weighted by instance weight.\n",
+        "Corpus `{c}`, split `{s}` (`clarifind eval dialogues --corpus {c} --split {s}{flags}`): every scored instance with a room and a class, asked for by its class alone; the simulated user answers from the instance's features (\"don't know\" for a type it does not state, which uses up no question); at most {q} questions; HIT@k weighted by instance weight.\n",
         c = a.corpus.display(),
         s = split.name(),
         q = a.questions.max_questions,
