@@ -9,13 +9,13 @@
 //! another kind, "the hand cream next to the sink"), or a negation ("the cup that is not
 //! dirty next to the sink"), or a plural that folding keeps ("the skis next to the sink")
 //! against one every list reads alike
-//! ("the silver fork next to the sink"); the kin, not-objects and artifacts
+//! ("the silver fork next to the sink"); the kin, not-objects, artifacts and describing
 //! lists are also read on their own.
 //! `cargo bench -p clarifind-parse`.
 
 use clarifind_core::Schema;
 use clarifind_parse::lexicon::{
-    LexiconSources, SHIPPED_ARTIFACTS, SHIPPED_KIN, SHIPPED_NOT_OBJECTS,
+    LexiconSources, SHIPPED_ARTIFACTS, SHIPPED_DESCRIBING, SHIPPED_KIN, SHIPPED_NOT_OBJECTS,
 };
 use clarifind_parse::wordnet::{parse_artifacts, parse_kin_tsv, parse_not_objects};
 use clarifind_parse::Parser;
@@ -41,6 +41,10 @@ fn construction(c: &mut Criterion) {
     });
     g.bench_function("artifacts_list_alone", |b| {
         b.iter(|| parse_artifacts(black_box(SHIPPED_ARTIFACTS)))
+    });
+    // The describing adjectives (the 2026-12-24 build's compound reading by word vectors).
+    g.bench_function("describing_list_alone", |b| {
+        b.iter(|| parse_not_objects(black_box(SHIPPED_DESCRIBING)))
     });
     g.finish();
 }
