@@ -36,6 +36,7 @@ $bin eval corpus --corpus corpus --split test "${open[@]}" --out target/test.md 
 # class alone, the simulated user answering from the instance.
 $bin eval dialogues --corpus corpus --split validation "${open[@]}" --out target/dialogues.md \
   --plot docs/img/dialogues.svg >/dev/null
+$bin eval dialogues --corpus corpus --split test "${open[@]}" --out target/dialogues-test.md >/dev/null
 $bin eval expressions --data "$data" "${models[@]}" --out target/expressions.md \
   --json target/expressions.json --plot docs/img/expressions.svg >/dev/null
 $bin eval expressions --data "$data" "${models[@]}" --use-stated-places \
@@ -71,7 +72,7 @@ def put(doc, name, path):
     if n != 1:
         raise SystemExit(f"docs/results.md has no {name} markers")
     return new
-for name in ["validation", "dialogues", "test", "leave-out", "compounds", "compounds-test", *sys.argv[1:], "expressions", "expressions-stated", "parser", "parser-general"]:
+for name in ["validation", "dialogues", "dialogues-test", "test", "leave-out", "compounds", "compounds-test", *sys.argv[1:], "expressions", "expressions-stated", "parser", "parser-general"]:
     doc = put(doc, name, f"target/{name}.md")
 open("docs/results.md", "w").write(doc)
 PY
