@@ -159,82 +159,7 @@ fn run_dialogues(a: DialoguesArgs) -> Result<()> {
         }
         results.push(r);
     }
-    let mut md = String::new();
-    let mut flags: String = a.model.iter().map(|m| format!(" --model {m}")).collect();
-    if let Some(t) = a.questions.threshold {
-        flags.push_str(&format!(" --threshold {t}"));
-    }
-    if a.questions.max_questions != 2 {
-        flags.push_str(&format!(" --max-questions {}", a.questions.max_questions));
-    }
-    if a.questions.answer_prior == crate::ask::PriorArg::Model {
-        flags.push_str(" --answer-prior model");
-    }
-    let _ = writeln!(
-        md,
-        "Corpus `{c}`, split `{s}` (`clarifind eval dialogues --corpus {c} --split {s}{flags}`): every scored instance with a room and a class, asked for by its class alone; the simulated user answers from the instance's features (\"don't know\" for a type it does not state, which uses up no question); at most {q} questions; HIT@k weighted by instance weight.\n",
-        c = a.corpus.display(),
-        s = split.name(),
-        q = a.questions.max_questions,
-    );
-    let _ = writeln!(
-        md,
-        "| model | dialogues | run | R_H@1 | R_H@3 | L_H@1 | L_H@3 | questions |\n|---|---|---|---:|---:|---:|---:|---:|"
-    );
-    for r in &results {
-        for (set, runs) in [("all", &r.all), ("with an answer", &r.answerable)] {
-            for (run, s) in [
-                ("class alone".to_string(), &runs.class_alone),
-                (format!("random (θ={:.2})", r.threshold), &runs.random),
-                (
-                    format!("Inf_Clar (θ={:.2})", r.threshold),
-                    &runs.informative,
-                ),
-            ] {
-                let _ = writeln!(
-                    md,
-                    "| {} | {set} ({}) | {run} | {:.3} | {:.3} | {:.3} | {:.3} | {:.2} |",
-                    r.model,
-                    runs.dialogues,
-                    s.room.hit1,
-                    s.room.hit3,
-                    s.location.hit1,
-                    s.location.hit3,
-                    s.mean_questions
-                );
-            }
-        }
-    }
-    let _ = writeln!(
-        md,
-        "\n\"with an answer\": the dialogues whose instance states some type a question can ask about (a reference object, a colour, a material, a cleanliness or a fullness)."
-    );
-    // A source whose instances state no location has no location HIT@1.
-    let change = |a: &clarifind_core::metrics::HitScores,
-                  b: &clarifind_core::metrics::HitScores| {
-        if a.n == 0 {
-            "–".to_string()
-        } else {
-            format!("{:.3} → {:.3}", a.hit1, b.hit1)
-        }
-    };
-    let _ = writeln!(
-        md,
-        "\nThe dialogues with an answer by source (class alone → Inf_Clar):\n\n| model | source | dialogues | R_H@1 | L_H@1 | questions |\n|---|---|---:|---|---|---:|"
-    );
-    for r in &results {
-        for (source, runs) in &r.answerable_by_source {
-            let _ = writeln!(
-                md,
-                "| {} | {source} | {} | {} | {} | {:.2} |",
-                r.model,
-                runs.dialogues,
-                change(&runs.class_alone.room, &runs.informative.room),
-                change(&runs.class_alone.location, &runs.informative.location),
-                runs.informative.mean_questions
-            );
-        }
-    }
+    let md = dialogues_markdown(&results, &a, split);
     print!("{md}");
     if let Some(p) = &a.out {
         std::fs::write(p, &md).with_context(|| format!("cannot write {}", p.display()))?;
@@ -269,6 +194,92 @@ fn run_dialogues(a: DialoguesArgs) -> Result<()> {
             .with_context(|| format!("cannot write {}", p.display()))?;
     }
     Ok(())
+}
+
+/// The tables of `clarifind eval dialogues`: every run of every model on all dialogues and
+/// on those with an answer, then the answerable ones by source.
+fn dialogues_markdown(
+    results: &[clarifind_eval::dialogues::DialogueEval],
+    a: &DialoguesArgs,
+    split: Split,
+) -> String {
+    let mut md = String::new();
+    let mut flags: String = a.model.iter().map(|m| format!(" --model {m}")).collect();
+    if let Some(t) = a.questions.threshold {
+        flags.push_str(&format!(" --threshold {t}"));
+    }
+    if a.questions.max_questions != 2 {
+        flags.push_str(&format!(" --max-questions {}", a.questions.max_questions));
+    }
+    if a.questions.answer_prior == crate::ask::PriorArg::Model {
+        flags.push_str(" --answer-prior model");
+    }
+    let _ = writeln!(
+        md,
+        "Corpus `{c}`, split `{s}` (`clarifind eval dialogues --corpus {c} --split {s}{flags}`): every scored instance with a room and a class, asked for by its class alone; the simulated user answers from the instance's features (\"don't know\" for a type it does not state, which uses up no question); at most {q} questions; HIT@k weighted by instance weight.\n",
+        c = a.corpus.display(),
+        s = split.name(),
+        q = a.questions.max_questions,
+    );
+    let _ = writeln!(
+        md,
+        "| model | dialogues | run | R_H@1 | R_H@3 | L_H@1 | L_H@3 | questions |\n|---|---|---|---:|---:|---:|---:|---:|"
+    );
+    for r in results {
+        for (set, runs) in [("all", &r.all), ("with an answer", &r.answerable)] {
+            for (run, s) in [
+                ("class alone".to_string(), &runs.class_alone),
+                (format!("random (θ={:.2})", r.threshold), &runs.random),
+                (
+                    format!("Inf_Clar (θ={:.2})", r.threshold),
+                    &runs.informative,
+                ),
+            ] {
+                let _ = writeln!(
+                    md,
+                    "| {} | {set} ({}) | {run} | {:.3} | {:.3} | {:.3} | {:.3} | {:.2} |",
+                    r.model,
+                    runs.dialogues,
+                    s.room.hit1,
+                    s.room.hit3,
+                    s.location.hit1,
+                    s.location.hit3,
+                    s.mean_questions
+                );
+            }
+        }
+    }
+    let _ = writeln!(
+        md,
+        "\n\"with an answer\": the dialogues whose instance states some type a question can ask about (any but the class, the room and the location)."
+    );
+    // A source whose instances state no location has no location HIT@1.
+    let change = |a: &clarifind_core::metrics::HitScores,
+                  b: &clarifind_core::metrics::HitScores| {
+        if a.n == 0 {
+            "–".to_string()
+        } else {
+            format!("{:.3} → {:.3}", a.hit1, b.hit1)
+        }
+    };
+    let _ = writeln!(
+        md,
+        "\nThe dialogues with an answer by source (class alone → Inf_Clar):\n\n| model | source | dialogues | R_H@1 | L_H@1 | questions |\n|---|---|---:|---|---|---:|"
+    );
+    for r in results {
+        for (source, runs) in &r.answerable_by_source {
+            let _ = writeln!(
+                md,
+                "| {} | {source} | {} | {} | {} | {:.2} |",
+                r.model,
+                runs.dialogues,
+                change(&runs.class_alone.room, &runs.informative.room),
+                change(&runs.class_alone.location, &runs.informative.location),
+                runs.informative.mean_questions
+            );
+        }
+    }
+    md
 }
 
 /// The corpus read with `model`'s schema. A corpus of another vocabulary (the open corpus
