@@ -659,8 +659,15 @@ impl Parser {
             // modifier may be a body part or an animal ("hair dye", "cat litter"), not
             // an adjective ("a wet rug" is the floor), and its head is no animal; each
             // word has a vector of its own, or the compound would be one word's guess.
+            // The head is a word of its own, unread or read alone as a place or a thing
+            // ("rack"), never the first word of a longer reading ("kitchen" of "kitchen
+            // table").
             let head_unread = |head: &String| {
-                (parsed.unrecognized.contains(head) && !is_participle(head)) || names_a_thing(head)
+                (parsed.unrecognized.contains(head) && !is_participle(head))
+                    || parsed
+                        .features
+                        .iter()
+                        .any(|f| !self.attributes.contains(&f.feature.type_id) && f.text == *head)
             };
             let compound = tokens.windows(2).rev().find_map(|w| {
                 let (first, head) = (&w[0], &w[1]);
