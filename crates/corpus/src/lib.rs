@@ -641,12 +641,12 @@ pub fn hop_rooms(records: &[InstanceRecord], hop_weight: f64, lift: bool) -> Vec
             })
             .collect()
     };
-    // (class, source, split) -> (mixed rooms, total weight, instances, what each
-    // instance says of the object with its rooms and weight).
+    // (class, source, split) -> what each instance says of the object, with the rooms
+    // its reference object and location point to (shares summing to 1) and its weight.
     type Key = (String, String, Option<Split>);
     type Features = Vec<(String, String)>;
     type Said = (Features, Rooms, f64);
-    let mut mixed: BTreeMap<Key, (Rooms, f64, usize, Vec<Said>)> = BTreeMap::new();
+    let mut mixed: BTreeMap<Key, Vec<Said>> = BTreeMap::new();
     for r in records.iter().filter(observed) {
         if get(r, "room").is_some() {
             continue;
@@ -679,9 +679,6 @@ pub fn hop_rooms(records: &[InstanceRecord], hop_weight: f64, lift: bool) -> Vec
         if via.is_empty() {
             continue;
         }
-        let entry = mixed
-            .entry((class, r.source.clone(), r.split))
-            .or_insert_with(|| (Rooms::new(), 0.0, 0, Vec::new()));
         let n = via.len() as f64;
         let mut rooms = Rooms::new();
         for d in via {
@@ -690,11 +687,6 @@ pub fn hop_rooms(records: &[InstanceRecord], hop_weight: f64, lift: bool) -> Vec
                 *rooms.entry(room).or_default() += w / total / n;
             }
         }
-        for (room, share) in &rooms {
-            *entry.0.entry(room.clone()).or_default() += r.weight * share;
-        }
-        entry.1 += r.weight;
-        entry.2 += 1;
         // The location is what the object is found on, which the room was read from;
         // the rest (the class, its attributes, what it is next to) stays with the room.
         let said: Features = r
@@ -703,14 +695,26 @@ pub fn hop_rooms(records: &[InstanceRecord], hop_weight: f64, lift: bool) -> Vec
             .filter(|(k, _)| k != "location")
             .cloned()
             .collect();
-        entry.3.push((said, rooms, r.weight));
+        mixed
+            .entry((class, r.source.clone(), r.split))
+            .or_default()
+            .push((said, rooms, r.weight));
     }
     let mut out = Vec::new();
-    for ((class, source, split), (rooms, total, count, said)) in mixed {
+    for ((class, source, split), said) in mixed {
+        // The class's rooms from all of them, each instance by its weight.
+        let mut rooms = Rooms::new();
+        let mut total = 0.0;
+        for (_, shares, weight) in &said {
+            for (room, share) in shares {
+                *rooms.entry(room.clone()).or_default() += weight * share;
+            }
+            total += weight;
+        }
         if total <= 0.0 {
             continue;
         }
-        let mass = hop_weight * total / count as f64;
+        let mass = hop_weight * total / said.len() as f64;
         let kept: BTreeSet<&String> = rooms
             .iter()
             .filter(|(_, w)| *w / total >= MIN_SHARE)
