@@ -238,11 +238,17 @@ pub fn build(
         },
     );
     let m = map(tidybot::SOURCE)?;
+    let vocabulary = map("vocabulary")?;
     run(
         tidybot::SOURCE,
         raw.join("tidybot/scenarios.yml"),
         &mut report,
-        &mut |p, r| scaled(tidybot::read(p, &parser, &m, r, progress), scale(&m)),
+        &mut |p, r| {
+            scaled(
+                tidybot::read(p, &parser, &m, &vocabulary, r, progress),
+                scale(&m),
+            )
+        },
     );
     let m = map(behavior::SOURCE)?;
     run(

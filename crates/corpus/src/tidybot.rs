@@ -35,10 +35,52 @@ fn receptacle(parser: &Parser, mapping: &Mapping, recep: &str) -> (Option<String
     (loc, reference)
 }
 
+/// The features of a placed object's name, as the parser reads it, less any typo's
+/// correction: a curated list is spelled as meant, so a word one edit from a schema word
+/// is another word ("box cutter" is no butter, "coaster" no toaster, "waffle maker" no
+/// marker). A name left with no class is reported unmapped, for the open vocabulary to
+/// read through WordNet (crates/corpus/src/vocabulary.rs).
+///
+/// A name whose first words say what kind of thing it is ("remote control car", "lego
+/// car": a toy; [`crate::vocabulary::kind_marked`]) is that kind, and unmapped where the
+/// schema lacks it (the paper's, whose remote the parser would read).
+fn object_features(
+    parser: &Parser,
+    vocabulary: &Mapping,
+    obj: &str,
+    keep: &[&str],
+) -> Vec<(String, String)> {
+    let schema = parser.schema();
+    let kind = crate::vocabulary::kind_marked(vocabulary, &crate::names::words(obj));
+    let mut f: Vec<(String, String)> = parser
+        .parse_lenient(obj)
+        .features
+        .iter()
+        .filter(|x| !x.corrected && keep.contains(&schema.type_name(x.feature.type_id)))
+        .filter(|x| kind.is_none() || schema.type_name(x.feature.type_id) != "class")
+        .map(|x| {
+            (
+                schema.type_name(x.feature.type_id).to_string(),
+                schema.value_name(x.feature).to_string(),
+            )
+        })
+        .collect();
+    let known = |class: &str| {
+        schema
+            .type_id("class")
+            .is_some_and(|t| schema.value_id(t, class).is_some())
+    };
+    if let Some(class) = kind.filter(|c| known(c)) {
+        f.insert(0, ("class".into(), class.to_string()));
+    }
+    f
+}
+
 pub fn read(
     path: &Path,
     parser: &Parser,
     mapping: &Mapping,
+    vocabulary: &Mapping,
     report: &mut BuildReport,
     progress: &Progress,
 ) -> Result<Vec<RawRecord>, String> {
@@ -50,7 +92,6 @@ pub fn read(
             .unwrap_or_default();
         format!("{}{at}: {e}", path.display())
     })?;
-    let schema = parser.schema();
     let keep = ["class", "colour", "material", "fullness", "cleanliness"];
     let bar = progress.bar(scenarios.len() as u64, "tidybot scenarios");
     let mut out = Vec::new();
@@ -66,20 +107,10 @@ pub fn read(
             .chain(&s.unseen_placements)
             .enumerate()
         {
-            let parsed = parser.parse_lenient(obj);
-            let mut f: Vec<(String, String)> = parsed
-                .features
-                .iter()
-                .filter(|x| keep.contains(&schema.type_name(x.feature.type_id)))
-                .map(|x| {
-                    (
-                        schema.type_name(x.feature.type_id).to_string(),
-                        schema.value_name(x.feature).to_string(),
-                    )
-                })
-                .collect();
+            let name = crate::names::words(obj);
+            let mut f = object_features(parser, vocabulary, obj, &keep);
             if !f.iter().any(|(t, _)| t == "class") {
-                report.unmapped_object(SOURCE, &crate::names::words(obj), room.is_some());
+                report.unmapped_object(SOURCE, &name, room.is_some());
                 continue;
             }
             if let Some(r) = room {

@@ -57,6 +57,11 @@ use std::collections::{BTreeMap, BTreeSet};
 /// The table of `data/mappings/vocabulary.toml` that moves a closed-schema synonym to an
 /// added class.
 const SYNONYMS_MOVED: &str = "synonyms_moved";
+/// The tables of `data/mappings/vocabulary.toml` whose words, beginning a name, say what
+/// kind of thing it names ("lego car": a toy), the second only before an animal's name
+/// ("stuffed monkey": a teddy bear).
+const KINDS: &str = "kinds";
+const KINDS_OF_ANIMALS: &str = "kinds_of_animals";
 
 /// Sources whose names are free text (brands, adjectives), read only through WordNet.
 const FREE_TEXT: &[&str] = &[
@@ -365,6 +370,32 @@ fn kind_of_known(wn: &WordNet, base: &Schema, phrase: &str, sense: Option<u64>) 
         .map(|v| v.name.clone())
 }
 
+/// The kind a name's first words say it is ([`KINDS`], [`KINDS_OF_ANIMALS`]), when other
+/// words follow them.
+fn kind_named<'m>(wn: &WordNet, moves: &'m Mapping, name: &str) -> Option<&'m str> {
+    if let Some(class) = kind_marked(moves, name) {
+        return Some(class);
+    }
+    let (class, rest) = marked(moves, KINDS_OF_ANIMALS, name)?;
+    let first = *wn.noun_senses(rest).first()?;
+    wn.is_below(first, "animal#1").then_some(class)
+}
+
+/// The kind that the first words of a source name say it is, whatever follows them
+/// ([`KINDS`]: "lego car", "rc truck": a toy); `vocabulary` is the mapping file
+/// `data/mappings/vocabulary.toml`.
+pub fn kind_marked<'m>(vocabulary: &'m Mapping, name: &str) -> Option<&'m str> {
+    marked(vocabulary, KINDS, name).map(|(class, _)| class)
+}
+
+/// The class of `table` whose word begins `name` before other words, and those words.
+fn marked<'m, 'n>(moves: &'m Mapping, table: &str, name: &'n str) -> Option<(&'m str, &'n str)> {
+    moves.keys(table).find_map(|marker| {
+        let rest = name.strip_prefix(marker)?.strip_prefix(' ')?;
+        Some((moves.get(table, marker)?, rest))
+    })
+}
+
 /// Builds the corpus on `base` and proposes the classes to add.
 pub fn propose(
     base: &Schema,
@@ -396,7 +427,11 @@ pub fn propose(
                 vocab.drop("never placed in a room or at a location", name);
                 continue;
             }
-            let (phrase, sense) = match read_name(wn, name, kind) {
+            let reading = match kind_named(wn, &moves, name) {
+                Some(class) => read_name(wn, class, kind),
+                None => read_name(wn, name, kind),
+            };
+            let (phrase, sense) = match reading {
                 Reading::Sense(p, s) => (p, Some(s)),
                 Reading::Verbatim(p) => (p, None),
                 Reading::Dropped(why) => {
@@ -619,9 +654,34 @@ pub fn open_schema(
 
 #[cfg(test)]
 mod tests {
-    use super::{read_name, Reading, SourceKind};
+    use super::{kind_marked, kind_named, read_name, Reading, SourceKind};
     use clarifind_parse::wordnet::WordNet;
     use std::path::Path;
+
+    /// The first words of a name may say what kind of thing it is, but only before other
+    /// words; "stuffed" and "plush" only before an animal's name.
+    #[test]
+    fn a_names_first_words_may_say_its_kind() {
+        let schema = clarifind_core::Schema::paper();
+        let moves = crate::mapping::Mapping::load(None, "vocabulary", &schema).unwrap();
+        assert_eq!(kind_marked(&moves, "remote control car"), Some("toy"));
+        assert_eq!(kind_marked(&moves, "rc truck"), Some("toy"));
+        assert_eq!(kind_marked(&moves, "lego duplo set"), Some("toy"));
+        // Alone, the words are their own thing; inside a word, no marker at all.
+        assert_eq!(kind_marked(&moves, "remote control"), None);
+        assert_eq!(kind_marked(&moves, "lego"), None);
+        assert_eq!(kind_marked(&moves, "legos"), None);
+        assert_eq!(kind_marked(&moves, "rcd"), None);
+        let Some(wn) = wordnet() else { return };
+        assert_eq!(
+            kind_named(&wn, &moves, "stuffed monkey"),
+            Some("teddy bear")
+        );
+        assert_eq!(kind_named(&wn, &moves, "plush zebra"), Some("teddy bear"));
+        assert_eq!(kind_named(&wn, &moves, "stuffed peppers"), None);
+        assert_eq!(kind_named(&wn, &moves, "stuffed olive"), None);
+        assert_eq!(kind_named(&wn, &moves, "rc car"), Some("toy"));
+    }
 
     fn wordnet() -> Option<WordNet> {
         let dir = Path::new("/usr/share/wordnet");

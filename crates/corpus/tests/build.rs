@@ -273,6 +273,11 @@ fn every_source_maps_its_fixture() {
         ]
     );
     assert!(b.report.unmapped["tidybot"]["object"].contains_key("lego brick"));
+    // A curated list is spelled as meant: a coaster is no typo of the toaster. A name
+    // whose first words say what kind of thing it is (a remote control car: a toy) is
+    // that kind, unmapped where the schema lacks it, not the remote its words read.
+    assert!(b.report.unmapped["tidybot"]["object"].contains_key("coaster"));
+    assert!(b.report.unmapped["tidybot"]["object"].contains_key("remote control car"));
     assert!(b.report.unmapped["tidybot"]["receptacle"].contains_key("drawer"));
 
     // Visual Genome: attributes, place and near relationships, room from one cue only.
@@ -548,15 +553,15 @@ fn real_sources_headline_counts() {
     assert_eq!(c["ai2thor"], 4373);
     assert_eq!(c["housekeep"], 31629);
     assert_eq!(c["vicomte"], 3822);
-    assert_eq!(c["tidybot"], 1267);
+    assert_eq!(c["tidybot"], 1268);
     assert_eq!(c["behavior"], 6382);
     assert_eq!(c["behavior_scenes"], 1899);
-    assert_eq!(c["conceptnet"], 5429);
-    assert_eq!(c["coco"], 768);
-    assert_eq!(c["near"], 37588);
-    assert_eq!(c["hop"], 19512);
-    assert_eq!(c["kin"], 3173);
-    assert_eq!(c["neighbour"], 5017);
+    assert_eq!(c["conceptnet"], 5402);
+    assert_eq!(c["coco"], 765);
+    assert_eq!(c["near"], 37589);
+    assert_eq!(c["hop"], 19379);
+    assert_eq!(c["kin"], 3171);
+    assert_eq!(c["neighbour"], 5014);
     assert_no_leak(&b.records);
     let schema = Schema::default_schema();
     // A room name means one room to every reader: a child's room is a bedroom whichever
@@ -796,6 +801,15 @@ fn the_open_schema_keeps_what_the_papers_drops() {
     assert_eq!(
         feats(find(r, "ai2thor", "kitchens/0/Spatula|1"))[0],
         "class=spatula"
+    );
+    // The open vocabulary has the coaster, and a remote control car is a toy.
+    assert_eq!(
+        feats(find(r, "tidybot", "scenario0/4/coaster")),
+        vec!["class=coaster", "location=shelf", "room=kitchen"]
+    );
+    assert_eq!(
+        feats(find(r, "tidybot", "scenario0/5/remote control car")),
+        vec!["class=toy", "location=shelf", "room=kitchen"]
     );
     // ConceptNet's "glasses" hold wine, though a person's "glasses" are spectacles to the
     // schema: the mapping's `[classes]` and `[places_read_as]` read them as the wine
