@@ -178,15 +178,22 @@ pub fn run(args: AskArgs) -> Result<()> {
     // noun read only as an attribute, "the bleach", may name one; of a word's equally near
     // WordNet kin the vectors choose: "hairspray" is hair gel, not the first, deodorant),
     // or a word was read as a typo (the vectors tell a typo from a word: "paint" is not
-    // "pants").
+    // "pants"), or a word no list knows may name what the object is next to ("next to
+    // the fireplace").
     let first = parser.parse_lenient(&args.description);
     let class = schema.type_id("class");
+    let reference = schema.type_id("reference object");
     let sure_class = first
         .features
         .iter()
         .any(|f| Some(f.feature.type_id) == class && !f.corrected && f.backoff.is_none());
     let typo = first.features.iter().any(|f| f.corrected);
-    if !sure_class || typo {
+    let unread_thing = !first.unrecognized.is_empty()
+        && !first
+            .features
+            .iter()
+            .any(|f| Some(f.feature.type_id) == reference);
+    if !sure_class || typo || unread_thing {
         if let Some(v) = crate::models::word_vectors()? {
             parser = parser.with_vectors(v);
         }

@@ -333,6 +333,9 @@ struct Mention {
 struct Segment {
     kind: SegmentKind,
     mentions: Vec<Mention>,
+    /// The segment's last content word, when no word list reads it ("next to the
+    /// fireplace"): the thing a relation names, for [`Parser::back_off_references`].
+    unknown_head: Option<String>,
 }
 
 /// The description parser for one schema.
@@ -523,7 +526,8 @@ impl Parser {
         let mut parsed = Parsed::default();
         let segments = self.segments(&tokens, &mut parsed.unrecognized);
         self.interpret(&tokens, &segments, &mut parsed);
-        self.back_off(&tokens, &mut parsed);
+        self.back_off(&tokens, &segments, &mut parsed);
+        self.back_off_references(&segments, &mut parsed);
         self.read_what_is_left(&mut parsed);
         parsed
     }
@@ -571,7 +575,7 @@ impl Parser {
     /// kin) is read as that class: "the mop" is a broom's kin, a cleaning implement. Else
     /// the last unknown word that lies near a class in the vector space is read as that
     /// class: in "the ipad on the desk" it is the object.
-    fn back_off(&self, tokens: &[String], parsed: &mut Parsed) {
+    fn back_off(&self, tokens: &[String], segments: &[Segment], parsed: &mut Parsed) {
         let Some(class) = self.class else {
             return;
         };
@@ -622,10 +626,17 @@ impl Parser {
                         || names_a_thing(next)
                 })
         };
+        // What a "next to" names is beside the object, never the object ("the
+        // thingamajig next to the fireplace" is no fireplace): see back_off_references.
+        let near_head = |word: &String| {
+            segments
+                .iter()
+                .any(|s| s.kind == SegmentKind::Near && s.unknown_head.as_ref() == Some(word))
+        };
         let guessable: Vec<bool> = parsed
             .unrecognized
             .iter()
-            .map(|w| !before_unknown(w) && !is_participle(w))
+            .map(|w| !before_unknown(w) && !is_participle(w) && !near_head(w))
             .collect();
         let kin = parsed
             .unrecognized
@@ -734,6 +745,48 @@ impl Parser {
         });
         if let Some((word, v)) = noun {
             read_as_class(parsed, word, v, "word vectors");
+        }
+    }
+
+    /// The thing a "next to", "near" or "by" names is read as a reference object the way
+    /// an unknown object is read as a class, through its WordNet kin, else its word
+    /// vector's nearest class ("next to the fireplace": the wood fireplace), when no word
+    /// list reads it and the description names no reference object otherwise. A word
+    /// never guessed as an object (an animal, a body part, a describing adjective) stays
+    /// unread.
+    fn back_off_references(&self, segments: &[Segment], parsed: &mut Parsed) {
+        let (Some(class), Some(reference)) = (self.class, self.reference) else {
+            return;
+        };
+        if parsed
+            .features
+            .iter()
+            .any(|f| f.feature.type_id == reference)
+        {
+            return;
+        }
+        let guess = segments
+            .iter()
+            .filter(|s| s.kind == SegmentKind::Near)
+            .filter_map(|s| s.unknown_head.as_ref())
+            .filter(|w| parsed.unrecognized.contains(w) && !self.is_no_object(w))
+            .find_map(|w| {
+                let (v, how) = match self.kin_of(w) {
+                    Some(v) => (v, WORDNET_KIN),
+                    None => (self.nearest.as_ref()?.nearest(w)?.0, "word vectors"),
+                };
+                let name = self.schema.value_name(Feature::new(class, v));
+                let r = self.schema.value_id(reference, name)?;
+                Some((w.clone(), Feature::new(reference, r), how))
+            });
+        if let Some((word, feature, how)) = guess {
+            parsed.unrecognized.retain(|w| *w != word);
+            parsed.features.push(Found {
+                feature,
+                text: word,
+                corrected: false,
+                backoff: Some(how),
+            });
         }
     }
 
@@ -976,15 +1029,25 @@ impl Parser {
         let mut segments = vec![Segment {
             kind: SegmentKind::Main,
             mentions: Vec::new(),
+            unknown_head: None,
         }];
         let mut pending: Vec<(Mention, usize)> = Vec::new();
+        // The last unread content word of the open segment, with its index.
+        let mut unknown: Option<(String, usize)> = None;
         let mut content_words = 0usize;
-        let close = |segments: &mut Vec<Segment>, pending: &mut Vec<(Mention, usize)>, n: usize| {
+        let close = |segments: &mut Vec<Segment>,
+                     pending: &mut Vec<(Mention, usize)>,
+                     unknown: &mut Option<(String, usize)>,
+                     n: usize| {
             if let Some(seg) = segments.last_mut() {
                 for (mut m, idx) in pending.drain(..) {
                     m.last_content = idx + 1 == n;
                     seg.mentions.push(m);
                 }
+                seg.unknown_head = unknown
+                    .take()
+                    .filter(|(_, idx)| idx + 1 == n)
+                    .map(|(w, _)| w);
             }
         };
         let mut negation = Negation::default();
@@ -995,11 +1058,12 @@ impl Parser {
                 continue;
             }
             if is_boundary(&tokens[i]) {
-                close(&mut segments, &mut pending, content_words);
+                close(&mut segments, &mut pending, &mut unknown, content_words);
                 content_words = 0;
                 segments.push(Segment {
                     kind: SegmentKind::Main,
                     mentions: Vec::new(),
+                    unknown_head: None,
                 });
                 i += 1;
                 continue;
@@ -1025,11 +1089,12 @@ impl Parser {
             });
             if let Some((len, kind)) = marker_at(tokens, i).or(another) {
                 negation.at_marker(&tokens[i]);
-                close(&mut segments, &mut pending, content_words);
+                close(&mut segments, &mut pending, &mut unknown, content_words);
                 content_words = 0;
                 segments.push(Segment {
                     kind,
                     mentions: Vec::new(),
+                    unknown_head: None,
                 });
                 i += len;
                 continue;
@@ -1128,8 +1193,13 @@ impl Parser {
                         .filter(|readings| !readings.is_empty())
                     {
                         pending.push((word(readings, true, None), content_words));
-                    } else if !unrecognized.contains(tok) {
-                        unrecognized.push(tok.clone());
+                    } else {
+                        if !negated {
+                            unknown = Some((tok.clone(), content_words));
+                        }
+                        if !unrecognized.contains(tok) {
+                            unrecognized.push(tok.clone());
+                        }
                     }
                     if pending.last().is_some_and(|(m, _)| m.tokens.start == i) {
                         negation.read_one();
@@ -1140,7 +1210,7 @@ impl Parser {
             }
             i += matched;
         }
-        close(&mut segments, &mut pending, content_words);
+        close(&mut segments, &mut pending, &mut unknown, content_words);
         segments
     }
 
@@ -2289,10 +2359,41 @@ mod tests {
             .collect();
         assert_eq!(rest, vec!["dirty", "sink"]);
         assert!(got.unrecognized.is_empty());
-        // A known class leaves the unknown word alone.
+        // A known class leaves the unknown word to be what the relation names: the cup is
+        // by a broom's kin, and no broom itself.
         let got = p.parse("the cup by the mop").unwrap();
-        assert_eq!(s.value_name(got.features[0].feature), "cup");
-        assert_eq!(got.unrecognized, vec!["mop"]);
+        let read: Vec<(&str, &str, Option<&str>)> = got
+            .features
+            .iter()
+            .map(|f| {
+                (
+                    s.type_name(f.feature.type_id),
+                    s.value_name(f.feature),
+                    f.backoff,
+                )
+            })
+            .collect();
+        assert_eq!(
+            read,
+            vec![
+                ("class", "cup", None),
+                ("reference object", "broom", Some("WordNet kin"))
+            ]
+        );
+        assert!(got.unrecognized.is_empty());
+        // Nor is an unknown word after "next to" the object when nothing names one: the
+        // thing there is beside it.
+        let got = p.parse_lenient("the blorft next to the mop");
+        assert_eq!(got.features.len(), 1);
+        assert_eq!(
+            s.type_name(got.features[0].feature.type_id),
+            "reference object"
+        );
+        assert_eq!(got.unrecognized, vec!["blorft"]);
+        // An animal is no reference object either.
+        let got = p.parse("the cup next to the cat").unwrap();
+        assert_eq!(got.features.len(), 1);
+        assert_eq!(got.unrecognized, vec!["cat"]);
         // An animal is no object ("cat" has artifact senses too), nor a typo of one
         // ("parrot" is one letter from "carrot").
         for animal in ["the cat", "the parrot"] {

@@ -55,3 +55,36 @@ fn brand_names_back_off_to_their_kind() {
         );
     }
 }
+
+/// What a "next to" names is read the way an unknown object is, as the reference object
+/// nearest to it in the vectors; an animal stays unread.
+#[test]
+fn what_the_object_is_next_to_backs_off_too() {
+    let Some(dir) = default_dir() else {
+        eprintln!("skipped: no GloVe vectors (run scripts/fetch-glove.sh)");
+        if std::env::var("CI").is_ok() {
+            panic!("CI must fetch the GloVe vectors (scripts/fetch-glove.sh)");
+        }
+        return;
+    };
+    let s = Schema::default_schema();
+    let p = Parser::new(&s).with_vectors(WordVectors::load(&dir).unwrap());
+    let read = |text: &str| -> Vec<(String, String)> {
+        p.parse(text)
+            .unwrap()
+            .features
+            .iter()
+            .map(|f| {
+                (
+                    s.type_name(f.feature.type_id).to_string(),
+                    s.value_name(f.feature).to_string(),
+                )
+            })
+            .collect()
+    };
+    let got = read("the basket next to the fireplace");
+    assert_eq!(got[0], ("class".to_string(), "basket".to_string()));
+    assert_eq!(got[1].0, "reference object");
+    assert!(got[1].1.ends_with("fireplace"), "{got:?}");
+    assert_eq!(read("the cup next to the cat").len(), 1);
+}
