@@ -376,8 +376,7 @@ fn scripted_answer(
     match map.get(&q.type_name) {
         Some(text) => {
             writeln!(say, "> {text}")?;
-            let step = session
-                .answer_text(text)
+            let step = answer_reading_further(session, text)
                 .with_context(|| format!("scripted answer for {}", q.type_name))?;
             say_also(session, q, say)?;
             Ok(step)
@@ -391,6 +390,22 @@ fn scripted_answer(
             Ok(session.skip()?)
         }
     }
+}
+
+/// [`Session::answer_text`], and when the answer fits no value and the word vectors are
+/// not loaded yet (the description needed none), once more with them: the thing an
+/// answer names may be one no word list has ("next to the fireplace").
+fn answer_reading_further(session: &mut Session, text: &str) -> Result<Step, SessionError> {
+    let first = session.answer_text(text);
+    if !matches!(first, Err(SessionError::Answer { .. })) || session.parser().has_vectors() {
+        return first;
+    }
+    let Ok(Some(vectors)) = crate::models::word_vectors() else {
+        return first;
+    };
+    let parser = Parser::clone(session.parser()).with_vectors(vectors);
+    session.set_parser(Arc::new(parser))?;
+    session.answer_text(text)
 }
 
 fn interactive_answer(
@@ -412,7 +427,7 @@ fn interactive_answer(
             // Piped answers are not echoed by a terminal; show them so the transcript reads.
             writeln!(say, "{}", line.trim())?;
         }
-        match session.answer_text(&line) {
+        match answer_reading_further(session, &line) {
             Ok(step) => {
                 say_also(session, q, say)?;
                 return Ok(step);
@@ -430,6 +445,9 @@ fn say_also(session: &Session, q: &Question, say: &mut dyn Write) -> Result<()> 
     let Some(turn) = session.transcript().last() else {
         return Ok(());
     };
+    if let Some(read_as) = &turn.read_as {
+        writeln!(say, "Read {read_as}")?;
+    }
     let said: Vec<String> = turn
         .also
         .iter()

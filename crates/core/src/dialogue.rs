@@ -136,6 +136,10 @@ pub struct Turn {
     /// ("dirty, and not in the kitchen": `room=kitchen`); see [`Dialogue::answer_with`].
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub ruled_out: Vec<String>,
+    /// How words that no list names were read as the answer's value ("\"fireplace\" as
+    /// wood fireplace by word vectors"), so the person sees what was understood.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub read_as: Option<String>,
     /// All gains computed for this decision, by type name.
     pub gains: Vec<(String, f64)>,
 }
@@ -147,6 +151,8 @@ pub struct Said {
     pub also: Vec<Feature>,
     /// Values the object is not, ruled out.
     pub ruled_out: Vec<Feature>,
+    /// How the answer's value was read when no word list names it ([`Turn::read_as`]).
+    pub read_as: Option<String>,
 }
 
 impl Said {
@@ -442,6 +448,7 @@ impl Dialogue {
             answer: names,
             also,
             ruled_out,
+            read_as: said.read_as.clone(),
             gains,
         });
         self.advance()

@@ -319,7 +319,20 @@ impl Session {
         let q = self.question().ok_or(SessionError::Finished)?;
         let (t, stage, accepted) = (q.type_id, q.stage, q.values.clone());
         let parsed = parse_answer(self.model.schema(), self.parser.lexicon(), t, text);
-        let said = self.also_said(text, t, stage);
+        let mut said = self.also_said(text, t, stage);
+        // A thing no word list names ("the fireplace" to "What is it next to?") is read
+        // as the description parser reads an unknown object: by its WordNet kin, else
+        // its word vector's nearest class.
+        let parsed = match parsed {
+            Err(e @ AnswerError::NoValue { .. }) => match self.backed_off_answer(t, text) {
+                Some((v, read_as)) => {
+                    said.read_as = Some(read_as);
+                    Ok(Answer::Values(vec![v]))
+                }
+                None => Err(e),
+            },
+            other => other,
+        };
         let refused = |source| SessionError::Answer { source, accepted };
         // With no value of the asked type, where the object is (or is not) stands in for
         // one, and then the rest of what was said is taken with it ("dirty, and not in the
@@ -343,6 +356,45 @@ impl Session {
         let step = d.answer_with(answer, &said)?;
         self.settle(&step);
         Ok(step)
+    }
+
+    /// The parser that reads the answers.
+    pub fn parser(&self) -> &Arc<Parser> {
+        &self.parser
+    }
+
+    /// Reads the answers from here on with `parser` (the same parser with its word
+    /// vectors loaded, say, once an answer needs them); one of another schema is refused.
+    pub fn set_parser(&mut self, parser: Arc<Parser>) -> Result<(), SessionError> {
+        let (schema, given) = (self.model.schema(), parser.schema());
+        if schema.signature() != given.signature() {
+            return Err(SessionError::SchemaMismatch {
+                model: self.model.name(),
+                model_schema: schema.name().to_string(),
+                parser_schema: given.name().to_string(),
+            });
+        }
+        self.parser = parser;
+        Ok(())
+    }
+
+    /// The value of the asked class or reference-object type that `text` names through
+    /// a back-off of the description parser, with how it was read; none for any other
+    /// type, or when the parser reads no thing from it.
+    fn backed_off_answer(&self, asked: TypeId, text: &str) -> Option<(ValueId, String)> {
+        let schema = self.model.schema();
+        let class = schema.type_id("class")?;
+        if Some(asked) != schema.type_id("reference object") && asked != class {
+            return None;
+        }
+        let parsed = self.parser.parse_lenient(text);
+        let found = parsed.features.iter().find(|f| {
+            f.backoff.is_some() && (f.feature.type_id == class || f.feature.type_id == asked)
+        })?;
+        let name = schema.value_name(found.feature);
+        let value = schema.value_id(asked, name)?;
+        let how = found.backoff.unwrap_or_default();
+        Some((value, format!("\"{}\" as {name} by {how}", found.text)))
     }
 
     /// What `text`, read as a description, adds to an answer to a question about type

@@ -437,3 +437,48 @@ fn asked_what_it_is_the_answer_describes_the_object() {
     assert_eq!(session.transcript()[0].answer, ["jar"]);
     assert!(session.transcript()[0].also.is_empty());
 }
+
+/// On the shipped schema: a broom beside the object says the garage, and a broom is
+/// the likeliest thing beside it; nothing else says anything.
+fn broom_next_to_it(s: &Schema, e: &Evidence, query: TypeId) -> Vec<f64> {
+    let n = s.num_values(query);
+    let one = |name: &str, w: f64| {
+        let v = s.value_id(query, name).unwrap().0;
+        (0..n).map(|i| if i == v { w } else { 1.0 }).collect()
+    };
+    if query == s.room() && has(s, e, "reference object", "broom") {
+        one("garage", 50.0)
+    } else if Some(query) == s.type_id("reference object") {
+        one("broom", 1000.0)
+    } else {
+        vec![1.0; n]
+    }
+}
+
+/// Asked what the object is next to, a thing no word list names is read as the
+/// description parser reads an unknown object (a mop is a broom's WordNet kin), and the
+/// turn says how; a word nothing reads is still refused, and the question stays open.
+#[test]
+fn an_answer_no_word_list_names_backs_off_like_a_description() {
+    let schema = include_str!("../../../data/schema.toml");
+    let (model, parser) = RuleModel::on(schema, "broom-next-to-it", broom_next_to_it);
+    let (mut session, step) = Session::start(model, parser, "the basket", options()).unwrap();
+    let Step::Ask(q) = step else {
+        panic!("uniform rooms: a question")
+    };
+    assert_eq!(q.type_name, "reference object");
+    assert!(matches!(
+        session.answer_text("the blorft"),
+        Err(SessionError::Answer { .. })
+    ));
+    let Step::Done(p) = session.answer_text("the mop").unwrap() else {
+        panic!("the broom decides the room")
+    };
+    assert_eq!(p.room.predicted, "garage");
+    let turn = &session.transcript()[0];
+    assert_eq!(turn.answer, ["broom"]);
+    assert_eq!(
+        turn.read_as.as_deref(),
+        Some("\"mop\" as broom by WordNet kin")
+    );
+}
