@@ -88,6 +88,62 @@ fn piped_answer_is_read_and_ranking_printed() {
     assert!(out.contains("Location: "), "{out}");
 }
 
+/// Asked what the basket is next to, the person names a thing no word list has: `ask`
+/// reads it as the description parser would (a mop is a broom's WordNet kin), says so,
+/// and the broom's room follows.
+#[test]
+fn an_answer_no_word_list_names_is_read_by_its_kin() {
+    let dir = tmp("kin-answer");
+    let corpus = dir.join("corpus.jsonl");
+    let line = |room: &str, reference: &str, i: usize| {
+        format!(
+            "{{\"features\": [[\"class\", \"basket\"], [\"room\", \"{room}\"], [\"reference object\", \"{reference}\"]], \"weight\": 1.0, \"source\": \"hand\", \"source_id\": \"hand-{i}\"}}\n"
+        )
+    };
+    let rows: String = [("garage", "broom"), ("kitchen", "sink"), ("bedroom", "bed")]
+        .iter()
+        .cycle()
+        .take(9)
+        .enumerate()
+        .map(|(i, (room, reference))| line(room, reference, i))
+        .collect();
+    std::fs::write(&corpus, rows).unwrap();
+    let m = dir.join("baskets.json");
+    let o = bin()
+        .args([
+            "train",
+            "--model",
+            "cooccur",
+            "--combine",
+            "product",
+            "--corpus",
+        ])
+        .arg(&corpus)
+        .arg("--out")
+        .arg(&m)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let m = m.to_str().unwrap();
+    let o = run_with_stdin(
+        &["ask", "the basket", "--model", m],
+        "the blorft\nthe mop\ndon't know\ndon't know\n",
+    );
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{out}\n{err}");
+    assert!(out.contains("What is it next to?"), "{out}");
+    assert!(
+        out.contains("'the blorft' is not a reference object"),
+        "{out}"
+    );
+    assert!(
+        out.contains("Read \"mop\" as broom by WordNet kin"),
+        "{out}"
+    );
+    let room = out.lines().find(|l| l.starts_with("Room:")).unwrap();
+    assert!(room.starts_with("Room: garage"), "{out}");
+}
+
 /// Asked whether the fork is clean, the person says where it is: `ask` takes that, says
 /// how it read it, and the room is the one said; an answer that says more than its value
 /// has the rest taken too.
