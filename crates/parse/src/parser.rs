@@ -748,6 +748,41 @@ impl Parser {
         }
     }
 
+    /// Whether a phrase the word lists name as a class is an attribute's word before that
+    /// same class's name ("red cutting board", "plastic cutting board", "dark brown
+    /// leather jacket": a source's name kept as a synonym): then the words are read one
+    /// by one, so the colour or material the person said is not lost in the synonym. The
+    /// phrase begins with words read only as attributes, or by no word list, and ends with
+    /// words read as that class ("blue nitrile glove": blue, and the glove); one whose rest
+    /// names another class ("brown sugar") or no class stays one name.
+    fn describes_a_named_class(&self, span: &[String], key: &[String]) -> bool {
+        let Some(class) = self.class else {
+            return false;
+        };
+        let classes = |fs: Option<&[Feature]>| -> Vec<Feature> {
+            fs.unwrap_or_default()
+                .iter()
+                .copied()
+                .filter(|f| f.type_id == class)
+                .collect()
+        };
+        let whole = classes(self.lexicon.lookup_words(span, key));
+        if whole.is_empty() {
+            return false;
+        }
+        // Each word before the class's name is an attribute's or no word list's ("dark"),
+        // and one at least an attribute's.
+        let reading = |i: usize| self.lexicon.lookup_words(&span[i..=i], &key[i..=i]);
+        let attribute = |i: usize| {
+            reading(i).is_some_and(|fs| fs.iter().all(|f| self.attributes.contains(&f.type_id)))
+        };
+        (1..span.len()).any(|j| {
+            (0..j).all(|i| reading(i).is_none() || attribute(i))
+                && (0..j).any(attribute)
+                && classes(self.lexicon.lookup_words(&span[j..], &key[j..])) == whole
+        })
+    }
+
     /// The thing a "next to", "near" or "by" names is read as a reference object the way
     /// an unknown object is read as a class, through its WordNet kin, else its word
     /// vector's nearest class ("next to the fireplace": the wood fireplace), when no word
@@ -1121,6 +1156,9 @@ impl Parser {
                     continue;
                 }
                 let key: Vec<String> = span.iter().map(|t| canon(t)).collect();
+                if len > 1 && self.describes_a_named_class(span, &key) {
+                    continue;
+                }
                 // A word list's reading of the other spelling ("pocket book": the
                 // pocketbook, a wallet) comes before a WordNet kin's guess.
                 let (readings, backoff) = match self.lexicon.lookup_words(span, &key) {
@@ -2340,6 +2378,49 @@ mod tests {
                 "{text}"
             );
         }
+    }
+
+    /// A source's name kept as a synonym with an attribute's word before the class's own
+    /// name ("red cutting board") keeps the attribute; a name whose rest is another class
+    /// ("brown sugar") stays one name.
+    #[test]
+    fn an_attribute_before_a_named_class_is_not_lost_in_a_synonym() {
+        let s = Schema::default_schema();
+        let p = Parser::new(&s);
+        let read = |text: &str| -> Vec<String> {
+            p.parse(text)
+                .unwrap()
+                .features
+                .iter()
+                .map(|f| {
+                    format!(
+                        "{}={}",
+                        s.type_name(f.feature.type_id),
+                        s.value_name(f.feature)
+                    )
+                })
+                .collect()
+        };
+        assert_eq!(
+            read("the red cutting board"),
+            ["colour=red", "class=chopping board"]
+        );
+        assert_eq!(
+            read("the plastic cutting board"),
+            ["material=plastic", "class=chopping board"]
+        );
+        // A word no list reads may stand among the attributes ("dark"), and the class's
+        // name may be any of its names ("glove", "leather jacket").
+        assert_eq!(
+            read("the blue nitrile glove"),
+            ["colour=blue", "class=gloves"]
+        );
+        assert_eq!(
+            read("the dark brown leather jacket"),
+            ["colour=brown", "class=jacket"]
+        );
+        assert_eq!(read("the brown sugar"), ["class=brown sugar"]);
+        assert_eq!(read("the green bean"), ["class=green bean"]);
     }
 
     #[test]
