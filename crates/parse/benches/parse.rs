@@ -7,8 +7,10 @@
 //! schema lists as a synonym, "the toilet brush next to the sink") or a WordNet compound
 //! by its kin ("the nail polish next to the sink", and one whose head names a class of
 //! another kind, "the hand cream next to the sink"), or a negation ("the cup that is not
-//! dirty next to the sink"), or a plural that folding keeps ("the skis next to the sink")
-//! against one every list reads alike
+//! dirty next to the sink"), or a plural that folding keeps ("the skis next to the sink"),
+//! or an attribute inside a class's synonym ("the red cutting board next to the sink"), or
+//! a thing next to the object by its kin ("the cup next to the mop") against one every
+//! list reads alike
 //! ("the silver fork next to the sink"); the kin, not-objects, artifacts and describing
 //! lists are also read on their own.
 //! `cargo bench -p clarifind-parse`.
@@ -85,6 +87,14 @@ fn parsing(c: &mut Criterion) {
     });
     g.bench_function("plural_in_i", |b| {
         b.iter(|| parser.parse(black_box("the skis next to the sink")))
+    });
+    // An attribute before a class's name that is also a synonym of the class, kept (the
+    // 2026-12-24 build); and a thing next to the object read by its kin.
+    g.bench_function("attribute_in_a_synonym", |b| {
+        b.iter(|| parser.parse(black_box("the red cutting board next to the sink")))
+    });
+    g.bench_function("reference_kin_back_off", |b| {
+        b.iter(|| parser.parse(black_box("the cup next to the mop")))
     });
     g.finish();
 }
