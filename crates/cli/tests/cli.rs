@@ -1,7 +1,7 @@
 //! Drives the `clarifind` binary as a person or a script would.
 
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
 fn bin() -> Command {
@@ -20,16 +20,25 @@ fn tmp(name: &str) -> PathBuf {
 
 /// A co-occurrence model from the hand-labelled fixture corpus.
 fn fixture_model(name: &str) -> PathBuf {
-    let out = tmp(name).join("tiny.json");
+    cooccur_on(
+        &root().join("fixtures/tiny-corpus.jsonl"),
+        &[],
+        &tmp(name).join("tiny.json"),
+    )
+}
+
+/// `clarifind train --model cooccur` on `corpus` with `args`, written to `out`.
+fn cooccur_on(corpus: &Path, args: &[&str], out: &Path) -> PathBuf {
     let o = bin()
         .args(["train", "--model", "cooccur", "--corpus"])
-        .arg(root().join("fixtures/tiny-corpus.jsonl"))
+        .arg(corpus)
+        .args(args)
         .arg("--out")
-        .arg(&out)
+        .arg(out)
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    out
+    out.to_path_buf()
 }
 
 fn run_with_stdin(args: &[&str], stdin: &str) -> Output {
@@ -108,22 +117,11 @@ fn an_answer_no_word_list_names_is_read_by_its_kin() {
         .map(|(i, (room, reference))| line(room, reference, i))
         .collect();
     std::fs::write(&corpus, rows).unwrap();
-    let m = dir.join("baskets.json");
-    let o = bin()
-        .args([
-            "train",
-            "--model",
-            "cooccur",
-            "--combine",
-            "product",
-            "--corpus",
-        ])
-        .arg(&corpus)
-        .arg("--out")
-        .arg(&m)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let m = cooccur_on(
+        &corpus,
+        &["--combine", "product"],
+        &dir.join("baskets.json"),
+    );
     let m = m.to_str().unwrap();
     let o = run_with_stdin(
         &["ask", "the basket", "--model", m],

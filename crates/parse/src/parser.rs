@@ -2380,6 +2380,23 @@ mod tests {
         }
     }
 
+    /// What `p` reads in `text`, as `type=value`, with the back-off in brackets.
+    fn readings(p: &Parser, s: &Schema, text: &str) -> Vec<String> {
+        p.parse(text)
+            .unwrap()
+            .features
+            .iter()
+            .map(|f| {
+                let how = f.backoff.map(|b| format!(" ({b})")).unwrap_or_default();
+                format!(
+                    "{}={}{how}",
+                    s.type_name(f.feature.type_id),
+                    s.value_name(f.feature)
+                )
+            })
+            .collect()
+    }
+
     /// A source's name kept as a synonym with an attribute's word before the class's own
     /// name ("red cutting board") keeps the attribute; a name whose rest is another class
     /// ("brown sugar") stays one name.
@@ -2387,20 +2404,7 @@ mod tests {
     fn an_attribute_before_a_named_class_is_not_lost_in_a_synonym() {
         let s = Schema::default_schema();
         let p = Parser::new(&s);
-        let read = |text: &str| -> Vec<String> {
-            p.parse(text)
-                .unwrap()
-                .features
-                .iter()
-                .map(|f| {
-                    format!(
-                        "{}={}",
-                        s.type_name(f.feature.type_id),
-                        s.value_name(f.feature)
-                    )
-                })
-                .collect()
-        };
+        let read = |text: &str| readings(&p, &s, text);
         assert_eq!(
             read("the red cutting board"),
             ["colour=red", "class=chopping board"]
@@ -2631,21 +2635,7 @@ mod tests {
     fn a_word_that_heads_one_class_name_is_that_class_when_none_is_named() {
         let s = Schema::default_schema();
         let p = Parser::new(&s);
-        let read = |text: &str| -> Vec<String> {
-            p.parse(text)
-                .unwrap()
-                .features
-                .iter()
-                .map(|f| {
-                    let how = f.backoff.map(|b| format!(" ({b})")).unwrap_or_default();
-                    format!(
-                        "{}={}{how}",
-                        s.type_name(f.feature.type_id),
-                        s.value_name(f.feature)
-                    )
-                })
-                .collect()
-        };
+        let read = |text: &str| readings(&p, &s, text);
         // "sponge" is a class of its own since the vocabulary reads listed stuff.
         assert_eq!(read("the sponge"), vec!["class=sponge"]);
         assert_eq!(

@@ -5,17 +5,26 @@ use clarifind_core::Schema;
 use clarifind_parse::vectors::{default_dir, WordVectors};
 use clarifind_parse::{ParseError, Parser};
 
-#[test]
-fn brand_names_back_off_to_their_kind() {
+/// The shipped schema's parser with the real vectors; none (and a skip, except on CI)
+/// when they have not been fetched.
+fn parser_with_vectors() -> Option<(Schema, Parser)> {
     let Some(dir) = default_dir() else {
         eprintln!("skipped: no GloVe vectors (run scripts/fetch-glove.sh)");
         if std::env::var("CI").is_ok() {
             panic!("CI must fetch the GloVe vectors (scripts/fetch-glove.sh)");
         }
-        return;
+        return None;
     };
     let s = Schema::default_schema();
     let p = Parser::new(&s).with_vectors(WordVectors::load(&dir).unwrap());
+    Some((s, p))
+}
+
+#[test]
+fn brand_names_back_off_to_their_kind() {
+    let Some((s, p)) = parser_with_vectors() else {
+        return;
+    };
     // Words in no source and no WordNet entry, read as the kind they name.
     // Rarer household words too, below the 150,000th (earbuds 129,578).
     for (word, class) in [
@@ -60,15 +69,9 @@ fn brand_names_back_off_to_their_kind() {
 /// nearest to it in the vectors; an animal stays unread.
 #[test]
 fn what_the_object_is_next_to_backs_off_too() {
-    let Some(dir) = default_dir() else {
-        eprintln!("skipped: no GloVe vectors (run scripts/fetch-glove.sh)");
-        if std::env::var("CI").is_ok() {
-            panic!("CI must fetch the GloVe vectors (scripts/fetch-glove.sh)");
-        }
+    let Some((s, p)) = parser_with_vectors() else {
         return;
     };
-    let s = Schema::default_schema();
-    let p = Parser::new(&s).with_vectors(WordVectors::load(&dir).unwrap());
     let read = |text: &str| -> Vec<(String, String)> {
         p.parse(text)
             .unwrap()
