@@ -563,6 +563,18 @@ fn real_sources_headline_counts() {
     assert_eq!(c["kin"], 3171);
     assert_eq!(c["neighbour"], 5014);
     assert_no_leak(&b.records);
+    // TidyBot's scenarios as spelled: its Lego, RC and remote control cars are toys, not
+    // cars in living rooms, and its coasters no toasters.
+    let tidybot_class = |class: &str| {
+        b.records
+            .iter()
+            .filter(|r| r.source == "tidybot")
+            .filter(|r| r.features.iter().any(|(t, v)| t == "class" && v == class))
+            .count()
+    };
+    assert_eq!(tidybot_class("car"), 0);
+    assert_eq!(tidybot_class("toaster"), 0);
+    assert_eq!(tidybot_class("coaster"), 2);
     let schema = Schema::default_schema();
     // A room name means one room to every reader: a child's room is a bedroom whichever
     // source names it, and no reader leaves out a room name that another reader maps.
