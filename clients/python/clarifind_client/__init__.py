@@ -197,6 +197,12 @@ class Session:
         return list(self._body.get("also_ruled_out", []))
 
     @property
+    def read_as(self) -> Optional[str]:
+        """After :meth:`answer`: how a thing no word list names was read as the answer's
+        value (``'"mop" as broom by WordNet kin'``); ``None`` otherwise."""
+        return self._body.get("read_as")
+
+    @property
     def question(self) -> Optional[Question]:
         ask = self._body["next"].get("ask")
         if ask is None:

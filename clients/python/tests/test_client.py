@@ -82,6 +82,12 @@ class AgainstTheServer(unittest.TestCase):
         s.answer("no idea, but it's not in the kitchen")
         self.assertEqual(s.also_ruled_out, ["room=kitchen"])
 
+    def test_an_answer_no_word_list_names(self):
+        s = Session.start("the basket", base_url=self.url, theta=0.99)
+        self.assertIsNone(s.read_as)
+        s.answer("the mop")
+        self.assertEqual(s.read_as, '"mop" as broom by WordNet kin')
+
     def test_what_the_description_rules_out(self):
         s = Session.start("a fork that isn't in the kitchen", base_url=self.url, theta=0.0)
         self.assertEqual(

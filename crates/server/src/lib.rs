@@ -501,14 +501,18 @@ async fn answer_session(
         state.metrics.questions_asked.inc();
     }
     let mut body = session_body(&id, &session, &next_of(&step));
-    // What else the answer said and was taken ("in the kitchen"), so the robot can tell
-    // the person how it was read.
+    // What else the answer said and was taken ("in the kitchen"), and how a thing no word
+    // list names was read ("mop" as broom), so the robot can tell the person how it was
+    // read.
     if let (Some(turn), Some(map)) = (session.transcript().last(), body.as_object_mut()) {
         if !turn.also.is_empty() {
             map.insert("also".into(), json!(turn.also));
         }
         if !turn.ruled_out.is_empty() {
             map.insert("also_ruled_out".into(), json!(turn.ruled_out));
+        }
+        if let Some(read_as) = &turn.read_as {
+            map.insert("read_as".into(), json!(read_as));
         }
     }
     Ok(Json(body))

@@ -147,6 +147,37 @@ async fn an_answer_that_says_where_the_object_is_is_taken() {
     assert_eq!(kitchen[1].as_f64(), Some(0.0), "{done}");
 }
 
+/// Asked what the basket is next to, a thing no word list names is read by its WordNet
+/// kin, and the response says how (`read_as`), as the stored transcript does.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn an_answer_no_word_list_names_is_read_by_its_kin() {
+    let server = start(memory_state(Duration::from_secs(60), 100)).await;
+    let c = reqwest::Client::new();
+    let b = &server.base;
+    let body = create(
+        &c,
+        b,
+        r#"{"description": "the basket", "options": {"theta": 0.99}}"#,
+    )
+    .await;
+    let id = body["session"].as_str().unwrap().to_string();
+    assert_eq!(body["next"]["ask"]["type"], "reference object", "{body}");
+    let answer = |text: &str| {
+        let (c, url) = (c.clone(), format!("{b}/v1/sessions/{id}/answer"));
+        let text = serde_json::json!({ "answer": text }).to_string();
+        async move { post(&c, &url, &text).await }
+    };
+    let (status, body) = answer("the blorft").await;
+    assert_eq!(status, 422, "{body}");
+    let (status, body) = answer("the mop").await;
+    assert_eq!(status, 200, "{body}");
+    let read_as = "\"mop\" as broom by WordNet kin";
+    assert_eq!(body["read_as"], read_as, "{body}");
+    let (_, state) = get(&c, &format!("{b}/v1/sessions/{id}")).await;
+    assert_eq!(state["transcript"][0]["answer"][0], "broom", "{state}");
+    assert_eq!(state["transcript"][0]["read_as"], read_as, "{state}");
+}
+
 /// What the description rules out comes back under `ruled_out`, stays with the stored
 /// session, and gets no probability; a session that rules nothing out has no such field.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
