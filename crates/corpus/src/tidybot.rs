@@ -43,15 +43,17 @@ fn receptacle(parser: &Parser, mapping: &Mapping, recep: &str) -> (Option<String
 ///
 /// A name whose first words say what kind of thing it is ("remote control car", "lego
 /// car": a toy; [`crate::vocabulary::kind_marked`]) is that kind, and unmapped where the
-/// schema lacks it (the paper's, whose remote the parser would read).
+/// schema lacks it (the paper's, whose remote the parser would read). `name` is `obj` as
+/// plain words ([`crate::names::words`]).
 fn object_features(
     parser: &Parser,
     vocabulary: &Mapping,
     obj: &str,
+    name: &str,
     keep: &[&str],
 ) -> Vec<(String, String)> {
     let schema = parser.schema();
-    let kind = crate::vocabulary::kind_marked(vocabulary, &crate::names::words(obj));
+    let kind = crate::vocabulary::kind_marked(vocabulary, name);
     let mut f: Vec<(String, String)> = parser
         .parse_lenient(obj)
         .features
@@ -108,7 +110,7 @@ pub fn read(
             .enumerate()
         {
             let name = crate::names::words(obj);
-            let mut f = object_features(parser, vocabulary, obj, &keep);
+            let mut f = object_features(parser, vocabulary, obj, &name, &keep);
             if !f.iter().any(|(t, _)| t == "class") {
                 report.unmapped_object(SOURCE, &name, room.is_some());
                 continue;

@@ -12,7 +12,7 @@ use clarifind_core::{
     Answer, Dialogue, DialogueConfig, DialogueError, DialogueState, Evidence, Feature,
     KnowledgeModel, Prediction, Question, Said, Stage, Step, TypeId, ValueId,
 };
-use clarifind_parse::{parse_answer, AnswerError, Found, ParseError, Parser};
+use clarifind_parse::{parse_answer, AnswerError, Found, ParseError, Parsed, Parser};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
@@ -319,12 +319,14 @@ impl Session {
         let q = self.question().ok_or(SessionError::Finished)?;
         let (t, stage, accepted) = (q.type_id, q.stage, q.values.clone());
         let parsed = parse_answer(self.model.schema(), self.parser.lexicon(), t, text);
-        let mut said = self.also_said(text, t, stage);
+        // The answer read as a description, for what else it says and for a back-off.
+        let described = self.parser.parse_lenient(text);
+        let mut said = self.also_said(&described, t, stage);
         // A thing no word list names ("the fireplace" to "What is it next to?") is read
         // as the description parser reads an unknown object: by its WordNet kin, else
         // its word vector's nearest class.
         let parsed = match parsed {
-            Err(e @ AnswerError::NoValue { .. }) => match self.backed_off_answer(t, text) {
+            Err(e @ AnswerError::NoValue { .. }) => match self.backed_off_answer(t, &described) {
                 Some((v, read_as)) => {
                     said.read_as = Some(read_as);
                     Ok(Answer::Values(vec![v]))
@@ -378,16 +380,15 @@ impl Session {
         Ok(())
     }
 
-    /// The value of the asked class or reference-object type that `text` names through
-    /// a back-off of the description parser, with how it was read; none for any other
-    /// type, or when the parser reads no thing from it.
-    fn backed_off_answer(&self, asked: TypeId, text: &str) -> Option<(ValueId, String)> {
+    /// The value of the asked class or reference-object type that the answer, read as a
+    /// description (`parsed`), names through a back-off of the description parser, with
+    /// how it was read; none for any other type, or when the parser reads no thing.
+    fn backed_off_answer(&self, asked: TypeId, parsed: &Parsed) -> Option<(ValueId, String)> {
         let schema = self.model.schema();
         let class = schema.type_id("class")?;
         if Some(asked) != schema.type_id("reference object") && asked != class {
             return None;
         }
-        let parsed = self.parser.parse_lenient(text);
         let found = parsed.features.iter().find(|f| {
             f.backoff.is_some() && (f.feature.type_id == class || f.feature.type_id == asked)
         })?;
@@ -397,16 +398,15 @@ impl Session {
         Some((value, format!("\"{}\" as {name} by {how}", found.text)))
     }
 
-    /// What `text`, read as a description, adds to an answer to a question about type
-    /// `asked` (in `stage`) besides its value: see [`Session::answer_text`].
-    fn also_said(&self, text: &str, asked: TypeId, stage: Stage) -> Said {
+    /// What an answer read as a description (`parsed`) adds to an answer to a question
+    /// about type `asked` (in `stage`) besides its value: see [`Session::answer_text`].
+    fn also_said(&self, parsed: &Parsed, asked: TypeId, stage: Stage) -> Said {
         let schema = self.model.schema();
         let (class, reference) = (schema.type_id("class"), schema.type_id("reference object"));
         let Progress::Asking(d) = &self.progress else {
             return Said::default();
         };
         let evidence = d.evidence();
-        let parsed = self.parser.parse_lenient(text);
         // Asked what the object is next to, "the glass jar": the glass is the jar's; "it's
         // plastic, next to the sink": the plastic is the object's. Asked what the object
         // is, the thing named is the object, and so are its attributes.
