@@ -48,14 +48,14 @@ $bin eval compounds --corpus corpus --split validation "${open[@]}" --out target
 $bin eval compounds --corpus corpus --split test "${open[@]}" --out target/compounds-test.md >/dev/null
 # The shipped (final-fit) models, as the robot runs them: breadth of everyday knowledge.
 # The everyday lists, each written after the ones before had been looked at (so the older
-# ones may flatter); the fourth to the seventh were committed before any model was run on
+# ones may flatter); the fourth to the eighth were committed before any model was run on
 # them: the fresh measures. The same models for every list.
 probed=()
 for m in ensemble cooccur cooccur-mean transformer; do
   if [ -f "models/$m.json" ]; then probed+=(--model "models/$m.json"); fi
 done
 # next-to: the thing named with what it is next to ("the blanket next to the car").
-lists=(everyday everyday-second everyday-third everyday-fourth everyday-fifth everyday-sixth everyday-seventh next-to)
+lists=(everyday everyday-second everyday-third everyday-fourth everyday-fifth everyday-sixth everyday-seventh everyday-eighth next-to)
 for list in "${lists[@]}"; do
   $bin eval everyday --probes "data/probes/$list.tsv" "${probed[@]}" --out "target/$list.md" >/dev/null
 done

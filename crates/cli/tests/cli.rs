@@ -97,6 +97,46 @@ fn piped_answer_is_read_and_ranking_printed() {
     assert!(out.contains("Location: "), "{out}");
 }
 
+/// Full cups stand on the dining table and empty ones in the kitchen, so fullness is the
+/// question that tells a cup's rooms apart; the same question about a fork would only
+/// puzzle the person: the shipped schema says fullness of containers alone.
+#[test]
+fn a_fork_is_never_asked_whether_it_is_full() {
+    let dir = tmp("fullness-of");
+    let corpus = dir.join("corpus.jsonl");
+    let line = |class: &str, fullness: &str, room: &str, i: usize| {
+        format!(
+            "{{\"features\": [[\"class\", \"{class}\"], [\"fullness\", \"{fullness}\"], [\"room\", \"{room}\"]], \"weight\": 1.0, \"source\": \"hand\", \"source_id\": \"hand-{i}\"}}\n"
+        )
+    };
+    let rows: String = [
+        ("cup", "full", "dining room"),
+        ("cup", "empty", "kitchen"),
+        ("fork", "full", "dining room"),
+        ("fork", "empty", "kitchen"),
+    ]
+    .iter()
+    .cycle()
+    .take(12)
+    .enumerate()
+    .map(|(i, (class, fullness, room))| line(class, fullness, room, i))
+    .collect();
+    std::fs::write(&corpus, rows).unwrap();
+    let m = cooccur_on(&corpus, &["--combine", "product"], &dir.join("m.json"));
+    let m = m.to_str().unwrap();
+    let ask = |description: &str| {
+        let o = run_with_stdin(&["ask", description, "--model", m], "don't know\n");
+        let (out, err) = text(&o);
+        assert!(o.status.success(), "{out}\n{err}");
+        out
+    };
+    let cup = ask("the cup");
+    assert!(cup.contains("Is it full, half full or empty?"), "{cup}");
+    let fork = ask("the fork");
+    assert!(!fork.contains("full"), "{fork}");
+    assert!(fork.contains("Room: "), "{fork}");
+}
+
 /// Asked what the basket is next to, the person names a thing no word list has: `ask`
 /// reads it as the description parser would (a mop is a broom's WordNet kin), says so,
 /// and the broom's room follows.

@@ -54,12 +54,23 @@ pub struct Gain {
     pub gain: f64,
 }
 
-/// Types that may be asked: queryable, not already in the evidence, not already asked.
+/// Types that may be asked: queryable, not already in the evidence, not already asked,
+/// and said of the described kind of thing. A fork is never full or empty: when the
+/// schema lists the classes a type applies to ([`Schema::may_have`]) and every class the
+/// evidence names is outside them, the question would only puzzle the person, whatever
+/// gain a model computes for it.
 pub fn candidate_types(schema: &Schema, evidence: &Evidence, asked: &[TypeId]) -> Vec<TypeId> {
+    let classes: Vec<ValueId> = schema
+        .type_id(crate::schema::CLASS)
+        .map(|c| evidence.values_of(c).iter().map(|f| f.value).collect())
+        .unwrap_or_default();
     schema
         .type_ids()
         .filter(|&t| {
-            schema.feature_type(t).queryable && !evidence.has_type(t) && !asked.contains(&t)
+            schema.feature_type(t).queryable
+                && !evidence.has_type(t)
+                && !asked.contains(&t)
+                && (classes.is_empty() || classes.iter().any(|&c| schema.may_have(c, t)))
         })
         .collect()
 }

@@ -52,6 +52,16 @@ pub struct FeatureType {
     /// Whether one object may hold several values (colours, reference objects).
     #[serde(default)]
     pub multi_valued: bool,
+    /// Only some kinds of thing have a value of this type: a fork is neither full nor
+    /// empty. The WordNet senses ("container#1") whose kinds may, written in a base schema;
+    /// `clarifind corpus vocabulary` lists the classes below them in `of_classes`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub of_kinds: Vec<String>,
+    /// The classes that may have a value of this type; empty for every class. A question
+    /// of this type is not put about a thing whose class is known to be none of them
+    /// ([`Schema::may_have`]).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub of_classes: Vec<String>,
     pub values: Vec<Value>,
 }
 
@@ -93,9 +103,12 @@ pub struct Schema {
     value_index: Vec<HashMap<String, ValueId>>,
     room: TypeId,
     location: TypeId,
+    /// Per type, the class values `of_classes` names (`None`: every class).
+    of_classes: Vec<Option<Vec<bool>>>,
 }
 
 pub const ROOM: &str = "room";
+pub const CLASS: &str = "class";
 pub const LOCATION: &str = "location";
 
 impl Schema {
@@ -163,6 +176,31 @@ impl Schema {
         };
         let room = target(ROOM)?;
         let location = target(LOCATION)?;
+        let class = type_index.get(CLASS).copied();
+        let mut of_classes = Vec::with_capacity(types.len());
+        for t in &types {
+            if t.of_classes.is_empty() {
+                of_classes.push(None);
+                continue;
+            }
+            let c = class.ok_or_else(|| {
+                SchemaError::Invalid(format!(
+                    "type '{}' lists the classes it applies to, but the schema has no '{CLASS}' type",
+                    t.name
+                ))
+            })?;
+            let mut named = vec![false; types[c.0].values.len()];
+            for n in &t.of_classes {
+                let v = value_index[c.0].get(n).ok_or_else(|| {
+                    SchemaError::Invalid(format!(
+                        "type '{}' applies to class '{n}', which the '{CLASS}' type does not have",
+                        t.name
+                    ))
+                })?;
+                named[v.0] = true;
+            }
+            of_classes.push(Some(named));
+        }
         Ok(Self {
             name,
             types,
@@ -170,7 +208,18 @@ impl Schema {
             value_index,
             room,
             location,
+            of_classes,
         })
+    }
+
+    /// Whether a thing of class `class` (a value of the `class` type) may have a value of
+    /// type `t`: always, unless `t` lists the classes it applies to and `class` is not
+    /// among them.
+    pub fn may_have(&self, class: ValueId, t: TypeId) -> bool {
+        match self.of_classes.get(t.0) {
+            Some(Some(named)) => named.get(class.0).copied().unwrap_or(true),
+            _ => true,
+        }
     }
 
     pub fn name(&self) -> &str {

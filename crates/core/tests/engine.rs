@@ -46,8 +46,15 @@ struct FnModel {
 
 impl FnModel {
     fn new(rule: impl Fn(&Schema, &Evidence, TypeId) -> Vec<f64> + Send + Sync + 'static) -> Self {
+        Self::with_schema(Schema::from_toml(TOY).unwrap(), rule)
+    }
+
+    fn with_schema(
+        schema: Schema,
+        rule: impl Fn(&Schema, &Evidence, TypeId) -> Vec<f64> + Send + Sync + 'static,
+    ) -> Self {
         Self {
-            schema: Schema::from_toml(TOY).unwrap(),
+            schema,
             rule: Box::new(rule),
             calls: AtomicUsize::new(0),
         }
@@ -876,4 +883,85 @@ fn what_an_answer_rules_out_is_ruled_out() {
     assert_eq!(p.questions_asked, 1);
     assert_eq!(p.transcript[0].ruled_out, vec!["room=kitchen"]);
     assert!(p.transcript[0].also.is_empty());
+}
+
+/// The toy schema with fullness said only of cups (`of_classes`), as the open schema says
+/// it only of containers.
+fn toy_fullness_of_cups() -> Schema {
+    let text = TOY.replace(
+        "question = \"Is it full or empty?\"\n",
+        "question = \"Is it full or empty?\"\nof_classes = [\"cup\"]\n",
+    );
+    assert_ne!(text, TOY, "the fixture's fullness type moved");
+    Schema::from_toml(&text).unwrap()
+}
+
+#[test]
+fn a_type_listed_for_some_classes_is_asked_only_of_them() {
+    let s = toy_fullness_of_cups();
+    let t = |n: &str| s.type_id(n).unwrap();
+    let (cup, book) = (
+        s.feature("class", "cup").unwrap(),
+        s.feature("class", "book").unwrap(),
+    );
+    assert!(s.may_have(cup.value, t("fullness")));
+    assert!(!s.may_have(book.value, t("fullness")));
+    assert!(s.may_have(book.value, t("colour")));
+    let of = |e: Evidence| candidate_types(&s, &e, &[]);
+    assert_eq!(
+        of(Evidence::from_features([cup])),
+        vec![t("colour"), t("fullness")]
+    );
+    assert_eq!(of(Evidence::from_features([book])), vec![t("colour")]);
+    // Nothing said of its class: it may be a cup.
+    assert_eq!(
+        of(Evidence::new()),
+        vec![t("class"), t("colour"), t("fullness")]
+    );
+    // Either of two readings may be a cup.
+    assert_eq!(
+        of(Evidence::from_features([book, cup])),
+        vec![t("colour"), t("fullness")]
+    );
+}
+
+#[test]
+fn no_fullness_question_about_a_book_however_informative() {
+    // Only fullness tells the rooms apart; colour says nothing.
+    fn fullness_decides(s: &Schema, e: &Evidence, q: TypeId) -> Vec<f64> {
+        if q != s.room() {
+            return vec![1.0; s.num_values(q)];
+        }
+        if has(s, e, "fullness", "full") {
+            vec![0.9, 0.1]
+        } else if has(s, e, "fullness", "empty") {
+            vec![0.1, 0.9]
+        } else {
+            vec![0.5, 0.5]
+        }
+    }
+    let s = toy_fullness_of_cups();
+    let model = |s: &Schema| Arc::new(FnModel::with_schema(s.clone(), fullness_decides));
+    let cup = Evidence::from_features([s.feature("class", "cup").unwrap()]);
+    let (_, step) = Dialogue::start(model(&s), cup, DialogueConfig::paper(0.65)).unwrap();
+    let Step::Ask(q) = step else {
+        panic!("the cup is asked")
+    };
+    assert_eq!(q.type_name, "fullness");
+    let book = Evidence::from_features([s.feature("class", "book").unwrap()]);
+    let (_, step) = Dialogue::start(model(&s), book, DialogueConfig::paper(0.65)).unwrap();
+    let Step::Done(p) = step else {
+        panic!("no question fits a book")
+    };
+    assert_eq!(p.questions_asked, 0);
+}
+
+#[test]
+fn a_type_listed_for_an_unknown_class_is_a_schema_error() {
+    let text = TOY.replace(
+        "question = \"Is it full or empty?\"\n",
+        "question = \"Is it full or empty?\"\nof_classes = [\"mug\"]\n",
+    );
+    let e = Schema::from_toml(&text).unwrap_err().to_string();
+    assert!(e.contains("'fullness' applies to class 'mug'"), "{e}");
 }

@@ -120,6 +120,55 @@ impl Taxonomy {
     }
 }
 
+/// `schema` with each type's `of_classes` listed from its `of_kinds`: the classes whose
+/// object sense (the one [`Taxonomy::derive`] reads) lies below one of those WordNet
+/// senses. A class WordNet has no object sense for is listed too: knowing nothing of its
+/// kind, a question about it stays allowed. An unknown sense key, or kinds no class lies
+/// below, is an error, not an empty list (which would allow the type of every class).
+pub fn list_classes_of_kinds(
+    wn: &WordNet,
+    schema: &Schema,
+) -> Result<Schema, clarifind_core::SchemaError> {
+    let Some(class) = schema.type_id("class") else {
+        return Ok(schema.clone());
+    };
+    let mut types = schema.types().to_vec();
+    for t in types.iter_mut().filter(|t| !t.of_kinds.is_empty()) {
+        let mut roots = Vec::new();
+        for key in &t.of_kinds {
+            roots.push(wn.sense_key(key).map_err(|e| {
+                clarifind_core::SchemaError::Invalid(format!(
+                    "type '{}': of_kinds '{key}': {e}",
+                    t.name
+                ))
+            })?);
+        }
+        t.of_classes = schema
+            .feature_type(class)
+            .values
+            .iter()
+            .filter(|v| {
+                match std::iter::once(&v.name)
+                    .chain(&v.synonyms)
+                    .find_map(|n| object_sense(wn, n))
+                {
+                    Some(s) => roots.iter().any(|&r| wn.is_within(s, r, 24)),
+                    None => true,
+                }
+            })
+            .map(|v| v.name.clone())
+            .collect();
+        // An empty list would mean every class, the opposite of what was asked.
+        if t.of_classes.is_empty() {
+            return Err(clarifind_core::SchemaError::Invalid(format!(
+                "type '{}': no class lies below of_kinds {:?}",
+                t.name, t.of_kinds
+            )));
+        }
+    }
+    Schema::new(schema.name().to_string(), types)
+}
+
 /// The first of a phrase's two most frequent senses that is an object, trying shorter
 /// final parts of the phrase when WordNet lacks it or it names no object.
 fn object_sense(wn: &WordNet, phrase: &str) -> Option<u64> {
@@ -156,17 +205,24 @@ mod tests {
         assert!(e.to_string().contains("1 to 3"), "{e}");
     }
 
-    #[test]
-    fn shipped_taxonomy_parses_and_is_current() {
-        let t = Taxonomy::load(None).unwrap();
-        assert!(t.classes().count() > 0);
+    /// WordNet for the freshness checks; CI installs it, elsewhere they are skipped.
+    fn installed_wordnet() -> Option<WordNet> {
         let dir = Path::new("/usr/share/wordnet");
         if !dir.join("data.noun").exists() {
             eprintln!("skipped the freshness check: WordNet is not installed (wordnet-base)");
             assert!(std::env::var("CI").is_err(), "CI must install wordnet-base");
-            return;
+            return None;
         }
-        let wn = WordNet::load(dir).unwrap();
+        Some(WordNet::load(dir).unwrap())
+    }
+
+    #[test]
+    fn shipped_taxonomy_parses_and_is_current() {
+        let t = Taxonomy::load(None).unwrap();
+        assert!(t.classes().count() > 0);
+        let Some(wn) = installed_wordnet() else {
+            return;
+        };
         let fresh = Taxonomy::derive(&wn, &Schema::default_schema());
         assert!(
             fresh.to_tsv() == SHIPPED,
@@ -174,5 +230,64 @@ mod tests {
         );
         // The kinds read as WordNet has them: lotion is a toiletry.
         assert_eq!(t.kinds("lotion")[0], vec!["toiletry.04447443".to_string()]);
+    }
+
+    /// The shipped schema lists the classes fullness is said of, as WordNet has them:
+    /// containers, pots and pans, liquids, condiments and cleaning agents; no cutlery, no
+    /// books, no fruit.
+    #[test]
+    fn shipped_schema_lists_what_can_be_full() {
+        let shipped = Schema::default_schema();
+        let fullness = shipped.type_id("fullness").unwrap();
+        let may = |name: &str| {
+            let f = shipped.feature("class", name).unwrap();
+            shipped.may_have(f.value, fullness)
+        };
+        for c in [
+            "cup",
+            "wine glass",
+            "bottle",
+            "bowl",
+            "pot",
+            "pan",
+            "milk",
+            "shampoo",
+            "honey",
+        ] {
+            assert!(may(c), "{c} can be full");
+        }
+        for c in [
+            "fork",
+            "knife",
+            "book",
+            "laptop",
+            "remote",
+            "chair",
+            "toothbrush",
+            "apple",
+        ] {
+            assert!(!may(c), "{c} is never full");
+        }
+        let Some(wn) = installed_wordnet() else {
+            return;
+        };
+        let fresh = list_classes_of_kinds(&wn, &shipped).unwrap();
+        assert!(
+            fresh.feature_type(fullness).of_classes == shipped.feature_type(fullness).of_classes,
+            "data/schema.toml's of_classes are stale: run `clarifind corpus vocabulary`"
+        );
+        // A sense WordNet lacks is an error, not an empty list.
+        let mut types = shipped.types().to_vec();
+        types[fullness.0].of_kinds = vec!["no_such_kind#1".into()];
+        let bad = Schema::new("bad".into(), types).unwrap();
+        let e = list_classes_of_kinds(&wn, &bad).unwrap_err().to_string();
+        assert!(e.contains("no_such_kind#1"), "{e}");
+        // Kinds no class lies below (the paper's 49 things are no feelings).
+        let paper = Schema::paper();
+        let mut types = paper.types().to_vec();
+        types[fullness.0].of_kinds = vec!["feeling#1".into()];
+        let none = Schema::new("none".into(), types).unwrap();
+        let e = list_classes_of_kinds(&wn, &none).unwrap_err().to_string();
+        assert!(e.contains("no class lies below"), "{e}");
     }
 }
