@@ -49,6 +49,9 @@ class Question:
     choices: List[str]
     stage: str
     confidence: float
+    #: In the location stage, the room decided on, as (name, confidence): the robot may
+    #: head there while it asks where in it. ``None`` in the room stage.
+    room: Optional[Tuple[str, float]] = None
 
 
 @dataclass(frozen=True)
@@ -213,6 +216,11 @@ class Session:
             choices=list(ask["choices"]),
             stage=ask["stage"],
             confidence=float(ask["confidence"]),
+            room=(
+                (ask["room"]["name"], float(ask["room"]["confidence"]))
+                if ask.get("room")
+                else None
+            ),
         )
 
     @property

@@ -82,6 +82,14 @@ class AgainstTheServer(unittest.TestCase):
         s.answer("no idea, but it's not in the kitchen")
         self.assertEqual(s.also_ruled_out, ["room=kitchen"])
 
+    def test_a_location_question_says_the_room(self):
+        s = Session.start("the fork in the kitchen", base_url=self.url, theta=0.99)
+        self.assertEqual(s.question.stage, "location")
+        self.assertEqual(s.question.room, ("kitchen", 1.0))
+        s = Session.start("the silver fork", base_url=self.url, theta=0.99)
+        self.assertEqual(s.question.stage, "room")
+        self.assertIsNone(s.question.room)
+
     def test_an_answer_no_word_list_names(self):
         s = Session.start("the basket", base_url=self.url, theta=0.99)
         self.assertIsNone(s.read_as)

@@ -302,11 +302,22 @@ pub fn run(args: AskArgs) -> Result<()> {
     let stdin = std::io::stdin();
     let mut lines = stdin.lock().lines();
     let mut n = 0;
+    let mut room_told = false;
     let prediction = loop {
         match step {
             Step::Done(p) => break p,
             Step::Ask(q) => {
                 n += 1;
+                // Before the first question about where in the room: which room that is.
+                if let (false, Some(room)) = (room_told, session.decided_room()) {
+                    let how = if room.stated {
+                        "stated".to_string()
+                    } else {
+                        format!("confidence {:.2}", room.confidence)
+                    };
+                    writeln!(say, "Room: {} ({how}); now where in it", room.predicted)?;
+                    room_told = true;
+                }
                 step = match &scripted {
                     Some(map) => scripted_answer(&mut session, &q, map, &mut say)?,
                     None => interactive_answer(&mut session, &q, n, &mut lines, &mut say)?,

@@ -137,6 +137,42 @@ fn a_fork_is_never_asked_whether_it_is_full() {
     assert!(fork.contains("Room: "), "{fork}");
 }
 
+/// Every cup is in the kitchen, full ones on the counter and empty ones in the sink: the
+/// room needs no question, and `ask` says which room it decided before it asks where in it.
+#[test]
+fn the_decided_room_is_told_before_the_location_questions() {
+    let dir = tmp("room-told");
+    let corpus = dir.join("corpus.jsonl");
+    let rows: String = [("full", "counter"), ("empty", "sink")]
+        .iter()
+        .cycle()
+        .take(8)
+        .enumerate()
+        .map(|(i, (fullness, location))| {
+            format!(
+                "{{\"features\": [[\"class\", \"cup\"], [\"fullness\", \"{fullness}\"], [\"room\", \"kitchen\"], [\"location\", \"{location}\"]], \"weight\": 1.0, \"source\": \"hand\", \"source_id\": \"hand-{i}\"}}\n"
+            )
+        })
+        .collect();
+    std::fs::write(&corpus, rows).unwrap();
+    let m = cooccur_on(&corpus, &["--combine", "product"], &dir.join("m.json"));
+    let o = run_with_stdin(
+        &["ask", "the cup", "--model", m.to_str().unwrap()],
+        "empty\n",
+    );
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{out}\n{err}");
+    let told = out
+        .find("Room: kitchen (confidence")
+        .unwrap_or_else(|| panic!("{out}"));
+    let asked = out
+        .find("Q1 [location stage")
+        .unwrap_or_else(|| panic!("{out}"));
+    assert!(told < asked, "{out}");
+    assert!(out.contains("now where in it"), "{out}");
+    assert!(out.contains("Location: sink"), "{out}");
+}
+
 /// Asked what the basket is next to, the person names a thing no word list has: `ask`
 /// reads it as the description parser would (a mop is a broom's WordNet kin), says so,
 /// and the broom's room follows.

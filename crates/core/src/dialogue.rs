@@ -287,6 +287,16 @@ pub struct DialogueState {
     pub rng: PolicyRng,
 }
 
+impl DialogueState {
+    /// The room decided on, once the location is being found ([`Dialogue::decided_room`]).
+    pub fn decided_room(&self) -> Option<&StageResult> {
+        match &self.phase {
+            Phase::Location { room, .. } => Some(room),
+            Phase::Room => None,
+        }
+    }
+}
+
 pub struct Dialogue {
     model: Arc<dyn KnowledgeModel>,
     state: DialogueState,
@@ -353,6 +363,12 @@ impl Dialogue {
     }
 
     /// The question waiting for an answer, if any.
+    /// The room the dialogue decided on, once it is locating the object in that room;
+    /// `None` while it is still finding the room.
+    pub fn decided_room(&self) -> Option<&StageResult> {
+        self.state.decided_room()
+    }
+
     pub fn open_question(&self) -> Option<&Question> {
         self.state.open.as_ref().map(|o| &o.question)
     }

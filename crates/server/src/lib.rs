@@ -288,6 +288,10 @@ pub enum Next {
         choices: Vec<String>,
         stage: String,
         confidence: f64,
+        /// In the location stage, the room decided on: the robot may head there while it
+        /// asks where in it.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        room: Option<DecidedRoom>,
     },
     Done {
         rooms: Vec<(String, f64)>,
@@ -296,7 +300,16 @@ pub enum Next {
     },
 }
 
-fn ask(q: &Question) -> Next {
+/// The room a dialogue decided on before asking about the location.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct DecidedRoom {
+    pub name: String,
+    pub confidence: f64,
+    /// Said by the person rather than predicted.
+    pub stated: bool,
+}
+
+fn ask(q: &Question, room: Option<&clarifind_core::dialogue::StageResult>) -> Next {
     Next::Ask {
         type_name: q.type_name.clone(),
         question: q.text.clone(),
@@ -306,6 +319,11 @@ fn ask(q: &Question) -> Next {
             clarifind_core::Stage::Location => "location".into(),
         },
         confidence: q.confidence,
+        room: room.map(|r| DecidedRoom {
+            name: r.predicted.clone(),
+            confidence: r.confidence,
+            stated: r.stated,
+        }),
     }
 }
 
@@ -323,9 +341,9 @@ fn done(p: &Prediction) -> Next {
     }
 }
 
-fn next_of(step: &Step) -> Next {
+fn next_of(step: &Step, session: &Session) -> Next {
     match step {
-        Step::Ask(q) => ask(q),
+        Step::Ask(q) => ask(q, session.decided_room()),
         Step::Done(p) => done(p),
     }
 }
@@ -453,7 +471,7 @@ async fn create_session(
     if matches!(step, Step::Ask(_)) {
         state.metrics.questions_asked.inc();
     }
-    let next = next_of(&step);
+    let next = next_of(&step, &session);
     Ok((
         StatusCode::CREATED,
         Json(session_body(&id, &session, &next)),
@@ -500,7 +518,7 @@ async fn answer_session(
     if matches!(step, Step::Ask(_)) {
         state.metrics.questions_asked.inc();
     }
-    let mut body = session_body(&id, &session, &next_of(&step));
+    let mut body = session_body(&id, &session, &next_of(&step, &session));
     // What else the answer said and was taken ("in the kitchen"), and how a thing no word
     // list names was read ("mop" as broom), so the robot can tell the person how it was
     // read.
@@ -526,7 +544,10 @@ async fn get_session(
     let (status, next, transcript) = match &s.progress {
         Status::Asking { dialogue } => (
             "asking",
-            dialogue.open.as_ref().map(|o| ask(&o.question)),
+            dialogue
+                .open
+                .as_ref()
+                .map(|o| ask(&o.question, dialogue.decided_room())),
             serde_json::to_value(&dialogue.transcript),
         ),
         Status::Done { result } => (

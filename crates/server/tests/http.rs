@@ -147,6 +147,40 @@ async fn an_answer_that_says_where_the_object_is_is_taken() {
     assert_eq!(kitchen[1].as_f64(), Some(0.0), "{done}");
 }
 
+/// A question about where in the room comes with the room decided on, so that the robot
+/// may head there while it asks; a question about the room comes without one.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_location_question_says_the_room_decided_on() {
+    let server = start(memory_state(Duration::from_secs(60), 100)).await;
+    let c = reqwest::Client::new();
+    let b = &server.base;
+    let body = create(
+        &c,
+        b,
+        r#"{"description": "the fork in the kitchen", "options": {"theta": 0.99}}"#,
+    )
+    .await;
+    let ask = &body["next"]["ask"];
+    assert_eq!(ask["stage"], "location", "{body}");
+    assert_eq!(
+        ask["room"],
+        serde_json::json!({"name": "kitchen", "confidence": 1.0, "stated": true}),
+        "{body}"
+    );
+    let id = body["session"].as_str().unwrap();
+    let (status, stored) = get(&c, &format!("{b}/v1/sessions/{id}")).await;
+    assert_eq!(status, 200);
+    assert_eq!(stored["next"]["ask"]["room"], ask["room"], "{stored}");
+    let body = create(
+        &c,
+        b,
+        r#"{"description": "the silver fork", "options": {"theta": 0.99}}"#,
+    )
+    .await;
+    assert_eq!(body["next"]["ask"]["stage"], "room", "{body}");
+    assert!(body["next"]["ask"].get("room").is_none(), "{body}");
+}
+
 /// Asked what the basket is next to, a thing no word list names is read by its WordNet
 /// kin, and the response says how (`read_as`), as the stored transcript does.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

@@ -290,6 +290,15 @@ impl Session {
         }
     }
 
+    /// The room decided on while the location is still being asked about; `None` before
+    /// that and once the session is finished (the result holds both then).
+    pub fn decided_room(&self) -> Option<&clarifind_core::dialogue::StageResult> {
+        match &self.progress {
+            Progress::Asking(d) => d.decided_room(),
+            Progress::Done(_) => None,
+        }
+    }
+
     /// The question waiting for an answer; `None` once the session is finished.
     pub fn question(&self) -> Option<&Question> {
         match &self.progress {
