@@ -362,13 +362,13 @@ impl Dialogue {
         &self.model
     }
 
-    /// The question waiting for an answer, if any.
     /// The room the dialogue decided on, once it is locating the object in that room;
     /// `None` while it is still finding the room.
     pub fn decided_room(&self) -> Option<&StageResult> {
         self.state.decided_room()
     }
 
+    /// The question waiting for an answer, if any.
     pub fn open_question(&self) -> Option<&Question> {
         self.state.open.as_ref().map(|o| &o.question)
     }

@@ -319,9 +319,10 @@ fn budget_is_shared_by_both_stages() {
     };
     assert_eq!(p.questions_asked, 1);
     assert_eq!(p.location.questions, 0);
-    // With a budget of 2 the location stage asks fullness.
+    // With a budget of 2 the location stage asks fullness, about the room decided on.
     c.max_questions = 2;
     let (mut d, _) = start(m, Evidence::new(), c);
+    assert!(d.decided_room().is_none(), "still finding the room");
     let Step::Ask(q) = d.answer(Answer::Values(vec![red])).unwrap() else {
         panic!()
     };
@@ -329,6 +330,10 @@ fn budget_is_shared_by_both_stages() {
         (q.stage, q.type_name.as_str()),
         (Stage::Location, "fullness")
     );
+    let room = d.decided_room().expect("the room is decided");
+    assert_eq!(room.predicted, "kitchen");
+    assert!((room.confidence - 1.0).abs() < 1e-12, "{}", room.confidence);
+    assert!(!room.stated);
 }
 
 #[test]
