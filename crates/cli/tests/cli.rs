@@ -395,6 +395,11 @@ fn bad_input_gives_clear_errors() {
     let m = m.to_str().unwrap();
     fails_with(&["ask", "", "--model", m], "", "description is empty");
     fails_with(
+        &["ask", "?!", "--model", m],
+        "",
+        "the description has no words, only punctuation or symbols",
+    );
+    fails_with(
         &["ask", "the thingamajig", "--model", m],
         "",
         "no word of the description is known",

@@ -280,6 +280,9 @@ impl Parsed {
 pub enum ParseError {
     #[error("the description is empty")]
     Empty,
+    /// Text with no word in it, only punctuation or symbols ("!!!", "?").
+    #[error("the description has no words, only punctuation or symbols")]
+    NoWords,
     #[error(
         "no word of the description is known ({})",
         nothing_known(unrecognized, ruled_out, function_words)
@@ -495,7 +498,11 @@ impl Parser {
     pub fn parse(&self, text: &str) -> Result<Parsed, ParseError> {
         let parsed = self.parse_lenient(text);
         if tokenize(text).iter().all(|t| is_boundary(t)) {
-            return Err(ParseError::Empty);
+            return Err(if text.trim().is_empty() {
+                ParseError::Empty
+            } else {
+                ParseError::NoWords
+            });
         }
         if parsed.features.is_empty() {
             let ruled_out: Vec<String> = parsed.ruled_out.iter().map(|f| f.text.clone()).collect();
@@ -1807,7 +1814,8 @@ mod tests {
             "{:?}",
             p.unrecognized
         );
-        assert_eq!(Parser::new(&s).parse("  ..."), Err(ParseError::Empty));
+        assert_eq!(Parser::new(&s).parse("   "), Err(ParseError::Empty));
+        assert_eq!(Parser::new(&s).parse("  ..."), Err(ParseError::NoWords));
         assert!(matches!(
             Parser::new(&s).parse("the thingamajig"),
             Err(ParseError::NothingKnown { .. })
