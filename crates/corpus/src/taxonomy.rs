@@ -129,7 +129,7 @@ pub fn list_classes_of_kinds(
     wn: &WordNet,
     schema: &Schema,
 ) -> Result<Schema, clarifind_core::SchemaError> {
-    let Some(class) = schema.type_id("class") else {
+    let Some(class) = schema.type_id(clarifind_core::schema::CLASS) else {
         return Ok(schema.clone());
     };
     let mut types = schema.types().to_vec();
