@@ -13,7 +13,7 @@ raw=${1:-../shared/data/raw}
 # The vocabulary reads the sources through the paper's schema and writes data/schema.toml
 # and the classes' WordNet kinds (data/mappings/taxonomy.tsv, for the corpus's kin
 # instances); the lexicons are derived for both schemas (the open one's with its kin
-# back-off, data/lexicon/wordnet-kin.tsv, and both beside the words never guessed as
+# back-off, data/lexicon/wordnet-kin.tsv, and its kind back-off, wordnet-kinds.tsv, and both beside the words never guessed as
 # objects, data/lexicon/wordnet-not-objects.txt); the binary embeds the schema, the
 # mappings and the lexicons, so it is rebuilt after.
 $bin corpus vocabulary --raw "$raw" --base data/schema-paper.toml --out data/schema.toml \

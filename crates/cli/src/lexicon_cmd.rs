@@ -6,8 +6,8 @@ use clarifind_core::Schema;
 use clarifind_parse::lexicon::PAPER_SCHEMA_NAME;
 use clarifind_parse::wordnet::{
     adjectival_to_text, artifacts_to_text, derive_adjectival, derive_artifacts, derive_describing,
-    derive_kin, derive_lexicon, derive_not_objects, derive_things, describing_to_text, kin_to_tsv,
-    not_objects_to_text, things_to_text, to_tsv, SenseOverrides, WordNet,
+    derive_kin_and_kinds, derive_lexicon, derive_not_objects, derive_things, describing_to_text,
+    kin_to_tsv, kinds_to_tsv, not_objects_to_text, things_to_text, to_tsv, SenseOverrides, WordNet,
 };
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -34,6 +34,10 @@ pub struct WordNetArgs {
     /// ("wordnet-kin.tsv").
     #[arg(long)]
     pub kin_out: Option<PathBuf>,
+    /// Where the kind back-off goes (words that name a WordNet kind too broad for kin; not
+    /// written for the paper's schema). Default: beside --out, its name with "-kinds".
+    #[arg(long)]
+    pub kinds_out: Option<PathBuf>,
     /// Schema to derive for (default: the shipped open schema; the paper's closed one,
     /// data/schema-paper.toml, has its own lexicon, data/lexicon/wordnet-paper.tsv).
     #[arg(long)]
@@ -111,11 +115,12 @@ pub fn run(cmd: LexiconCommand) -> Result<()> {
     )?;
     // The paper's schema has no kin back-off (clarifind_parse::lexicon::shipped_kin).
     if schema.name() != PAPER_SCHEMA_NAME {
-        let kin = derive_kin(&wn, &schema, &senses, &entries)?;
+        let readings = derive_kin_and_kinds(&wn, &schema, &senses, &entries)?;
+        let kin = &readings.kin;
         let kin_out = a.kin_out.clone().unwrap_or_else(|| kin_path(&a.out));
         std::fs::write(
             &kin_out,
-            kin_to_tsv(&kin, &a.wordnet_dir.display().to_string()),
+            kin_to_tsv(kin, &a.wordnet_dir.display().to_string()),
         )
         .with_context(|| format!("cannot write {}", kin_out.display()))?;
         let words: std::collections::BTreeSet<&str> =
@@ -126,15 +131,37 @@ pub fn run(cmd: LexiconCommand) -> Result<()> {
             words.len(),
             kin_out.display()
         );
+        let kinds_out = a
+            .kinds_out
+            .clone()
+            .unwrap_or_else(|| sibling_path(&a.out, "kinds"));
+        std::fs::write(
+            &kinds_out,
+            kinds_to_tsv(&readings.kinds, &a.wordnet_dir.display().to_string()),
+        )
+        .with_context(|| format!("cannot write {}", kinds_out.display()))?;
+        let words: std::collections::BTreeSet<&str> =
+            readings.kinds.iter().map(|e| e.phrase.as_str()).collect();
+        println!(
+            "{} kind readings of {} words written to {}",
+            readings.kinds.len(),
+            words.len(),
+            kinds_out.display()
+        );
     }
     Ok(())
 }
 
 /// "data/lexicon/wordnet.tsv" -> "data/lexicon/wordnet-kin.tsv".
 fn kin_path(lexicon: &std::path::Path) -> PathBuf {
+    sibling_path(lexicon, "kin")
+}
+
+/// "data/lexicon/wordnet.tsv", "kinds" -> "data/lexicon/wordnet-kinds.tsv".
+fn sibling_path(lexicon: &std::path::Path, suffix: &str) -> PathBuf {
     let stem = lexicon
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "wordnet".into());
-    lexicon.with_file_name(format!("{stem}-kin.tsv"))
+    lexicon.with_file_name(format!("{stem}-{suffix}.tsv"))
 }

@@ -533,6 +533,27 @@ fn unknown_words_are_read_through_wordnet_and_the_output_says_so() {
             out.contains(r#"class=hair gel (read "hairspray" as hair gel by WordNet kin)"#),
             "{out}"
         );
+        // "ornament" names WordNet's decoration, a kind with ten classes below it and
+        // too broad for kin, and lies near no class: the decoration nearest to it is
+        // the interior decor, and `ask` says it read it by its kind.
+        let o = bin()
+            .current_dir(root())
+            .args([
+                "ask",
+                "the ornament",
+                "--policy",
+                "none",
+                "--model",
+                "models/cooccur.json",
+            ])
+            .output()
+            .unwrap();
+        let (out, err) = text(&o);
+        assert!(o.status.success(), "{out}\n{err}");
+        assert!(
+            out.contains(r#"class=decor (read "ornament" as decor by the WordNet kind it names)"#),
+            "{out}"
+        );
     } else if std::env::var("CI").is_ok() {
         panic!("CI must fetch the GloVe vectors (scripts/fetch-glove.sh)");
     }

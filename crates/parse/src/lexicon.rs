@@ -21,6 +21,11 @@ pub const SHIPPED_WORDNET_PAPER: &str = include_str!("../../../data/lexicon/word
 /// paper's own parser read no word it did not know.
 pub const SHIPPED_KIN: &str = include_str!("../../../data/lexicon/wordnet-kin.tsv");
 
+/// The parser's kind back-off, derived for the open schema with the kin back-off
+/// (`clarifind lexicon wordnet`, see [`crate::wordnet::derive_kinds`]); none for the
+/// paper's schema, as for kin.
+pub const SHIPPED_KINDS: &str = include_str!("../../../data/lexicon/wordnet-kinds.tsv");
+
 /// Words never guessed as objects (animals and body parts first, adjectives that name no
 /// thing; see [`crate::wordnet::derive_not_objects`]), for every schema.
 pub const SHIPPED_NOT_OBJECTS: &str = include_str!("../../../data/lexicon/wordnet-not-objects.txt");
@@ -47,6 +52,15 @@ pub fn shipped_kin(schema: &Schema) -> &'static str {
         ""
     } else {
         SHIPPED_KIN
+    }
+}
+
+/// The shipped kind back-off for `schema` (empty for the paper's).
+pub fn shipped_kinds(schema: &Schema) -> &'static str {
+    if schema.name() == PAPER_SCHEMA_NAME {
+        ""
+    } else {
+        SHIPPED_KINDS
     }
 }
 

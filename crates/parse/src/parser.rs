@@ -147,6 +147,10 @@ pub const COMPOUND_MODIFIER: &str = "compound modifier";
 /// a broom; "nail polish": lipstick).
 const WORDNET_KIN: &str = "WordNet kin";
 
+/// The [`Found::backoff`] of a class read as one of the kind a word names, the one
+/// nearest to it in word vectors ("ornament", WordNet's decoration: a trinket).
+pub const WORDNET_KIND: &str = "the WordNet kind it names";
+
 /// The [`Found::backoff`] of a compound read through its other spelling: "nail file" as
 /// WordNet's "nailfile", "hairspray" as its "hair spray".
 pub const OTHER_SPELLING: &str = "its other spelling";
@@ -355,6 +359,9 @@ pub struct Parser {
     /// The kin back-off: a word no word list names, read as a class of its WordNet kind
     /// (`data/lexicon/wordnet-kin.tsv`), nearest first.
     kin: std::sync::Arc<std::collections::HashMap<String, Vec<(ValueId, usize)>>>,
+    /// Words that name a WordNet kind too broad for kin, with the classes below it
+    /// (`data/lexicon/wordnet-kinds.tsv`, [`crate::wordnet::derive_kinds`]).
+    kinds: std::sync::Arc<std::collections::HashMap<String, Vec<(ValueId, usize)>>>,
     /// Words never guessed as objects, by typo or vectors: animals and body parts, and
     /// adjectives that name no thing (`data/lexicon/wordnet-not-objects.txt`).
     not_objects: std::sync::Arc<std::collections::HashSet<String>>,
@@ -409,6 +416,11 @@ impl Parser {
             nearest: None,
             kin: std::sync::Arc::new(if sources.wordnet {
                 crate::wordnet::parse_kin_tsv(crate::lexicon::shipped_kin(schema), schema)
+            } else {
+                Default::default()
+            }),
+            kinds: std::sync::Arc::new(if sources.wordnet {
+                crate::wordnet::parse_kin_tsv(crate::lexicon::shipped_kinds(schema), schema)
             } else {
                 Default::default()
             }),
@@ -706,6 +718,21 @@ impl Parser {
                 read_as_class(parsed, text, v, "word vectors");
                 return;
             }
+            // A word that names a kind too broad for kin ("ornament", WordNet's
+            // decoration) and lies near no class is one of the kind's classes: the one
+            // nearest to it, without a floor, since WordNet vouches for each.
+            let kind = parsed
+                .unrecognized
+                .iter()
+                .enumerate()
+                .rev()
+                .filter(|(i, w)| guessable[*i] && !self.is_no_object(w))
+                .find_map(|(i, w)| self.nearest_of_kind(w).map(|v| (i, v)));
+            if let Some((i, v)) = kind {
+                let word = parsed.unrecognized.remove(i);
+                read_as_class(parsed, word, v, WORDNET_KIND);
+                return;
+            }
         }
         // A word read as another type's value may be the head noun of a class: "the
         // sponge" (a material) is a dish sponge, "the rug" (a floor) a throw rug. With no
@@ -949,7 +976,7 @@ impl Parser {
     /// cream: [`crate::wordnet::derive_kin`]); one the class covers has none and keeps its
     /// head ("sour cream"). A head read only as another type keeps its reading ("bath
     /// mat": word by word, the bath and the floor "mat" names).
-    fn compound_kin(&self, folded: &[String]) -> Option<Feature> {
+    fn compound_kin(&self, folded: &[String]) -> Option<(Feature, &'static str)> {
         let class = self.class?;
         let head = folded.last()?;
         // Checked for every span the word lists miss: the cheap refusals first (a
@@ -964,12 +991,16 @@ impl Parser {
             return None;
         }
         let phrase = folded.join(" ");
-        let kin = self.kin.get(&phrase)?;
         if folded.iter().any(|w| is_stopword(w)) {
             return None; // "a line" is a dress to WordNet, not in "a line of cups"
         }
-        self.nearest_kin(&phrase, kin)
-            .map(|v| Feature::new(class, v))
+        match self.kin.get(&phrase) {
+            Some(kin) => self.nearest_kin(&phrase, kin).map(|v| (v, WORDNET_KIN)),
+            // A compound that names a kind ("sport equipment", "measuring instrument"),
+            // read as the kind's class nearest to it, as a word naming one is.
+            None => self.nearest_of_kind(&phrase).map(|v| (v, WORDNET_KIND)),
+        }
+        .map(|(v, how)| (Feature::new(class, v), how))
     }
 
     /// A two-word compound the word lists miss, read as WordNet or a word list writes it,
@@ -1040,11 +1071,29 @@ impl Parser {
             if let Some(readings) = self.lexicon.lookup(&phrase) {
                 return Some((readings.to_vec(), OTHER_SPELLING));
             }
-            if let Some(f) = self.compound_kin(&[first, head]) {
-                return Some((vec![f], WORDNET_KIN));
+            if let Some((f, how)) = self.compound_kin(&[first, head]) {
+                return Some((vec![f], how));
             }
         }
         None
+    }
+
+    /// The class a word or compound that names a WordNet kind is read as: of the kind's
+    /// classes, the one nearest to it in word vectors; none without vectors.
+    fn nearest_of_kind(&self, phrase: &str) -> Option<ValueId> {
+        let members: Vec<ValueId> = self
+            .kinds
+            .get(
+                &phrase
+                    .split_whitespace()
+                    .map(canon)
+                    .collect::<Vec<_>>()
+                    .join(" "),
+            )?
+            .iter()
+            .map(|(v, _)| *v)
+            .collect();
+        self.nearest.as_ref()?.nearest_among(phrase, &members)
     }
 
     /// The class a word is read as through its WordNet kin: the nearest kin, and among
@@ -1173,7 +1222,7 @@ impl Parser {
                     None => match self.joined_compound(span, &key) {
                         Some((readings, OTHER_SPELLING)) => (readings, Some(OTHER_SPELLING)),
                         joined => match self.compound_kin(&key) {
-                            Some(f) => (vec![f], Some(WORDNET_KIN)),
+                            Some((f, how)) => (vec![f], Some(how)),
                             None => match joined {
                                 Some((readings, how)) => (readings, Some(how)),
                                 None => continue,
@@ -2505,6 +2554,50 @@ mod tests {
             paper.parse("the mop"),
             Err(ParseError::NothingKnown { .. })
         ));
+    }
+
+    /// A word that names a kind too broad for kin ("ornament", WordNet's decoration, ten
+    /// classes below it) lies near no class in the vectors, but is one of its kind's
+    /// classes: the nearest of them, even below the vectors' floor and though a class
+    /// outside the kind lies nearer. Without vectors there is no way to choose, and the
+    /// word stays unread. A compound naming a kind ("sport equipment") is read so too.
+    #[test]
+    fn a_word_naming_a_kind_is_its_nearest_class() {
+        let s = Schema::default_schema();
+        assert!(matches!(
+            Parser::new(&s).parse("the ornament"),
+            Err(ParseError::NothingKnown { .. })
+        ));
+        // Cosines to "ornament": vase 0.65 (no decoration), wreath 0.60, trinket 0.50;
+        // "sport equipment" points at the dumbbell.
+        let words = vec![
+            "ornament".into(),
+            "vase".into(),
+            "wreath".into(),
+            "trinket".into(),
+            "sport".into(),
+            "equipment".into(),
+            "dumbbell".into(),
+        ];
+        let data = vec![
+            1.0, 0.0, 0.0, //
+            0.65, -0.76, 0.0, //
+            0.6, 0.8, 0.0, //
+            0.5, 0.866, 0.0, //
+            0.0, 0.0, 1.0, //
+            0.0, 0.1, 1.0, //
+            0.0, 0.05, 1.0,
+        ];
+        let v = crate::vectors::WordVectors::from_parts(words, 3, data);
+        let p = Parser::new(&s).with_vectors(v);
+        let got = p.parse("the ornament").unwrap();
+        assert_eq!(s.value_name(got.features[0].feature), "wreath");
+        assert_eq!(got.features[0].backoff, Some(WORDNET_KIND));
+        assert_eq!(got.features[0].text, "ornament");
+        assert!(got.unrecognized.is_empty());
+        let got = p.parse("the sport equipment").unwrap();
+        assert_eq!(s.value_name(got.features[0].feature), "dumbbell");
+        assert_eq!(got.features[0].backoff, Some(WORDNET_KIND));
     }
 
     /// "A glass of water" is water: the word before "of" says what holds it, and is no

@@ -500,6 +500,10 @@ pub const KIN_STEPS: usize = 3;
 /// A kind with more classes than this below it is too broad to read a word by: "device"
 /// holds half the appliances, so "charger" (a device) is no kin of any one of them.
 pub const KIN_MAX: usize = 6;
+/// A kind with more classes than this below it names no one kind of thing to look for
+/// ("artifact", "device", "implement"), so a word naming it is no kind reading
+/// ([`derive_kinds`]); "decoration" (10 classes) and "tableware" (11) are.
+pub const KIND_MAX: usize = 25;
 /// The most words a compound read by its kin may have ("first aid kit").
 pub const KIN_WORDS: usize = 3;
 /// The object sense a word is read by must be among its first this many senses ("ruler"
@@ -537,8 +541,43 @@ pub fn derive_kin(
     senses: &SenseOverrides,
     lexicon: &[DerivedEntry],
 ) -> Result<Vec<KinEntry>, WordNetError> {
+    Ok(derive_kin_and_kinds(wn, schema, senses, lexicon)?.kin)
+}
+
+/// The kin back-off and the kind back-off, derived in one pass ([`derive_kin`],
+/// [`derive_kinds`]).
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct KinReadings {
+    pub kin: Vec<KinEntry>,
+    pub kinds: Vec<KinEntry>,
+}
+
+/// The kind back-off of the parser (`data/lexicon/wordnet-kinds.tsv`): a word whose own
+/// sense, as [`derive_kin`] chooses it, is a kind too broad for its kin (more than
+/// [`KIN_MAX`] classes at most [`KIN_DOWN`] steps below it, but at most [`KIND_MAX`])
+/// names that kind, and so any of those classes: "ornament" is WordNet's decoration, with a wreath, a centerpiece,
+/// jewelry and a trinket below it; "toolkit" names no one tool. Each class below is an
+/// entry, fewest steps first. The parser reads such a word, when nothing else reads it,
+/// as the class of the kind nearest to it in word vectors (WordNet vouches that each is
+/// one, so no floor); without vectors it has no way to choose and leaves the word unread.
+pub fn derive_kinds(
+    wn: &WordNet,
+    schema: &Schema,
+    senses: &SenseOverrides,
+    lexicon: &[DerivedEntry],
+) -> Result<Vec<KinEntry>, WordNetError> {
+    Ok(derive_kin_and_kinds(wn, schema, senses, lexicon)?.kinds)
+}
+
+/// [`derive_kin`] and [`derive_kinds`] together, walking WordNet once.
+pub fn derive_kin_and_kinds(
+    wn: &WordNet,
+    schema: &Schema,
+    senses: &SenseOverrides,
+    lexicon: &[DerivedEntry],
+) -> Result<KinReadings, WordNetError> {
     let Some(class) = schema.type_id("class") else {
-        return Ok(Vec::new());
+        return Ok(KinReadings::default());
     };
     let known =
         crate::lexicon::Lexicon::with_sources(schema, crate::lexicon::LexiconSources::SCHEMA);
@@ -588,6 +627,7 @@ pub fn derive_kin(
         })
     };
     let mut out = Vec::new();
+    let mut kinds = Vec::new();
     for (lemma, word_senses) in &wn.senses {
         // One-word nouns, and compounds of up to KIN_WORDS words ("nail polish",
         // "extension cord"), which the parser reads as one thing before their words.
@@ -663,7 +703,9 @@ pub fn derive_kin(
             if kin.is_empty() {
                 continue;
             }
-            if kin.len() <= KIN_MAX {
+            let broad = kin.len() > KIN_MAX;
+            if !broad || (up == 0 && kin.len() <= KIND_MAX) {
+                let into = if broad { &mut kinds } else { &mut out };
                 for (v, (steps, kind, root)) in kin.into_iter().filter(|(_, k)| k.0 <= KIN_STEPS) {
                     let up_path = path_between(wn, s, kind);
                     let down_path = path_between(wn, root, kind);
@@ -676,7 +718,7 @@ pub fn derive_kin(
                     } else {
                         format!("{up_path} < {}", down_rev.join(" < "))
                     };
-                    out.push(KinEntry {
+                    into.push(KinEntry {
                         phrase: phrase.clone(),
                         steps,
                         value: schema.value_name(Feature::new(class, v)).to_string(),
@@ -688,7 +730,8 @@ pub fn derive_kin(
         }
     }
     out.sort();
-    Ok(out)
+    kinds.sort();
+    Ok(KinReadings { kin: out, kinds })
 }
 
 /// One-word nouns whose first WordNet sense is an animal or a body part, and adjectives
@@ -928,6 +971,22 @@ pub fn kin_to_tsv(entries: &[KinEntry], wordnet_dir: &str) -> String {
         ],
         wordnet_dir,
         Some("word\tclass\tsteps\tpath (up to the shared kind, down to the class)"),
+        entries
+            .iter()
+            .map(|e| format!("{}\t{}\t{}\t{}", e.phrase, e.value, e.steps, e.path)),
+    )
+}
+
+/// The kind back-off's file (`data/lexicon/wordnet-kinds.tsv`), in the kin file's format.
+pub fn kinds_to_tsv(entries: &[KinEntry], wordnet_dir: &str) -> String {
+    generated_file(
+        &[
+            "Words that name a WordNet kind with too many classes below it for the kin back-off:",
+            "the parser reads such a word, when nothing else reads it, as the class among its",
+            "lines nearest to it in word vectors (and leaves it unread without vectors).",
+        ],
+        wordnet_dir,
+        Some("word\tclass\tsteps\tpath (the word's kind, down to the class)"),
         entries
             .iter()
             .map(|e| format!("{}\t{}\t{}\t{}", e.phrase, e.value, e.steps, e.path)),
@@ -1467,6 +1526,55 @@ mod tests {
         assert!(!back.contains_key("zorbware"));
     }
 
+    /// A word that names a kind too broad for kin ("ware", seven classes) names any of
+    /// them: it has a kind reading, one entry a class, and no kin. A word one step below
+    /// it ("zorbware") is no kind of its own, and a kind over [`KIND_MAX`] classes ("gear",
+    /// 26) names no one kind of thing.
+    #[test]
+    fn a_word_naming_a_broad_kind_reads_as_any_class_below_it() {
+        let schema = Schema::default_schema();
+        let mut wn = kin_wordnet();
+        let class = schema.type_id("class").unwrap();
+        let many: Vec<String> = schema
+            .feature_type(class)
+            .values
+            .iter()
+            .map(|v| v.name.clone())
+            .filter(|n| n.chars().all(|c| c.is_ascii_lowercase()) && !wn.senses.contains_key(n))
+            .take(KIND_MAX + 1)
+            .collect();
+        let mut data = vec!["00000060 06 n 01 gear 0 001 @ 00000001 n 0000 | x".to_string()];
+        let mut index = vec!["gear n 1 0 1 0 00000060".to_string()];
+        for (i, n) in many.iter().enumerate() {
+            let off = 100 + i;
+            data.push(format!("{off:08} 06 n 01 {n} 0 001 @ 00000060 n 0000 | x"));
+            index.push(format!("{n} n 1 0 1 0 {off:08}"));
+        }
+        index.sort();
+        wn.parse_data(&data.join("\n")).unwrap();
+        wn.parse_index(&index.join("\n")).unwrap();
+        let readings = derive_kin_and_kinds(&wn, &schema, &SenseOverrides::default(), &[]).unwrap();
+        let of = |w: &str| kin_of(&readings.kinds, w);
+        let mut ware = of("ware");
+        ware.sort();
+        let mut want: Vec<(String, usize)> =
+            ["bottle", "bowl", "cup", "fork", "knife", "spoon", "vase"]
+                .iter()
+                .map(|w| (w.to_string(), 1))
+                .collect();
+        want.sort();
+        assert_eq!(ware, want);
+        assert!(kin_of(&readings.kin, "ware").is_empty());
+        assert!(of("zorbware").is_empty() && of("gear").is_empty());
+        // The kin are as derive_kin gives them.
+        assert_eq!(
+            readings.kin,
+            derive_kin(&wn, &schema, &SenseOverrides::default(), &[]).unwrap()
+        );
+        let back = parse_kin_tsv(&kinds_to_tsv(&readings.kinds, "test"), &schema);
+        assert_eq!(back.get("ware").map(Vec::len), Some(7));
+    }
+
     /// A compound whose head noun names a class keeps that class when WordNet files it
     /// under the class's sense or with it ("sour cream", a dairy cream; "blorf cup", an
     /// artifact like the cup): the parser reads it by its head, so it has no kin entry.
@@ -1584,6 +1692,11 @@ mod shipped {
         assert!(
             kin_to_tsv(&kin, "/usr/share/wordnet") == crate::lexicon::SHIPPED_KIN,
             "data/lexicon/wordnet-kin.tsv is stale: run `clarifind lexicon wordnet` (scripts/regenerate.sh)"
+        );
+        let kinds = derive_kinds(&wn, &schema, &senses, &entries).unwrap();
+        assert!(
+            kinds_to_tsv(&kinds, "/usr/share/wordnet") == crate::lexicon::SHIPPED_KINDS,
+            "data/lexicon/wordnet-kinds.tsv is stale: run `clarifind lexicon wordnet` (scripts/regenerate.sh)"
         );
     }
 }
