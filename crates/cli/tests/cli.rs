@@ -515,20 +515,25 @@ fn unknown_words_are_read_through_wordnet_and_the_output_says_so() {
     // through a back-off too: WordNet's "hair spray" is a toiletry like the deodorant (the
     // first of its kin) and the hair gel, nearest in the vectors.
     if clarifind_parse::vectors::default_dir().is_some() {
-        let o = bin()
-            .current_dir(root())
-            .args([
-                "ask",
-                "the hairspray",
-                "--policy",
-                "none",
-                "--model",
-                "models/cooccur.json",
-            ])
-            .output()
-            .unwrap();
-        let (out, err) = text(&o);
-        assert!(o.status.success(), "{out}\n{err}");
+        // The shipped Co-Occur model, with the vectors `ask` loads from models/glove.
+        let shipped = |description: &str| {
+            let o = bin()
+                .current_dir(root())
+                .args([
+                    "ask",
+                    description,
+                    "--policy",
+                    "none",
+                    "--model",
+                    "models/cooccur.json",
+                ])
+                .output()
+                .unwrap();
+            let (out, err) = text(&o);
+            assert!(o.status.success(), "{out}\n{err}");
+            out
+        };
+        let out = shipped("the hairspray");
         assert!(
             out.contains(r#"class=hair gel (read "hairspray" as hair gel by WordNet kin)"#),
             "{out}"
@@ -536,20 +541,7 @@ fn unknown_words_are_read_through_wordnet_and_the_output_says_so() {
         // "ornament" names WordNet's decoration, a kind with ten classes below it and
         // too broad for kin, and lies near no class: the decoration nearest to it is
         // the interior decor, and `ask` says it read it by its kind.
-        let o = bin()
-            .current_dir(root())
-            .args([
-                "ask",
-                "the ornament",
-                "--policy",
-                "none",
-                "--model",
-                "models/cooccur.json",
-            ])
-            .output()
-            .unwrap();
-        let (out, err) = text(&o);
-        assert!(o.status.success(), "{out}\n{err}");
+        let out = shipped("the ornament");
         assert!(
             out.contains(r#"class=decor (read "ornament" as decor by the WordNet kind it names)"#),
             "{out}"
