@@ -148,7 +148,7 @@ pub const COMPOUND_MODIFIER: &str = "compound modifier";
 const WORDNET_KIN: &str = "WordNet kin";
 
 /// The [`Found::backoff`] of a class read as one of the kind a word names, the one
-/// nearest to it in word vectors ("ornament", WordNet's decoration: a trinket).
+/// nearest to it in word vectors ("ornament", WordNet's decoration: the decor).
 pub const WORDNET_KIND: &str = "the WordNet kind it names";
 
 /// The [`Found::backoff`] of a compound read through its other spelling: "nail file" as
@@ -982,7 +982,7 @@ impl Parser {
         // Checked for every span the word lists miss: the cheap refusals first (a
         // stopword scan costs more than the two hash lookups).
         if !(2..=crate::wordnet::KIN_WORDS).contains(&folded.len())
-            || self.kin.is_empty()
+            || (self.kin.is_empty() && self.kinds.is_empty())
             || self
                 .lexicon
                 .lookup(head)
@@ -991,16 +991,21 @@ impl Parser {
             return None;
         }
         let phrase = folded.join(" ");
+        // A compound that names a kind ("sport equipment", "measuring instrument") is
+        // read as the kind's class nearest to it, as a word naming one is.
+        let (kin, how) = match self.kin.get(&phrase) {
+            Some(kin) => (kin, WORDNET_KIN),
+            None => (self.kinds.get(&phrase)?, WORDNET_KIND),
+        };
         if folded.iter().any(|w| is_stopword(w)) {
             return None; // "a line" is a dress to WordNet, not in "a line of cups"
         }
-        match self.kin.get(&phrase) {
-            Some(kin) => self.nearest_kin(&phrase, kin).map(|v| (v, WORDNET_KIN)),
-            // A compound that names a kind ("sport equipment", "measuring instrument"),
-            // read as the kind's class nearest to it, as a word naming one is.
-            None => self.nearest_of_kind(&phrase).map(|v| (v, WORDNET_KIND)),
-        }
-        .map(|(v, how)| (Feature::new(class, v), how))
+        let v = if how == WORDNET_KIN {
+            self.nearest_kin(&phrase, kin)
+        } else {
+            self.nearest_among_kind(&phrase, kin)
+        }?;
+        Some((Feature::new(class, v), how))
     }
 
     /// A two-word compound the word lists miss, read as WordNet or a word list writes it,
@@ -1078,21 +1083,16 @@ impl Parser {
         None
     }
 
-    /// The class a word or compound that names a WordNet kind is read as: of the kind's
-    /// classes, the one nearest to it in word vectors; none without vectors.
-    fn nearest_of_kind(&self, phrase: &str) -> Option<ValueId> {
-        let members: Vec<ValueId> = self
-            .kinds
-            .get(
-                &phrase
-                    .split_whitespace()
-                    .map(canon)
-                    .collect::<Vec<_>>()
-                    .join(" "),
-            )?
-            .iter()
-            .map(|(v, _)| *v)
-            .collect();
+    /// The class a word that names a WordNet kind is read as: of the kind's classes, the
+    /// one nearest to it in word vectors; none without vectors.
+    fn nearest_of_kind(&self, word: &str) -> Option<ValueId> {
+        self.nearest_among_kind(word, self.kinds.get(&canon(word))?)
+    }
+
+    /// Of a kind's classes (its lines of the kind back-off), the one nearest to `phrase`
+    /// in word vectors; none without vectors.
+    fn nearest_among_kind(&self, phrase: &str, kind: &[(ValueId, usize)]) -> Option<ValueId> {
+        let members: Vec<ValueId> = kind.iter().map(|(v, _)| *v).collect();
         self.nearest.as_ref()?.nearest_among(phrase, &members)
     }
 
