@@ -555,8 +555,8 @@ pub struct KinReadings {
 /// The kind back-off of the parser (`data/lexicon/wordnet-kinds.tsv`): a word whose own
 /// sense, as [`derive_kin`] chooses it, is a kind too broad for its kin (more than
 /// [`KIN_MAX`] classes at most [`KIN_DOWN`] steps below it, but at most [`KIND_MAX`])
-/// names that kind, and so any of those classes: "ornament" is WordNet's decoration, with a wreath, a centerpiece,
-/// jewelry and a trinket below it; "toolkit" names no one tool. Each class below is an
+/// names that kind, and so any of those classes: "ornament" is WordNet's decoration, with
+/// a wreath, a centerpiece, jewelry and a trinket below it. Each class below is an
 /// entry, fewest steps first. The parser reads such a word, when nothing else reads it,
 /// as the class of the kind nearest to it in word vectors (WordNet vouches that each is
 /// one, so no floor); without vectors it has no way to choose and leaves the word unread.
