@@ -1,6 +1,6 @@
 //! What the WordNet word lists cost the parser, as ratios within one run: building a
 //! parser for the open household schema with every list (schema synonyms, the derived
-//! lexicon, the kin back-off, the words never guessed as objects) against one with the
+//! lexicon, the kin and kind back-offs, the words never guessed as objects) against one with the
 //! schema's own words only (`LexiconSources::SCHEMA`, what the corpus readers use), and
 //! parsing a description that needs the kin back-off ("a dirty mop next to the sink") or
 //! reads a compound's modifier ("the shower gel next to the sink", and in a compound the
@@ -11,13 +11,14 @@
 //! or an attribute inside a class's synonym ("the red cutting board next to the sink"), or
 //! a thing next to the object by its kin ("the cup next to the mop") against one every
 //! list reads alike
-//! ("the silver fork next to the sink"); the kin, not-objects, artifacts and describing
-//! lists are also read on their own.
+//! ("the silver fork next to the sink"); the kin, kinds, not-objects, artifacts and
+//! describing lists are also read on their own.
 //! `cargo bench -p clarifind-parse`.
 
 use clarifind_core::Schema;
 use clarifind_parse::lexicon::{
-    LexiconSources, SHIPPED_ARTIFACTS, SHIPPED_DESCRIBING, SHIPPED_KIN, SHIPPED_NOT_OBJECTS,
+    LexiconSources, SHIPPED_ARTIFACTS, SHIPPED_DESCRIBING, SHIPPED_KIN, SHIPPED_KINDS,
+    SHIPPED_NOT_OBJECTS,
 };
 use clarifind_parse::wordnet::{parse_artifacts, parse_kin_tsv, parse_not_objects};
 use clarifind_parse::Parser;
@@ -47,6 +48,10 @@ fn construction(c: &mut Criterion) {
     // The describing adjectives (the 2026-12-24 build's compound reading by word vectors).
     g.bench_function("describing_list_alone", |b| {
         b.iter(|| parse_not_objects(black_box(SHIPPED_DESCRIBING)))
+    });
+    // The words that name a kind too broad for kin (the 2026-12-24 evening build).
+    g.bench_function("kinds_list_alone", |b| {
+        b.iter(|| parse_kin_tsv(black_box(SHIPPED_KINDS), &schema))
     });
     g.finish();
 }
