@@ -764,21 +764,45 @@ impl Parser {
             read_as_class(parsed, word, v, "head noun");
             return;
         }
-        let Some(n) = &self.nearest else {
-            return;
-        };
-        // A noun that WordNet reads only as an attribute names a thing too: bleach is
-        // white, but "the bleach" is bleach. With no class anywhere, the last such word is
-        // also read as the class nearest to it (the attribute stays).
-        let noun = last_plain_word(parsed, None, |w| {
-            if self.lexicon.is_derived(&canon(w)) {
-                n.nearest(w).map(|(v, _)| v)
-            } else {
-                None
+        if let Some(n) = &self.nearest {
+            // A noun that WordNet reads only as an attribute names a thing too: bleach is
+            // white, but "the bleach" is bleach. With no class anywhere, the last such word
+            // is also read as the class nearest to it (the attribute stays).
+            let noun = last_plain_word(parsed, None, |w| {
+                if self.lexicon.is_derived(&canon(w)) {
+                    n.nearest(w).map(|(v, _)| v)
+                } else {
+                    None
+                }
+            });
+            if let Some((word, v)) = noun {
+                read_as_class(parsed, word, v, "word vectors");
+                return;
             }
-        });
-        if let Some((word, v)) = noun {
-            read_as_class(parsed, word, v, "word vectors");
+        }
+        // Last, a compound whose head nothing reads, not even the vectors ("the makeup
+        // remover"): its modifier's kin stands in for it, as a modifier the word lists
+        // name does ("furniture polish" is read as furniture when "polish" is unknown):
+        // makeup is lipstick's kin, and the remover is kept where the makeup is. The head
+        // is a word of its own that no list reads (a place's or an attribute's word, as
+        // the rack of "drying rack", keeps the compound its own thing).
+        let modifier = parsed
+            .unrecognized
+            .iter()
+            .enumerate()
+            .rev()
+            .filter(|(_, w)| !near_head(w) && !self.is_no_object(w))
+            .filter(|(_, w)| {
+                tokens
+                    .iter()
+                    .rposition(|t| t == *w)
+                    .and_then(|i| tokens.get(i + 1))
+                    .is_some_and(|next| parsed.unrecognized.contains(next) && !is_participle(next))
+            })
+            .find_map(|(i, w)| self.kin_of(w).map(|v| (i, v)));
+        if let Some((i, v)) = modifier {
+            let word = parsed.unrecognized.remove(i);
+            read_as_class(parsed, word, v, WORDNET_KIN);
         }
     }
 
@@ -2554,6 +2578,35 @@ mod tests {
             paper.parse("the mop"),
             Err(ParseError::NothingKnown { .. })
         ));
+    }
+
+    /// A compound whose head nothing reads is read, last, by its modifier's kin: "the
+    /// makeup remover" is lipstick's kin (makeup, a cosmetic) with the remover unread,
+    /// as "the furniture polish" is furniture. A head read as a place keeps the compound
+    /// its own thing ("the mop rack" names no broom), a word alone has no modifier, and
+    /// an animal is no modifier's kin.
+    #[test]
+    fn a_compound_whose_head_nothing_reads_is_its_modifiers_kin() {
+        let s = Schema::default_schema();
+        let p = Parser::new(&s);
+        let got = p.parse("the makeup remover").unwrap();
+        assert_eq!(s.value_name(got.features[0].feature), "lipstick");
+        assert_eq!(got.features[0].backoff, Some(WORDNET_KIN));
+        assert_eq!(got.features[0].text, "makeup");
+        assert_eq!(got.unrecognized, vec!["remover"]);
+        let got = p.parse_lenient("the mop rack");
+        assert!(
+            !got.features
+                .iter()
+                .any(|f| s.type_name(f.feature.type_id) == "class"),
+            "{got:?}"
+        );
+        for nothing in ["the blorft", "the cat blorft"] {
+            assert!(
+                matches!(p.parse(nothing), Err(ParseError::NothingKnown { .. })),
+                "{nothing}"
+            );
+        }
     }
 
     /// A word that names a kind too broad for kin ("ornament", WordNet's decoration, ten
