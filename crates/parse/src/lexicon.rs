@@ -22,7 +22,7 @@ pub const SHIPPED_WORDNET_PAPER: &str = include_str!("../../../data/lexicon/word
 pub const SHIPPED_KIN: &str = include_str!("../../../data/lexicon/wordnet-kin.tsv");
 
 /// The parser's kind back-off, derived for the open schema with the kin back-off
-/// (`clarifind lexicon wordnet`, see [`crate::wordnet::derive_kinds`]); none for the
+/// (`clarifind lexicon wordnet`, see [`crate::wordnet::KinReadings::kinds`]); none for the
 /// paper's schema, as for kin.
 pub const SHIPPED_KINDS: &str = include_str!("../../../data/lexicon/wordnet-kinds.tsv");
 

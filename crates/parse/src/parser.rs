@@ -360,7 +360,7 @@ pub struct Parser {
     /// (`data/lexicon/wordnet-kin.tsv`), nearest first.
     kin: std::sync::Arc<std::collections::HashMap<String, Vec<(ValueId, usize)>>>,
     /// Words that name a WordNet kind too broad for kin, with the classes below it
-    /// (`data/lexicon/wordnet-kinds.tsv`, [`crate::wordnet::derive_kinds`]).
+    /// (`data/lexicon/wordnet-kinds.tsv`, [`crate::wordnet::KinReadings::kinds`]).
     kinds: std::sync::Arc<std::collections::HashMap<String, Vec<(ValueId, usize)>>>,
     /// Words never guessed as objects, by typo or vectors: animals and body parts, and
     /// adjectives that name no thing (`data/lexicon/wordnet-not-objects.txt`).
@@ -635,16 +635,17 @@ impl Parser {
                     .rposition(|t| t == word)
                     .is_some_and(|i| i + 1 < tokens.len() && marker_at(tokens, i + 1).is_some())
         };
-        let before_unknown = |word: &str| {
+        // The word after `word`, and whether it too is unread and no participle.
+        let next_of = |word: &str| {
             tokens
                 .iter()
                 .rposition(|t| t == word)
                 .and_then(|i| tokens.get(i + 1))
-                .is_some_and(|next| {
-                    (parsed.unrecognized.contains(next) && !is_participle(next))
-                        || names_a_thing(next)
-                })
         };
+        let next_unread =
+            |next: &String| parsed.unrecognized.contains(next) && !is_participle(next);
+        let before_unknown =
+            |word: &str| next_of(word).is_some_and(|next| next_unread(next) || names_a_thing(next));
         // What a "next to" names is beside the object, never the object ("the
         // thingamajig next to the fireplace" is no fireplace): see back_off_references.
         let near_head = |word: &String| {
@@ -791,13 +792,8 @@ impl Parser {
             .iter()
             .enumerate()
             .rev()
-            .filter(|(_, w)| !near_head(w) && !self.is_no_object(w))
             .filter(|(_, w)| {
-                tokens
-                    .iter()
-                    .rposition(|t| t == *w)
-                    .and_then(|i| tokens.get(i + 1))
-                    .is_some_and(|next| parsed.unrecognized.contains(next) && !is_participle(next))
+                !near_head(w) && !self.is_no_object(w) && next_of(w).is_some_and(next_unread)
             })
             .find_map(|(i, w)| self.kin_of(w).map(|v| (i, v)));
         if let Some((i, v)) = modifier {
@@ -1017,19 +1013,24 @@ impl Parser {
         let phrase = folded.join(" ");
         // A compound that names a kind ("sport equipment", "measuring instrument") is
         // read as the kind's class nearest to it, as a word naming one is.
-        let (kin, how) = match self.kin.get(&phrase) {
-            Some(kin) => (kin, WORDNET_KIN),
-            None => (self.kinds.get(&phrase)?, WORDNET_KIND),
+        let (list, of_kind) = match self.kin.get(&phrase) {
+            Some(kin) => (kin, false),
+            None => (self.kinds.get(&phrase)?, true),
         };
         if folded.iter().any(|w| is_stopword(w)) {
             return None; // "a line" is a dress to WordNet, not in "a line of cups"
         }
-        let v = if how == WORDNET_KIN {
-            self.nearest_kin(&phrase, kin)
+        Some(if of_kind {
+            (
+                Feature::new(class, self.nearest_among_kind(&phrase, list)?),
+                WORDNET_KIND,
+            )
         } else {
-            self.nearest_among_kind(&phrase, kin)
-        }?;
-        Some((Feature::new(class, v), how))
+            (
+                Feature::new(class, self.nearest_kin(&phrase, list)?),
+                WORDNET_KIN,
+            )
+        })
     }
 
     /// A two-word compound the word lists miss, read as WordNet or a word list writes it,

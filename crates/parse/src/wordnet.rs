@@ -502,7 +502,7 @@ pub const KIN_STEPS: usize = 3;
 pub const KIN_MAX: usize = 6;
 /// A kind with more classes than this below it names no one kind of thing to look for
 /// ("artifact", "device", "implement"), so a word naming it is no kind reading
-/// ([`derive_kinds`]); "decoration" (10 classes) and "tableware" (11) are.
+/// ([`KinReadings::kinds`]); "decoration" (10 classes) and "tableware" (11) are.
 pub const KIND_MAX: usize = 25;
 /// The most words a compound read by its kin may have ("first aid kit").
 pub const KIN_WORDS: usize = 3;
@@ -544,32 +544,26 @@ pub fn derive_kin(
     Ok(derive_kin_and_kinds(wn, schema, senses, lexicon)?.kin)
 }
 
-/// The kin back-off and the kind back-off, derived in one pass ([`derive_kin`],
-/// [`derive_kinds`]).
+/// The kin back-off and the kind back-off, derived in one pass
+/// ([`derive_kin_and_kinds`]).
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct KinReadings {
+    /// The kin back-off ([`derive_kin`]).
     pub kin: Vec<KinEntry>,
+    /// The kind back-off of the parser (`data/lexicon/wordnet-kinds.tsv`): a word whose
+    /// own sense, as [`derive_kin`] chooses it, is a kind too broad for its kin (more than
+    /// [`KIN_MAX`] classes at most [`KIN_DOWN`] steps below it, but at most [`KIND_MAX`])
+    /// names that kind, and so any of those classes: "ornament" is WordNet's decoration,
+    /// with a wreath, a centerpiece, jewelry and a trinket below it. Each class below is
+    /// an entry, fewest steps first. The parser reads such a word, when nothing else reads
+    /// it, as the class of the kind nearest to it in word vectors (WordNet vouches that
+    /// each is one, so no floor); without vectors it has no way to choose and leaves the
+    /// word unread.
     pub kinds: Vec<KinEntry>,
 }
 
-/// The kind back-off of the parser (`data/lexicon/wordnet-kinds.tsv`): a word whose own
-/// sense, as [`derive_kin`] chooses it, is a kind too broad for its kin (more than
-/// [`KIN_MAX`] classes at most [`KIN_DOWN`] steps below it, but at most [`KIND_MAX`])
-/// names that kind, and so any of those classes: "ornament" is WordNet's decoration, with
-/// a wreath, a centerpiece, jewelry and a trinket below it. Each class below is an
-/// entry, fewest steps first. The parser reads such a word, when nothing else reads it,
-/// as the class of the kind nearest to it in word vectors (WordNet vouches that each is
-/// one, so no floor); without vectors it has no way to choose and leaves the word unread.
-pub fn derive_kinds(
-    wn: &WordNet,
-    schema: &Schema,
-    senses: &SenseOverrides,
-    lexicon: &[DerivedEntry],
-) -> Result<Vec<KinEntry>, WordNetError> {
-    Ok(derive_kin_and_kinds(wn, schema, senses, lexicon)?.kinds)
-}
-
-/// [`derive_kin`] and [`derive_kinds`] together, walking WordNet once.
+/// The kin ([`derive_kin`]) and the kinds ([`KinReadings::kinds`]) together, walking
+/// WordNet once.
 pub fn derive_kin_and_kinds(
     wn: &WordNet,
     schema: &Schema,
@@ -1566,10 +1560,10 @@ mod tests {
         assert_eq!(ware, want);
         assert!(kin_of(&readings.kin, "ware").is_empty());
         assert!(of("zorbware").is_empty() && of("gear").is_empty());
-        // The kin are as derive_kin gives them.
+        // The same pass still gives the narrow kin: the blorftseat is the chair's.
         assert_eq!(
-            readings.kin,
-            derive_kin(&wn, &schema, &SenseOverrides::default(), &[]).unwrap()
+            kin_of(&readings.kin, "blorftseat"),
+            vec![("chair".to_string(), 2)]
         );
         let back = parse_kin_tsv(&kinds_to_tsv(&readings.kinds, "test"), &schema);
         assert_eq!(back.get("ware").map(Vec::len), Some(7));
@@ -1661,7 +1655,7 @@ mod shipped {
         }
         let schema = Schema::default_schema();
         let entries = derive_lexicon(&wn, &schema, &senses).unwrap();
-        let kin = derive_kin(&wn, &schema, &senses, &entries).unwrap();
+        let readings = derive_kin_and_kinds(&wn, &schema, &senses, &entries).unwrap();
         assert!(
             not_objects_to_text(&derive_not_objects(&wn), "/usr/share/wordnet")
                 == crate::lexicon::SHIPPED_NOT_OBJECTS,
@@ -1690,12 +1684,11 @@ mod shipped {
             "data/lexicon/wordnet-adjectival.txt is stale: run `clarifind lexicon wordnet` (scripts/regenerate.sh)"
         );
         assert!(
-            kin_to_tsv(&kin, "/usr/share/wordnet") == crate::lexicon::SHIPPED_KIN,
+            kin_to_tsv(&readings.kin, "/usr/share/wordnet") == crate::lexicon::SHIPPED_KIN,
             "data/lexicon/wordnet-kin.tsv is stale: run `clarifind lexicon wordnet` (scripts/regenerate.sh)"
         );
-        let kinds = derive_kinds(&wn, &schema, &senses, &entries).unwrap();
         assert!(
-            kinds_to_tsv(&kinds, "/usr/share/wordnet") == crate::lexicon::SHIPPED_KINDS,
+            kinds_to_tsv(&readings.kinds, "/usr/share/wordnet") == crate::lexicon::SHIPPED_KINDS,
             "data/lexicon/wordnet-kinds.tsv is stale: run `clarifind lexicon wordnet` (scripts/regenerate.sh)"
         );
     }
