@@ -20,6 +20,10 @@ $bin corpus vocabulary --raw "$raw" --base data/schema-paper.toml --out data/sch
   --report docs/vocabulary.md --quiet
 $bin lexicon wordnet --schema data/schema.toml --out data/lexicon/wordnet.tsv >/dev/null
 $bin lexicon wordnet --schema data/schema-paper.toml --out data/lexicon/wordnet-paper.tsv >/dev/null
+# Kinds of things ConceptNet names members of ("soap IsA toiletry"), from the 5.6 household
+# excerpt: a description that names one and no class is any of its classes.
+$bin lexicon conceptnet --schema data/schema.toml --conceptnet-dir "$raw/conceptnet" \
+  --out data/lexicon/conceptnet-kinds.tsv >/dev/null
 # Each class's nearest classes in the word vectors (data/mappings/neighbours.tsv, for the
 # corpus's neighbour instances), when scripts/fetch-glove.sh has fetched them; without them
 # the committed list is kept (it then lacks any class the vocabulary has just added).

@@ -256,6 +256,8 @@ pub fn run(args: AskArgs) -> Result<()> {
                     f.value,
                     clarifind_parse::NOT_RULED_OUT
                 )
+            } else if let (false, Some(how)) = (f.one_of.is_empty(), &f.backoff) {
+                format!("{name} (read \"{}\" as {how})", f.text)
             } else if let Some(how) = &f.backoff {
                 format!("{name} (read \"{}\" as {} by {how})", f.text, f.value)
             } else if !same_words(&f.text, &f.value) {
@@ -355,7 +357,11 @@ fn question_line(q: &Question, n: usize) -> String {
             .map(|g| format!(", expected gain {g:.3} nats"))
             .unwrap_or_default(),
         q.text,
-        choices(&q.values)
+        if q.offered.is_empty() {
+            choices(&q.values)
+        } else {
+            format!("{}, or any other name", choices(&q.offered))
+        }
     )
 }
 

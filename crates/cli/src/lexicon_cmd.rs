@@ -17,6 +17,24 @@ pub enum LexiconCommand {
     /// Map WordNet nouns onto schema values (synonyms and hyponyms) and write the TSV the
     /// parser ships with.
     Wordnet(WordNetArgs),
+    /// Read ConceptNet's IsA edges into kinds of things ("soap IsA toiletry") and write the
+    /// kinds file the parser ships with (a description naming a kind is any of its classes).
+    Conceptnet(ConceptNetArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct ConceptNetArgs {
+    /// Folder with conceptnet5-household-edges.tsv (ConceptNet 4's concepts are lemmatised,
+    /// "painting" to "paint", so its IsA edges are not read for kinds).
+    #[arg(long, default_value = "../shared/data/raw/conceptnet")]
+    pub conceptnet_dir: PathBuf,
+    #[arg(long, default_value = "data/lexicon/conceptnet-kinds.tsv")]
+    pub out: PathBuf,
+
+    /// Schema whose classes the kinds' members are (default: the shipped open schema; the
+    /// file as written, so that a vocabulary just rebuilt is read before the binary is).
+    #[arg(long)]
+    pub schema: Option<PathBuf>,
 }
 
 #[derive(Debug, clap::Args)]
@@ -45,7 +63,42 @@ pub struct WordNetArgs {
 }
 
 pub fn run(cmd: LexiconCommand) -> Result<()> {
-    let LexiconCommand::Wordnet(a) = cmd;
+    match cmd {
+        LexiconCommand::Wordnet(a) => wordnet(a),
+        LexiconCommand::Conceptnet(a) => conceptnet(a),
+    }
+}
+
+fn conceptnet(a: ConceptNetArgs) -> Result<()> {
+    use clarifind_corpus::kinds::{kinds_of_edges, kinds_to_tsv, read_isa_edges};
+    if !a.conceptnet_dir.is_dir() {
+        anyhow::bail!(
+            "no ConceptNet folder at {} (give --conceptnet-dir; ../shared/data/raw/conceptnet holds the files described in ../shared/data/SOURCES.md)",
+            a.conceptnet_dir.display()
+        );
+    }
+    let schema = match &a.schema {
+        Some(p) => Schema::load(p)?,
+        None => Schema::default_schema(),
+    };
+    let parser =
+        clarifind_parse::Parser::with_sources(&schema, clarifind_parse::LexiconSources::SCHEMA);
+    let mapping = clarifind_corpus::mapping::Mapping::load(None, "conceptnet", &schema)?;
+    let edges = read_isa_edges(&a.conceptnet_dir).map_err(anyhow::Error::msg)?;
+    let members = kinds_of_edges(&edges, &mapping, &parser);
+    let kinds: std::collections::BTreeSet<&str> = members.iter().map(|m| m.kind.as_str()).collect();
+    std::fs::write(
+        &a.out,
+        kinds_to_tsv(&members, "raw/conceptnet/conceptnet5-household-edges.tsv"),
+    )
+    .with_context(|| format!("cannot write {}", a.out.display()))?;
+    println!("| IsA edges read | kinds | member lines |\n|---:|---:|---:|");
+    println!("| {} | {} | {} |", edges.len(), kinds.len(), members.len());
+    println!("\nwritten to {}", a.out.display());
+    Ok(())
+}
+
+fn wordnet(a: WordNetArgs) -> Result<()> {
     let schema = match &a.schema {
         Some(p) => Schema::load(p)?,
         None => Schema::default_schema(),

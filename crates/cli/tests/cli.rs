@@ -500,6 +500,41 @@ fn bad_input_gives_clear_errors() {
     }
 }
 
+/// "The toiletries" names a kind of thing, no class: `ask` says it reads it as any of
+/// the kind's classes (ConceptNet's soap, toothbrush, ...), and a question of what it is
+/// offers those classes first; the answer is read as any name would be.
+#[test]
+fn a_kind_of_thing_is_read_as_any_of_its_classes_and_asked_about() {
+    let m = fixture_model("kind");
+    let o = bin()
+        .args([
+            "ask",
+            "the toiletries",
+            "--answers",
+            "class=toothbrush",
+            "--model",
+        ])
+        .arg(&m)
+        .output()
+        .unwrap();
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{out}\n{err}");
+    assert!(
+        out.contains(
+            r#"class=any of deodorant, shampoo, soap, toilet paper, toothbrush (read "toiletries" as any class of the kind ConceptNet names it)"#
+        ),
+        "{out}"
+    );
+    assert!(
+        out.contains(
+            "What kind of object is it? (deodorant, shampoo, soap, toilet paper, toothbrush, or any other name;"
+        ),
+        "{out}"
+    );
+    assert!(out.contains("> toothbrush"), "{out}");
+    assert!(out.contains("Room: "), "{out}");
+}
+
 #[test]
 fn unknown_words_are_read_through_wordnet_and_the_output_says_so() {
     let m = fixture_model("kin");
@@ -538,14 +573,25 @@ fn unknown_words_are_read_through_wordnet_and_the_output_says_so() {
             out.contains(r#"class=hair gel (read "hairspray" as hair gel by WordNet kin)"#),
             "{out}"
         );
-        // "ornament" names WordNet's decoration, a kind with ten classes below it and
-        // too broad for kin, and lies near no class: the decoration nearest to it is
-        // the interior decor, and `ask` says it read it by its kind.
-        let out = shipped("the ornament");
+        // "sport equipment" names a WordNet kind too broad for kin, and lies near no
+        // class: the member nearest to it in the vectors is the golf club, and `ask` says
+        // it read it by its kind. ("The ornament", such a kind too, is first a kind
+        // ConceptNet names members of: a_kind_of_thing_is_read_as_any_of_its_classes.)
+        let out = shipped("the sport equipment");
         assert!(
-            out.contains(r#"class=decor (read "ornament" as decor by the WordNet kind it names)"#),
+            out.contains(
+                r#"class=golf club (read "sport equipment" as golf club by the WordNet kind it names)"#
+            ),
             "{out}"
         );
+        let out = shipped("the ornament");
+        assert!(
+            out.contains(
+                r#"class=any of potted plant, wreath (read "ornament" as any class of the kind ConceptNet names it)"#
+            ),
+            "{out}"
+        );
+        assert!(out.contains("1. living room"), "{out}");
     } else if std::env::var("CI").is_ok() {
         panic!("CI must fetch the GloVe vectors (scripts/fetch-glove.sh)");
     }

@@ -60,9 +60,17 @@ pub struct Gain {
 /// evidence names is outside them, the question would only puzzle the person, whatever
 /// gain a model computes for it.
 pub fn candidate_types(schema: &Schema, evidence: &Evidence, asked: &[TypeId]) -> Vec<TypeId> {
+    // A kind the description names ("the toiletries") says its classes, any one of them.
     let classes: Vec<ValueId> = schema
         .type_id(crate::schema::CLASS)
-        .map(|c| evidence.values_of(c).iter().map(|f| f.value).collect())
+        .map(|c| {
+            let stated = evidence.values_of(c);
+            let kind = match evidence.open_one_of() {
+                Some((t, values)) if stated.is_empty() && t == c => values,
+                _ => Vec::new(),
+            };
+            stated.iter().chain(&kind).map(|f| f.value).collect()
+        })
         .unwrap_or_default();
     schema
         .type_ids()
@@ -102,7 +110,12 @@ fn hypothetical_answers(
         return Ok((first.map(ValueId).collect(), None));
     }
     let p = model.distribution(evidence, t)?;
-    let mut order: Vec<usize> = (0..n).filter(open).collect();
+    // A value the model gives no probability (a class outside the kind the description
+    // names) is no answer to expect.
+    let mut order: Vec<usize> = (0..n).filter(|v| open(v) && p.probs()[*v] > 0.0).collect();
+    if order.is_empty() {
+        order = (0..n).filter(open).collect();
+    }
     // Most probable first; ties in schema order, so the choice is deterministic.
     order.sort_by(|&a, &b| p.probs()[b].total_cmp(&p.probs()[a]).then(a.cmp(&b)));
     order.truncate(MAX_HYPOTHETICAL_ANSWERS);

@@ -8,6 +8,7 @@ use crate::clarify::{candidate_types, choose_question, Gain, Policy};
 use crate::distribution::Distribution;
 use crate::evidence::{label, Evidence, Origin};
 use crate::knowledge::{KnowledgeError, KnowledgeModel};
+use crate::one_of::OneOfMixture;
 use crate::schema::{Feature, Schema, SchemaError, TypeId, ValueId};
 use rand::SeedableRng;
 // The standard generator (`rand::rngs::StdRng` is this type), named so that a stored
@@ -110,6 +111,11 @@ pub struct Question {
     pub gain: Option<f64>,
     /// The values an answer can take, less those the evidence rules out.
     pub values: Vec<String>,
+    /// Of them, the ones the description's kind of thing names ("the toiletries":
+    /// deodorant, hair gel, ...; [`Evidence::one_of`]), when the question is of its type:
+    /// the answers to offer first. Any value may still be given.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub offered: Vec<String>,
 }
 
 /// A person's answer, already mapped onto the question type's values.
@@ -316,6 +322,7 @@ impl Dialogue {
         for f in evidence
             .features()
             .chain(evidence.ruled_out.iter().copied())
+            .chain(evidence.one_of.iter().copied())
         {
             model
                 .schema()
@@ -324,7 +331,9 @@ impl Dialogue {
         }
         let rng = PolicyRng::seeded(config.seed);
         let mut d = Self {
-            model,
+            // Evidence that names a kind of thing is read by asking the model about each
+            // of its classes, whatever model it is (a wrapped one passes it through).
+            model: OneOfMixture::wrap(model),
             state: DialogueState {
                 config,
                 evidence,
@@ -350,7 +359,10 @@ impl Dialogue {
         state: DialogueState,
     ) -> Result<Self, DialogueError> {
         check_state(model.schema(), &state)?;
-        Ok(Self { model, state })
+        Ok(Self {
+            model: OneOfMixture::wrap(model),
+            state,
+        })
     }
 
     /// The stored form of this dialogue.
@@ -553,6 +565,13 @@ impl Dialogue {
                             })
                             .map(|(_, v)| v.name.clone())
                             .collect(),
+                        offered: match evidence.open_one_of() {
+                            Some((t, values)) if t == choice.type_id => values
+                                .into_iter()
+                                .map(|f| schema.value_name(f).to_string())
+                                .collect(),
+                            _ => Vec::new(),
+                        },
                     };
                     self.state.open = Some(OpenQuestion {
                         question: q.clone(),
@@ -618,6 +637,7 @@ fn check_state(schema: &Schema, state: &DialogueState) -> Result<(), DialogueErr
         .evidence
         .features()
         .chain(state.evidence.ruled_out.iter().copied())
+        .chain(state.evidence.one_of.iter().copied())
     {
         schema.check(f).map_err(bad)?;
     }

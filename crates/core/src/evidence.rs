@@ -36,6 +36,13 @@ pub struct Evidence {
     /// ([`Evidence::rule_out_in`]), and no question offers them as an answer.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub ruled_out: Vec<Feature>,
+    /// Values of one type the object has one of, when the description names a kind of
+    /// thing rather than a thing ("the toiletries": a deodorant, a lotion, a perfume, ...).
+    /// Models are asked about each in turn and their answers mixed
+    /// ([`crate::one_of::OneOfMixture`]); a value of that type stated among the items (an
+    /// answer to "What is it?") replaces them ([`Evidence::open_one_of`]).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub one_of: Vec<Feature>,
 }
 
 impl Evidence {
@@ -75,6 +82,33 @@ impl Evidence {
         if !self.ruled_out.contains(&feature) {
             self.ruled_out.push(feature);
         }
+    }
+
+    /// Records that the object is one of `values` (of one type; kept once each, in order).
+    pub fn set_one_of(&mut self, values: impl IntoIterator<Item = Feature>) {
+        self.one_of.clear();
+        for f in values {
+            if !self.one_of.contains(&f) {
+                self.one_of.push(f);
+            }
+        }
+    }
+
+    /// The values the object may still be one of, with their type: none when no one-of
+    /// was given, when a value of its type is stated (the answer to "What is it?" says
+    /// which), or when the person has ruled every one out. Ruled-out values are left out.
+    pub fn open_one_of(&self) -> Option<(TypeId, Vec<Feature>)> {
+        let t = self.one_of.first()?.type_id;
+        if self.has_type(t) {
+            return None;
+        }
+        let open: Vec<Feature> = self
+            .one_of
+            .iter()
+            .copied()
+            .filter(|&f| f.type_id == t && !self.is_ruled_out(f))
+            .collect();
+        (!open.is_empty()).then_some((t, open))
     }
 
     pub fn is_ruled_out(&self, feature: Feature) -> bool {
@@ -135,6 +169,12 @@ impl Evidence {
                 .copied()
                 .filter(|f| !types.contains(&f.type_id))
                 .collect(),
+            one_of: self
+                .one_of
+                .iter()
+                .copied()
+                .filter(|f| !types.contains(&f.type_id))
+                .collect(),
         }
     }
 
@@ -148,16 +188,23 @@ impl Evidence {
                 .cloned()
                 .collect(),
             ruled_out: self.ruled_out.clone(),
+            one_of: self.one_of.clone(),
         }
     }
 
+    /// No pair and no one-of: nothing is known of the object.
     pub fn is_empty(&self) -> bool {
-        self.items.is_empty()
+        self.items.is_empty() && self.one_of.is_empty()
     }
 
     /// `type=value` pairs for people to read.
     pub fn describe(&self, schema: &Schema) -> Vec<String> {
         self.features().map(|f| label(schema, f)).collect()
+    }
+
+    /// The one-of values as `type=value`, as [`Evidence::describe`] writes the pairs.
+    pub fn describe_one_of(&self, schema: &Schema) -> Vec<String> {
+        self.one_of.iter().map(|&f| label(schema, f)).collect()
     }
 
     /// The ruled-out values as `type=value`, as [`Evidence::describe`] writes the pairs.

@@ -10,6 +10,7 @@ pub mod distribution;
 pub mod evidence;
 pub mod knowledge;
 pub mod metrics;
+pub mod one_of;
 pub mod schema;
 
 pub use clarify::{AnswerPrior, Gain, Policy};
@@ -20,4 +21,5 @@ pub use dialogue::{
 pub use distribution::{entropy, Distribution};
 pub use evidence::{Evidence, Origin};
 pub use knowledge::{KnowledgeError, KnowledgeModel};
+pub use one_of::OneOfMixture;
 pub use schema::{Feature, Schema, SchemaError, TypeId, ValueId};

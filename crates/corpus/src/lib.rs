@@ -11,6 +11,7 @@ pub mod behavior_scenes;
 pub mod coco;
 pub mod conceptnet;
 pub mod housekeep;
+pub mod kinds;
 pub mod mapping;
 pub mod names;
 pub mod neighbours;

@@ -127,6 +127,7 @@ pub fn run_probes(
         // Furniture the schema has only as a place ("the nightstand", "the coffee
         // table") is the object itself: its room is ranked from that place, as `ask`
         // ranks it. Only a name read whole counts so: "the yoga mat" is no floor.
+        // A kind of thing read ("the toiletries") comes before such a place.
         let found = parsed
             .features
             .iter()
@@ -136,9 +137,38 @@ pub fn run_probes(
                     .features
                     .iter()
                     .find(|f| f.feature.type_id == schema.location())
-                    .filter(|_| parsed.unrecognized.is_empty())
+                    .filter(|_| parsed.unrecognized.is_empty() && parsed.kind.is_none())
             });
-        let Some(found) = found else {
+        let mut evidence = clarifind_core::Evidence::new().with_description(&description);
+        let read_as = match (found, &parsed.kind) {
+            (Some(found), _) => {
+                let how = if found.corrected {
+                    Some("typo")
+                } else if found.feature.type_id != class {
+                    Some(FURNITURE_AS_PLACE)
+                } else {
+                    found.backoff
+                };
+                evidence.push(found.feature, clarifind_core::Origin::Description);
+                Some((
+                    schema.value_name(found.feature).to_string(),
+                    how,
+                    Some(found.feature),
+                ))
+            }
+            // A kind of thing ("the toiletries"): any of its classes.
+            (None, Some(kind)) => {
+                evidence.set_one_of(kind.values.iter().copied());
+                let names: Vec<&str> = kind.values.iter().map(|&f| schema.value_name(f)).collect();
+                Some((
+                    format!("any of {}", names.join(", ")),
+                    Some(kind.backoff),
+                    None,
+                ))
+            }
+            (None, None) => None,
+        };
+        let Some((read_as, how, found)) = read_as else {
             out.push(ProbeResult {
                 probe: p.clone(),
                 read_as: None,
@@ -148,20 +178,11 @@ pub fn run_probes(
             });
             continue;
         };
-        let how = if found.corrected {
-            Some("typo")
-        } else if found.feature.type_id != class {
-            Some(FURNITURE_AS_PLACE)
-        } else {
-            found.backoff
-        };
-        let mut evidence = clarifind_core::Evidence::new().with_description(&description);
-        evidence.push(found.feature, clarifind_core::Origin::Description);
         let reference = schema.type_id("reference object");
         let mut next_to = Vec::new();
         for f in parsed.features.iter().filter(|f| {
             f.backoff == Some(clarifind_parse::COMPOUND_MODIFIER)
-                || (Some(f.feature.type_id) == reference && f.feature != found.feature)
+                || (Some(f.feature.type_id) == reference && Some(f.feature) != found)
         }) {
             evidence.push(f.feature, clarifind_core::Origin::Description);
             next_to.push(schema.value_name(f.feature).to_string());
@@ -181,7 +202,7 @@ pub fn run_probes(
             .collect();
         out.push(ProbeResult {
             probe: p.clone(),
-            read_as: Some((schema.value_name(found.feature).to_string(), how)),
+            read_as: Some((read_as, how)),
             ranked,
             next_to,
             not_understood: parsed.unrecognized.clone(),

@@ -289,11 +289,15 @@ pub fn load(spec: &ModelSpec) -> Result<Arc<dyn KnowledgeModel>, LoadError> {
             expected,
         });
     }
-    match found {
-        ModelKind::Cooccur => Ok(Arc::new(CooccurModel::load(path).map_err(|e| backend(&e))?)),
-        ModelKind::Network(_) => clarifind_neural::load(path).map_err(|e| backend(&e)),
-        ModelKind::Ensemble => load_ensemble(path, spec),
-    }
+    let model: Arc<dyn KnowledgeModel> = match found {
+        ModelKind::Cooccur => Arc::new(CooccurModel::load(path).map_err(|e| backend(&e))?),
+        ModelKind::Network(_) => clarifind_neural::load(path).map_err(|e| backend(&e))?,
+        ModelKind::Ensemble => load_ensemble(path, spec)?,
+    };
+    // A description that names a kind of thing ("the toiletries") is evidence no model
+    // reads itself: each is asked about the kind's classes in turn. LLMs are left as they
+    // are, since they read the description's own words.
+    Ok(clarifind_core::OneOfMixture::wrap(model))
 }
 
 /// Parses and loads in one step (`--model` on a command line).

@@ -178,6 +178,49 @@ fn information_gain_decision(cr: &mut Criterion) {
                 .expect("gains")
             })
         });
+        if label == "open" {
+            // The same decision through the wrapper every dialogue puts around its model
+            // (`OneOfMixture`: evidence without a kind goes through as it is), and for a
+            // kind of thing, "the silver toiletries": five classes, each asked in turn.
+            let wrapped = clarifind_core::OneOfMixture::new(
+                network(NetworkKind::Transformer, &s).into_model(),
+            );
+            g.bench_function(format!("transformer_batched_wrapped/{label}"), |b| {
+                b.iter(|| {
+                    information_gains(
+                        &wrapped,
+                        &evidence,
+                        query,
+                        &current,
+                        &candidates,
+                        AnswerPrior::Uniform,
+                    )
+                    .expect("gains")
+                })
+            });
+            let mut kind = Evidence::from_features([s
+                .feature("colour", "silver")
+                .expect("schema has silver")]);
+            kind.set_one_of(
+                ["deodorant", "shampoo", "soap", "toilet paper", "toothbrush"]
+                    .map(|c| s.feature("class", c).expect("schema has the toiletries")),
+            );
+            let kind_current = wrapped.distribution(&kind, query).expect("prediction");
+            let kind_candidates = candidate_types(&s, &kind, &[]);
+            g.bench_function(format!("transformer_batched_kind_of_five/{label}"), |b| {
+                b.iter(|| {
+                    information_gains(
+                        &wrapped,
+                        &kind,
+                        query,
+                        &kind_current,
+                        &kind_candidates,
+                        AnswerPrior::Uniform,
+                    )
+                    .expect("gains")
+                })
+            });
+        }
         let candle_single = OneByOne(&candle);
         g.bench_function(format!("transformer_one_by_one_candle/{label}"), |b| {
             b.iter(|| {

@@ -9,16 +9,17 @@
 //! another kind, "the hand cream next to the sink"), or a negation ("the cup that is not
 //! dirty next to the sink"), or a plural that folding keeps ("the skis next to the sink"),
 //! or an attribute inside a class's synonym ("the red cutting board next to the sink"), or
-//! a thing next to the object by its kin ("the cup next to the mop") against one every
+//! a thing next to the object by its kin ("the cup next to the mop"), or a kind of thing
+//! ConceptNet names members of ("the toiletries next to the sink") against one every
 //! list reads alike
-//! ("the silver fork next to the sink"); the kin, kinds, not-objects, artifacts and
-//! describing lists are also read on their own.
+//! ("the silver fork next to the sink"); the kin, kinds, ConceptNet kinds, not-objects,
+//! artifacts and describing lists are also read on their own.
 //! `cargo bench -p clarifind-parse`.
 
 use clarifind_core::Schema;
 use clarifind_parse::lexicon::{
-    LexiconSources, SHIPPED_ARTIFACTS, SHIPPED_DESCRIBING, SHIPPED_KIN, SHIPPED_KINDS,
-    SHIPPED_NOT_OBJECTS,
+    parse_conceptnet_kinds, LexiconSources, SHIPPED_ARTIFACTS, SHIPPED_CONCEPTNET_KINDS,
+    SHIPPED_DESCRIBING, SHIPPED_KIN, SHIPPED_KINDS, SHIPPED_NOT_OBJECTS,
 };
 use clarifind_parse::wordnet::{parse_artifacts, parse_kin_tsv, parse_not_objects};
 use clarifind_parse::Parser;
@@ -52,6 +53,10 @@ fn construction(c: &mut Criterion) {
     // The words that name a kind too broad for kin (the 2026-12-24 evening build).
     g.bench_function("kinds_list_alone", |b| {
         b.iter(|| parse_kin_tsv(black_box(SHIPPED_KINDS), &schema))
+    });
+    // The kinds ConceptNet names members of (the 2026-12-24 night build).
+    g.bench_function("conceptnet_kinds_alone", |b| {
+        b.iter(|| parse_conceptnet_kinds(black_box(SHIPPED_CONCEPTNET_KINDS), &schema))
     });
     g.finish();
 }
@@ -100,6 +105,9 @@ fn parsing(c: &mut Criterion) {
     });
     g.bench_function("reference_kin_back_off", |b| {
         b.iter(|| parser.parse(black_box("the cup next to the mop")))
+    });
+    g.bench_function("conceptnet_kind", |b| {
+        b.iter(|| parser.parse(black_box("the toiletries next to the sink")))
     });
     g.finish();
 }

@@ -26,6 +26,12 @@ pub const SHIPPED_KIN: &str = include_str!("../../../data/lexicon/wordnet-kin.ts
 /// paper's schema, as for kin.
 pub const SHIPPED_KINDS: &str = include_str!("../../../data/lexicon/wordnet-kinds.tsv");
 
+/// Kinds of things ConceptNet names members of ("soap IsA toiletry"), for the open schema
+/// (`clarifind lexicon conceptnet`); a description naming one and no class is read as any
+/// of its classes. None for the paper's schema, as for kin.
+pub const SHIPPED_CONCEPTNET_KINDS: &str =
+    include_str!("../../../data/lexicon/conceptnet-kinds.tsv");
+
 /// Words never guessed as objects (animals and body parts first, adjectives that name no
 /// thing; see [`crate::wordnet::derive_not_objects`]), for every schema.
 pub const SHIPPED_NOT_OBJECTS: &str = include_str!("../../../data/lexicon/wordnet-not-objects.txt");
@@ -62,6 +68,45 @@ pub fn shipped_kinds(schema: &Schema) -> &'static str {
     } else {
         SHIPPED_KINDS
     }
+}
+
+/// The shipped ConceptNet kinds for `schema` (empty for the paper's).
+pub fn shipped_conceptnet_kinds(schema: &Schema) -> &'static str {
+    if schema.name() == PAPER_SCHEMA_NAME {
+        ""
+    } else {
+        SHIPPED_CONCEPTNET_KINDS
+    }
+}
+
+/// The kinds file's members, by kind (`kind \t class \t votes`; a class the schema lacks
+/// is skipped), each kind's classes in file order.
+pub fn parse_conceptnet_kinds(
+    text: &str,
+    schema: &Schema,
+) -> std::collections::HashMap<String, Vec<clarifind_core::ValueId>> {
+    let mut out: std::collections::HashMap<String, Vec<clarifind_core::ValueId>> =
+        Default::default();
+    let Some(class) = schema.type_id("class") else {
+        return out;
+    };
+    for l in text
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+    {
+        let mut c = l.split('\t');
+        let (Some(kind), Some(name)) = (c.next(), c.next()) else {
+            continue;
+        };
+        if let Some(v) = schema.value_id(class, name) {
+            let e = out.entry(kind.to_string()).or_default();
+            if !e.contains(&v) {
+                e.push(v);
+            }
+        }
+    }
+    out.retain(|_, v| v.len() > 1);
+    out
 }
 
 /// The shipped WordNet lexicon derived for `schema`: the paper's schema has its own.

@@ -151,6 +151,10 @@ const WORDNET_KIN: &str = "WordNet kin";
 /// nearest to it in word vectors ("ornament", WordNet's decoration: the decor).
 pub const WORDNET_KIND: &str = "the WordNet kind it names";
 
+/// The [`FoundKind::backoff`] of a word or two read as any class of a kind ConceptNet
+/// names members of ("toiletries": "soap IsA toiletry", "toothbrush IsA toiletry", ...).
+pub const ANY_OF_CONCEPTNET_KIND: &str = "any class of the kind ConceptNet names it";
+
 /// The [`Found::backoff`] of a compound read through its other spelling: "nail file" as
 /// WordNet's "nailfile", "hairspray" as its "hair spray".
 pub const OTHER_SPELLING: &str = "its other spelling";
@@ -253,9 +257,24 @@ pub struct Found {
     pub backoff: Option<&'static str>,
 }
 
+/// A kind of thing the description names instead of a thing ("the toiletries"): the
+/// object is one of `values`, all of one type (the class), and the models are asked about
+/// each ([`clarifind_core::OneOfMixture`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FoundKind {
+    pub values: Vec<Feature>,
+    /// The words as written.
+    pub text: String,
+    /// How the words were read ([`ANY_OF_CONCEPTNET_KIND`]).
+    pub backoff: &'static str,
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Default)]
 pub struct Parsed {
     pub features: Vec<Found>,
+    /// A kind of thing named where no class is: the object is one of its classes.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kind: Option<FoundKind>,
     /// Content words that matched nothing in the schema.
     pub unrecognized: Vec<String>,
     /// Words that were recognised but not used, and why.
@@ -276,7 +295,15 @@ impl Parsed {
         for f in &self.ruled_out {
             e.rule_out(f.feature);
         }
+        if let Some(k) = &self.kind {
+            e.set_one_of(k.values.iter().copied());
+        }
         e
+    }
+
+    /// Whether anything was read of what the object is: a feature, or a kind.
+    pub fn is_empty(&self) -> bool {
+        self.features.is_empty() && self.kind.is_none()
     }
 }
 
@@ -362,6 +389,9 @@ pub struct Parser {
     /// Words that name a WordNet kind too broad for kin, with the classes below it
     /// (`data/lexicon/wordnet-kinds.tsv`, [`crate::wordnet::KinReadings::kinds`]).
     kinds: std::sync::Arc<std::collections::HashMap<String, Vec<(ValueId, usize)>>>,
+    /// Kinds of things ConceptNet names members of, by their folded words
+    /// (`data/lexicon/conceptnet-kinds.tsv`): a description naming one is any of them.
+    conceptnet_kinds: std::sync::Arc<std::collections::HashMap<String, Vec<ValueId>>>,
     /// Words never guessed as objects, by typo or vectors: animals and body parts, and
     /// adjectives that name no thing (`data/lexicon/wordnet-not-objects.txt`).
     not_objects: std::sync::Arc<std::collections::HashSet<String>>,
@@ -421,6 +451,14 @@ impl Parser {
             }),
             kinds: std::sync::Arc::new(if sources.wordnet {
                 crate::wordnet::parse_kin_tsv(crate::lexicon::shipped_kinds(schema), schema)
+            } else {
+                Default::default()
+            }),
+            conceptnet_kinds: std::sync::Arc::new(if sources.wordnet {
+                crate::lexicon::parse_conceptnet_kinds(
+                    crate::lexicon::shipped_conceptnet_kinds(schema),
+                    schema,
+                )
             } else {
                 Default::default()
             }),
@@ -516,7 +554,7 @@ impl Parser {
                 ParseError::NoWords
             });
         }
-        if parsed.features.is_empty() {
+        if parsed.is_empty() {
             let ruled_out: Vec<String> = parsed.ruled_out.iter().map(|f| f.text.clone()).collect();
             let read: Vec<&str> = ruled_out
                 .iter()
@@ -598,7 +636,7 @@ impl Parser {
         let Some(class) = self.class else {
             return;
         };
-        if parsed.features.iter().any(|f| f.feature.type_id == class) {
+        if parsed.kind.is_some() || parsed.features.iter().any(|f| f.feature.type_id == class) {
             return;
         }
         let read_as_class = |parsed: &mut Parsed, text: String, v, how| {
@@ -611,6 +649,13 @@ impl Parser {
                     backoff: Some(how),
                 },
             );
+        };
+        let read_as_kind = |parsed: &mut Parsed, text: String, values: Vec<ValueId>| {
+            parsed.kind = Some(FoundKind {
+                values: values.into_iter().map(|v| Feature::new(class, v)).collect(),
+                text,
+                backoff: ANY_OF_CONCEPTNET_KIND,
+            });
         };
         // English compounds are head-final: an unknown word right before another unknown
         // word, or before a word read as a thing or a place, modifies it, and is no guess
@@ -658,6 +703,52 @@ impl Parser {
             .iter()
             .map(|w| !before_unknown(w) && !is_participle(w) && !near_head(w))
             .collect();
+        // A kind of thing ConceptNet names members of ("the toiletries": soap, a
+        // toothbrush, ...; "the kitchen utensils") is any of them: two words ending in an
+        // unread head first, then one unread word.
+        let unread_at = |w: &String| parsed.unrecognized.iter().position(|u| u == w);
+        let two_words = tokens.windows(2).rev().find_map(|w| {
+            let (first, head) = (&w[0], &w[1]);
+            let i = unread_at(head).filter(|&i| guessable[i])?;
+            let key = format!("{} {}", canon(first), canon(head));
+            let values = self.conceptnet_kinds.get(&key)?;
+            Some((
+                i,
+                unread_at(first),
+                format!("{first} {head}"),
+                values.clone(),
+            ))
+        });
+        if let Some((i, first, text, values)) = two_words {
+            parsed.unrecognized.remove(i);
+            if let Some(j) = first {
+                parsed.unrecognized.remove(if j > i { j - 1 } else { j });
+            }
+            read_as_kind(parsed, text, values);
+            return;
+        }
+        // One word, unless an unread word before it makes a compound of it: a modifier
+        // narrows a kind to a thing that is none of its members (a power strip is no
+        // ribbon, though a ribbon is a strip), left to the compound readings below.
+        let after_unread = |word: &str| {
+            tokens
+                .iter()
+                .rposition(|t| t == word)
+                .and_then(|i| i.checked_sub(1))
+                .is_some_and(|i| parsed.unrecognized.contains(&tokens[i]))
+        };
+        let one_word = parsed
+            .unrecognized
+            .iter()
+            .enumerate()
+            .rev()
+            .filter(|(i, w)| guessable[*i] && !self.is_no_object(w) && !after_unread(w))
+            .find_map(|(i, w)| self.conceptnet_kinds.get(&canon(w)).map(|v| (i, v.clone())));
+        if let Some((i, values)) = one_word {
+            let word = parsed.unrecognized.remove(i);
+            read_as_kind(parsed, word, values);
+            return;
+        }
         let kin = parsed
             .unrecognized
             .iter()
@@ -2586,6 +2677,62 @@ mod tests {
     /// as "the furniture polish" is furniture. A head read as a place keeps the compound
     /// its own thing ("the mop rack" names no broom), a word alone has no modifier, and
     /// an animal is no modifier's kin.
+    /// A kind of thing ConceptNet names members of, where no class is named, is any of
+    /// its classes: "the toiletries" (soap IsA toiletry, toothbrush IsA toiletry, ...),
+    /// with what else the description says; a two-word kind is read whole. A class named
+    /// outright is that class, and the paper's schema reads no kinds.
+    #[test]
+    fn a_kind_conceptnet_names_is_any_of_its_classes() {
+        let s = Schema::default_schema();
+        let p = Parser::new(&s);
+        let names = |k: &FoundKind| -> Vec<String> {
+            k.values
+                .iter()
+                .map(|&f| s.value_name(f).to_string())
+                .collect()
+        };
+        let labels = |parsed: &Parsed| -> Vec<String> {
+            parsed
+                .features
+                .iter()
+                .map(|f| {
+                    format!(
+                        "{}={}",
+                        s.type_name(f.feature.type_id),
+                        s.value_name(f.feature)
+                    )
+                })
+                .collect()
+        };
+        let parsed = p.parse("the white toiletries").unwrap();
+        let kind = parsed.kind.as_ref().expect("a kind");
+        assert_eq!(
+            names(kind),
+            ["deodorant", "shampoo", "soap", "toilet paper", "toothbrush"]
+        );
+        assert_eq!(kind.text, "toiletries");
+        assert_eq!(kind.backoff, ANY_OF_CONCEPTNET_KIND);
+        assert!(parsed.unrecognized.is_empty(), "{parsed:?}");
+        assert_eq!(labels(&parsed), ["colour=white"]);
+        let evidence = parsed.evidence("the white toiletries");
+        assert_eq!(evidence.one_of, kind.values);
+        assert!(!evidence.is_empty());
+        // Two words, read together: a beauty device is a comb, a hair drier, ...
+        let parsed = p.parse("the beauty devices").unwrap();
+        let kind = parsed.kind.as_ref().expect("a kind");
+        assert_eq!(kind.text, "beauty devices");
+        assert_eq!(names(kind), ["comb", "hair drier", "hairbrush", "razor"]);
+        assert!(parsed.unrecognized.is_empty(), "{parsed:?}");
+        // A class named outright is that class.
+        let parsed = p.parse("the toothbrush").unwrap();
+        assert!(parsed.kind.is_none());
+        assert_eq!(labels(&parsed), ["class=toothbrush"]);
+        assert!(matches!(
+            Parser::new(&Schema::paper()).parse("the toiletries"),
+            Err(ParseError::NothingKnown { .. })
+        ));
+    }
+
     #[test]
     fn a_compound_whose_head_nothing_reads_is_its_modifiers_kin() {
         let s = Schema::default_schema();
@@ -2610,8 +2757,8 @@ mod tests {
         }
     }
 
-    /// A word that names a kind too broad for kin ("ornament", WordNet's decoration, ten
-    /// classes below it) lies near no class in the vectors, but is one of its kind's
+    /// A word that names a kind too broad for kin ("ornamentation", WordNet's decoration,
+    /// ten classes below it, and no kind ConceptNet names members of) lies near no class in the vectors, but is one of its kind's
     /// classes: the nearest of them, even below the vectors' floor and though a class
     /// outside the kind lies nearer. Without vectors there is no way to choose, and the
     /// word stays unread. A compound naming a kind ("sport equipment") is read so too.
@@ -2619,13 +2766,13 @@ mod tests {
     fn a_word_naming_a_kind_is_its_nearest_class() {
         let s = Schema::default_schema();
         assert!(matches!(
-            Parser::new(&s).parse("the ornament"),
+            Parser::new(&s).parse("the ornamentation"),
             Err(ParseError::NothingKnown { .. })
         ));
-        // Cosines to "ornament": vase 0.65 (no decoration), wreath 0.60, trinket 0.50;
+        // Cosines to "ornamentation": vase 0.65 (no decoration), wreath 0.60, trinket 0.50;
         // "sport equipment" points at the dumbbell.
         let words = vec![
-            "ornament".into(),
+            "ornamentation".into(),
             "vase".into(),
             "wreath".into(),
             "trinket".into(),
@@ -2644,10 +2791,10 @@ mod tests {
         ];
         let v = crate::vectors::WordVectors::from_parts(words, 3, data);
         let p = Parser::new(&s).with_vectors(v);
-        let got = p.parse("the ornament").unwrap();
+        let got = p.parse("the ornamentation").unwrap();
         assert_eq!(s.value_name(got.features[0].feature), "wreath");
         assert_eq!(got.features[0].backoff, Some(WORDNET_KIND));
-        assert_eq!(got.features[0].text, "ornament");
+        assert_eq!(got.features[0].text, "ornamentation");
         assert!(got.unrecognized.is_empty());
         let got = p.parse("the sport equipment").unwrap();
         assert_eq!(s.value_name(got.features[0].feature), "dumbbell");
@@ -2942,8 +3089,9 @@ mod tests {
     }
 
     /// A common word is a word, not a typo: "paint" is one letter from "pant(s)". Without
-    /// vectors, WordNet has it as a thing (the kin back-off reads it as acrylic paint, as
-    /// it reads "strainer", two letters from "stained", as a colander); with vectors that
+    /// vectors, WordNet has it as a thing (the kin back-off reads it as acrylic paint;
+    /// "strainer", two letters from "stained", is a kind ConceptNet names members of, a
+    /// colander or a sieve, and nothing stained); with vectors that
     /// rank it among the common words it is left to the vector back-off, which reads it
     /// as a class named with "paint". A rare misspelling ("spoom") is still corrected.
     #[test]
@@ -2954,10 +3102,14 @@ mod tests {
             class(&Parser::new(&s), "the paint"),
             ("acrylic paint".into(), false)
         );
-        assert_eq!(
-            class(&Parser::new(&s), "a strainer"),
-            ("colander".into(), false)
-        );
+        let strainer = Parser::new(&s).parse("a strainer").unwrap();
+        assert!(strainer.features.is_empty(), "{strainer:?}");
+        let kind: Vec<&str> = strainer
+            .kind
+            .iter()
+            .flat_map(|k| k.values.iter().map(|&f| s.value_name(f)))
+            .collect();
+        assert_eq!(kind, ["colander", "sieve"]);
         assert_eq!(class(&Parser::new(&s), "the spoom"), ("spoon".into(), true));
         // A word with a made-thing sense anywhere in WordNet is no typo either: the pizza
         // cutter is no butter (the pizza is the one class named), the stain remover no

@@ -286,6 +286,10 @@ pub enum Next {
         type_name: String,
         question: String,
         choices: Vec<String>,
+        /// Of the choices, those the description's kind of thing names ("the toiletries"),
+        /// to offer first; absent for other questions.
+        #[serde(default, skip_serializing_if = "Vec::is_empty")]
+        offered: Vec<String>,
         stage: String,
         confidence: f64,
         /// In the location stage, the room decided on: the robot may head there while it
@@ -314,6 +318,7 @@ fn ask(q: &Question, room: Option<&clarifind_core::dialogue::StageResult>) -> Ne
         type_name: q.type_name.clone(),
         question: q.text.clone(),
         choices: q.values.clone(),
+        offered: q.offered.clone(),
         stage: match q.stage {
             clarifind_core::Stage::Room => "room".into(),
             clarifind_core::Stage::Location => "location".into(),

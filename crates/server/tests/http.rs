@@ -6,6 +6,28 @@ use common::*;
 use proptest::prelude::*;
 use std::time::Duration;
 
+/// A description that names a kind of thing says so in `understood`: every class it may
+/// be, and how it was read.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_kind_of_thing_is_understood_as_any_of_its_classes() {
+    let server = start(memory_state(Duration::from_secs(60), 100)).await;
+    let c = reqwest::Client::new();
+    let body = create(&c, &server.base, r#"{"description": "the toiletries"}"#).await;
+    let kind = &body["understood"][0];
+    assert_eq!(kind["type"], "class", "{body}");
+    assert_eq!(
+        kind["one_of"],
+        serde_json::json!(["deodorant", "shampoo", "soap", "toilet paper", "toothbrush"]),
+        "{body}"
+    );
+    assert_eq!(
+        kind["value"],
+        "any of deodorant, shampoo, soap, toilet paper, toothbrush"
+    );
+    assert_eq!(kind["backoff"], "any class of the kind ConceptNet names it");
+    assert_eq!(kind["text"], "toiletries");
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_whole_dialogue_over_http() {
     let server = start(memory_state(Duration::from_secs(60), 100)).await;

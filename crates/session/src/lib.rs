@@ -74,6 +74,45 @@ pub struct Understood {
     /// a compound the schema lacks ("dish soap"), with the whole compound as `text`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub backoff: Option<String>,
+    /// For a kind of thing named instead of a thing ("the toiletries", backoff
+    /// [`clarifind_parse::ANY_OF_CONCEPTNET_KIND`]): the values it may be, every one; `value` then
+    /// says them in short ("any of deodorant, hair gel, ...").
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub one_of: Vec<String>,
+}
+
+/// At most this many of a kind's classes are named in [`Understood::value`]; the rest are
+/// counted ("and 4 more") and all are in [`Understood::one_of`].
+const KIND_NAMED: usize = 6;
+
+impl Understood {
+    /// A kind read from the description: the object is one of its classes.
+    fn of_kind(kind: &clarifind_parse::FoundKind, schema: &clarifind_core::Schema) -> Self {
+        let one_of: Vec<String> = kind
+            .values
+            .iter()
+            .map(|&f| schema.value_name(f).to_string())
+            .collect();
+        let mut value = format!(
+            "any of {}",
+            one_of[..one_of.len().min(KIND_NAMED)].join(", ")
+        );
+        if one_of.len() > KIND_NAMED {
+            value.push_str(&format!(" and {} more", one_of.len() - KIND_NAMED));
+        }
+        Self {
+            type_name: kind
+                .values
+                .first()
+                .map(|f| schema.type_name(f.type_id).to_string())
+                .unwrap_or_default(),
+            value,
+            text: kind.text.clone(),
+            corrected: false,
+            backoff: Some(kind.backoff.to_string()),
+            one_of,
+        }
+    }
 }
 
 /// Where a session is: waiting for an answer, or finished with its result.
@@ -194,7 +233,10 @@ impl Session {
             evidence = evidence.without_types(&[schema.room(), schema.location()]);
         }
         let threshold = options.dialogue.threshold;
-        let understood = understood(&parsed.features, &parser);
+        let mut understood = understood(&parsed.features, &parser);
+        if let Some(kind) = &parsed.kind {
+            understood.insert(0, Understood::of_kind(kind, parser.schema()));
+        }
         let mut ruled_out = understood_of(&parsed.ruled_out, &parser, &evidence);
         // Dialogue::start checks every id, the ruled-out ones too, before any is used.
         for &f in &options.ruled_out {
@@ -209,6 +251,7 @@ impl Session {
                     value,
                     corrected: false,
                     backoff: Some(GIVEN_BY_CALLER.to_string()),
+                    one_of: Vec::new(),
                 });
             }
         }
@@ -556,6 +599,7 @@ fn understood(found: &[Found], parser: &Parser) -> Vec<Understood> {
             text: f.text.clone(),
             corrected: f.corrected,
             backoff: f.backoff.map(str::to_string),
+            one_of: Vec::new(),
         })
         .collect()
 }
