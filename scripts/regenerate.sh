@@ -21,9 +21,11 @@ $bin corpus vocabulary --raw "$raw" --base data/schema-paper.toml --out data/sch
 $bin lexicon wordnet --schema data/schema.toml --out data/lexicon/wordnet.tsv >/dev/null
 $bin lexicon wordnet --schema data/schema-paper.toml --out data/lexicon/wordnet-paper.tsv >/dev/null
 # Kinds of things ConceptNet names members of ("soap IsA toiletry"), from the 5.6 household
-# excerpt: a description that names one and no class is any of its classes.
+# excerpt: a description that names one and no class is any of its classes; and what things
+# are used for ("pen UsedFor write"), from both files, for "the writing supplies".
 $bin lexicon conceptnet --schema data/schema.toml --conceptnet-dir "$raw/conceptnet" \
-  --out data/lexicon/conceptnet-kinds.tsv >/dev/null
+  --out data/lexicon/conceptnet-kinds.tsv \
+  --purposes-out data/lexicon/conceptnet-purposes.tsv >/dev/null
 # Each class's nearest classes in the word vectors (data/mappings/neighbours.tsv, for the
 # corpus's neighbour instances), when scripts/fetch-glove.sh has fetched them; without them
 # the committed list is kept (it then lacks any class the vocabulary has just added).

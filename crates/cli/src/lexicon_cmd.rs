@@ -30,7 +30,10 @@ pub struct ConceptNetArgs {
     pub conceptnet_dir: PathBuf,
     #[arg(long, default_value = "data/lexicon/conceptnet-kinds.tsv")]
     pub out: PathBuf,
-
+    /// Where the purposes go (what things are used for, from the UsedFor edges of both
+    /// files: "the writing supplies").
+    #[arg(long, default_value = "data/lexicon/conceptnet-purposes.tsv")]
+    pub purposes_out: PathBuf,
     /// Schema whose classes the kinds' members are (default: the shipped open schema; the
     /// file as written, so that a vocabulary just rebuilt is read before the binary is).
     #[arg(long)]
@@ -70,7 +73,10 @@ pub fn run(cmd: LexiconCommand) -> Result<()> {
 }
 
 fn conceptnet(a: ConceptNetArgs) -> Result<()> {
-    use clarifind_corpus::kinds::{kinds_of_edges, kinds_to_tsv, read_isa_edges};
+    use clarifind_corpus::kinds::{
+        kinds_of_edges, kinds_to_tsv, purposes_of_edges, purposes_to_tsv, read_isa_edges,
+        read_usedfor_edges,
+    };
     if !a.conceptnet_dir.is_dir() {
         anyhow::bail!(
             "no ConceptNet folder at {} (give --conceptnet-dir; ../shared/data/raw/conceptnet holds the files described in ../shared/data/SOURCES.md)",
@@ -92,9 +98,33 @@ fn conceptnet(a: ConceptNetArgs) -> Result<()> {
         kinds_to_tsv(&members, "raw/conceptnet/conceptnet5-household-edges.tsv"),
     )
     .with_context(|| format!("cannot write {}", a.out.display()))?;
-    println!("| IsA edges read | kinds | member lines |\n|---:|---:|---:|");
-    println!("| {} | {} | {} |", edges.len(), kinds.len(), members.len());
-    println!("\nwritten to {}", a.out.display());
+    let used_for = read_usedfor_edges(&a.conceptnet_dir).map_err(anyhow::Error::msg)?;
+    let things = purposes_of_edges(&used_for, &mapping, &parser);
+    let purposes: std::collections::BTreeSet<&str> =
+        things.iter().map(|m| m.kind.as_str()).collect();
+    std::fs::write(
+        &a.purposes_out,
+        purposes_to_tsv(
+            &things,
+            "raw/conceptnet (conceptnet4-en.graph.gz, conceptnet5-household-edges.tsv)",
+        ),
+    )
+    .with_context(|| format!("cannot write {}", a.purposes_out.display()))?;
+    println!("| edges | read | kinds or purposes | lines | written to |\n|---|---:|---:|---:|---|");
+    println!(
+        "| IsA | {} | {} | {} | {} |",
+        edges.len(),
+        kinds.len(),
+        members.len(),
+        a.out.display()
+    );
+    println!(
+        "| UsedFor | {} | {} | {} | {} |",
+        used_for.len(),
+        purposes.len(),
+        things.len(),
+        a.purposes_out.display()
+    );
     Ok(())
 }
 

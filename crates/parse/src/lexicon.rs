@@ -32,6 +32,16 @@ pub const SHIPPED_KINDS: &str = include_str!("../../../data/lexicon/wordnet-kind
 pub const SHIPPED_CONCEPTNET_KINDS: &str =
     include_str!("../../../data/lexicon/conceptnet-kinds.tsv");
 
+/// What things ConceptNet says are used for ("pen UsedFor write"), for the open schema
+/// (`clarifind lexicon conceptnet`): a thing named only by what it is for ("the writing
+/// supplies") is read as any of them. None for the paper's schema.
+pub const SHIPPED_CONCEPTNET_PURPOSES: &str =
+    include_str!("../../../data/lexicon/conceptnet-purposes.tsv");
+
+/// Head nouns that name a thing only by what it is for ("supplies", "products",
+/// "equipment"), written by hand, for every schema.
+pub const SHIPPED_GENERIC_HEADS: &str = include_str!("../../../data/lexicon/generic-heads.txt");
+
 /// Words never guessed as objects (animals and body parts first, adjectives that name no
 /// thing; see [`crate::wordnet::derive_not_objects`]), for every schema.
 pub const SHIPPED_NOT_OBJECTS: &str = include_str!("../../../data/lexicon/wordnet-not-objects.txt");
@@ -76,6 +86,15 @@ pub fn shipped_conceptnet_kinds(schema: &Schema) -> &'static str {
         ""
     } else {
         SHIPPED_CONCEPTNET_KINDS
+    }
+}
+
+/// The shipped ConceptNet purposes for `schema` (empty for the paper's).
+pub fn shipped_conceptnet_purposes(schema: &Schema) -> &'static str {
+    if schema.name() == PAPER_SCHEMA_NAME {
+        ""
+    } else {
+        SHIPPED_CONCEPTNET_PURPOSES
     }
 }
 

@@ -10,6 +10,6 @@ pub mod wordnet;
 pub use answer::{expected_values, parse_answer, AnswerError};
 pub use lexicon::{Lexicon, LexiconSources};
 pub use parser::{
-    Found, FoundKind, ParseError, Parsed, Parser, ANY_OF_CONCEPTNET_KIND, COMPOUND_MODIFIER,
-    KIND_MODIFIERS, NEAR_PLACE, NEGATORS, NOT_RULED_OUT, OTHER_SPELLING,
+    Found, FoundKind, ParseError, Parsed, Parser, ANY_OF_CONCEPTNET_KIND, ANY_USED_FOR,
+    COMPOUND_MODIFIER, KIND_MODIFIERS, NEAR_PLACE, NEGATORS, NOT_RULED_OUT, OTHER_SPELLING,
 };

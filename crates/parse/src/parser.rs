@@ -155,6 +155,11 @@ pub const WORDNET_KIND: &str = "the WordNet kind it names";
 /// names members of ("toiletries": "soap IsA toiletry", "toothbrush IsA toiletry", ...).
 pub const ANY_OF_CONCEPTNET_KIND: &str = "any class of the kind ConceptNet names it";
 
+/// The [`FoundKind::backoff`] of a thing named only by what it is for ("the writing
+/// supplies": a head of `data/lexicon/generic-heads.txt` after its purpose), read as any
+/// class ConceptNet says is used for that ("pen UsedFor write", "pencil UsedFor write").
+pub const ANY_USED_FOR: &str = "any class ConceptNet says is used for what it names";
+
 /// The [`Found::backoff`] of a compound read through its other spelling: "nail file" as
 /// WordNet's "nailfile", "hairspray" as its "hair spray".
 pub const OTHER_SPELLING: &str = "its other spelling";
@@ -265,7 +270,7 @@ pub struct FoundKind {
     pub values: Vec<Feature>,
     /// The words as written.
     pub text: String,
-    /// How the words were read ([`ANY_OF_CONCEPTNET_KIND`]).
+    /// How the words were read ([`ANY_OF_CONCEPTNET_KIND`], [`ANY_USED_FOR`]).
     pub backoff: &'static str,
 }
 
@@ -364,6 +369,22 @@ struct Mention {
     negated: bool,
 }
 
+/// The forms a purpose may take in ConceptNet: the word as folded and, for a verb's
+/// "-ing" form, its stem ("writing": write; "shaving": shave; "swimming": swim), since
+/// ConceptNet 4's concepts are lemmatised.
+fn purpose_keys(word: &str) -> Vec<String> {
+    let mut keys = vec![canon(word)];
+    if let Some(stem) = word.strip_suffix("ing").filter(|s| s.len() >= 3) {
+        keys.push(stem.to_string());
+        keys.push(format!("{stem}e"));
+        let b = stem.as_bytes();
+        if b.len() >= 2 && b[b.len() - 1] == b[b.len() - 2] {
+            keys.push(stem[..stem.len() - 1].to_string());
+        }
+    }
+    keys
+}
+
 struct Segment {
     kind: SegmentKind,
     mentions: Vec<Mention>,
@@ -392,6 +413,11 @@ pub struct Parser {
     /// Kinds of things ConceptNet names members of, by their folded words
     /// (`data/lexicon/conceptnet-kinds.tsv`): a description naming one is any of them.
     conceptnet_kinds: std::sync::Arc<std::collections::HashMap<String, Vec<ValueId>>>,
+    /// What things ConceptNet says are used for, by the purpose's folded word
+    /// (`data/lexicon/conceptnet-purposes.tsv`), and the heads that name a thing only by
+    /// its purpose (`data/lexicon/generic-heads.txt`): "the writing supplies".
+    purposes: std::sync::Arc<std::collections::HashMap<String, Vec<ValueId>>>,
+    generic_heads: std::sync::Arc<std::collections::HashSet<String>>,
     /// Words never guessed as objects, by typo or vectors: animals and body parts, and
     /// adjectives that name no thing (`data/lexicon/wordnet-not-objects.txt`).
     not_objects: std::sync::Arc<std::collections::HashSet<String>>,
@@ -459,6 +485,19 @@ impl Parser {
                     crate::lexicon::shipped_conceptnet_kinds(schema),
                     schema,
                 )
+            } else {
+                Default::default()
+            }),
+            purposes: std::sync::Arc::new(if sources.wordnet {
+                crate::lexicon::parse_conceptnet_kinds(
+                    crate::lexicon::shipped_conceptnet_purposes(schema),
+                    schema,
+                )
+            } else {
+                Default::default()
+            }),
+            generic_heads: std::sync::Arc::new(if sources.wordnet {
+                crate::wordnet::parse_not_objects(crate::lexicon::SHIPPED_GENERIC_HEADS)
             } else {
                 Default::default()
             }),
@@ -636,6 +675,9 @@ impl Parser {
         let Some(class) = self.class else {
             return;
         };
+        if parsed.kind.is_none() && self.read_purpose(tokens, class, parsed) {
+            return;
+        }
         if parsed.kind.is_some() || parsed.features.iter().any(|f| f.feature.type_id == class) {
             return;
         }
@@ -1216,6 +1258,58 @@ impl Parser {
     /// equally near ones the nearest in word vectors (without vectors, the first).
     fn kin_of(&self, word: &str) -> Option<ValueId> {
         self.nearest_kin(word, self.kin.get(&canon(word))?)
+    }
+
+    /// A thing named only by what it is for, "the writing supplies", "the hair products":
+    /// the last head of `generic-heads.txt` right after a word no list reads, where no
+    /// other class is named, is any class ConceptNet says is used for that word (the
+    /// head's own reading as a class, "product", is dropped: it says nothing of the
+    /// thing). Whether it read one.
+    fn read_purpose(&self, tokens: &[String], class: TypeId, parsed: &mut Parsed) -> bool {
+        if self.purposes.is_empty() {
+            return false;
+        }
+        let found = tokens.windows(2).rev().find_map(|w| {
+            let (purpose, head) = (&w[0], &w[1]);
+            if !self.generic_heads.contains(head.as_str()) || !parsed.unrecognized.contains(purpose)
+            {
+                return None;
+            }
+            let read_head = parsed
+                .features
+                .iter()
+                .position(|f| f.feature.type_id == class && f.text == *head);
+            let other_class = parsed
+                .features
+                .iter()
+                .enumerate()
+                .any(|(i, f)| f.feature.type_id == class && Some(i) != read_head);
+            if other_class || (read_head.is_none() && !parsed.unrecognized.contains(head)) {
+                return None;
+            }
+            let mut values: Vec<ValueId> = Vec::new();
+            for key in purpose_keys(purpose) {
+                for v in self.purposes.get(&key).into_iter().flatten() {
+                    if !values.contains(v) {
+                        values.push(*v);
+                    }
+                }
+            }
+            (values.len() > 1).then(|| (purpose.clone(), head.clone(), read_head, values))
+        });
+        let Some((purpose, head, read_head, values)) = found else {
+            return false;
+        };
+        if let Some(i) = read_head {
+            parsed.features.remove(i);
+        }
+        parsed.unrecognized.retain(|w| *w != purpose && *w != head);
+        parsed.kind = Some(FoundKind {
+            values: values.into_iter().map(|v| Feature::new(class, v)).collect(),
+            text: format!("{purpose} {head}"),
+            backoff: ANY_USED_FOR,
+        });
+        true
     }
 
     /// Of a word's kin (nearest first), the one [`Parser::kin_of`] reads it as.
@@ -2731,6 +2825,60 @@ mod tests {
             Parser::new(&Schema::paper()).parse("the toiletries"),
             Err(ParseError::NothingKnown { .. })
         ));
+    }
+
+    /// A thing named only by what it is for ("the writing supplies") is any class
+    /// ConceptNet says is used for the word before the head, the "-ing" form by its stem
+    /// too; the head's own class ("product") is dropped. With another class named, or no
+    /// purpose before the head, nothing changes; the paper's schema reads no purposes.
+    #[test]
+    fn a_thing_named_by_its_purpose_is_any_class_used_for_it() {
+        let s = Schema::default_schema();
+        let p = Parser::new(&s);
+        let kind_of = |text: &str| -> Option<(Vec<String>, String, &'static str)> {
+            let parsed = p.parse(text).ok()?;
+            let k = parsed.kind?;
+            Some((
+                k.values
+                    .iter()
+                    .map(|&f| s.value_name(f).to_string())
+                    .collect(),
+                k.text,
+                k.backoff,
+            ))
+        };
+        let (values, text, how) = kind_of("the writing supplies").expect("a purpose");
+        assert_eq!(text, "writing supplies");
+        assert_eq!(how, ANY_USED_FOR);
+        // "writing" in ConceptNet 5 (a book, a desk, a pen), "write" in ConceptNet 4.
+        assert_eq!(values[..3], ["book", "desk", "pen"]);
+        assert!(values.contains(&"pencil".to_string()), "{values:?}");
+        let parsed = p.parse("the hair products").unwrap();
+        assert!(parsed.features.is_empty(), "{parsed:?}");
+        assert!(parsed.unrecognized.is_empty(), "{parsed:?}");
+        assert_eq!(
+            kind_of("the hair products").expect("a purpose").0,
+            ["brush", "comb", "gel", "hairpin", "shampoo"]
+        );
+        // Another class named: the purpose is not the object's.
+        assert!(kind_of("the cup by the cleaning supplies").is_none());
+        // No purpose before the head.
+        assert!(kind_of("the supplies").is_none());
+        assert!(matches!(
+            Parser::new(&Schema::paper()).parse("the hair products"),
+            Err(ParseError::NothingKnown { .. })
+        ));
+    }
+
+    #[test]
+    fn a_purpose_is_looked_up_by_its_stem_too() {
+        assert_eq!(purpose_keys("writing"), ["writing", "writ", "write"]);
+        assert_eq!(
+            purpose_keys("swimming"),
+            ["swimming", "swimm", "swimme", "swim"]
+        );
+        assert_eq!(purpose_keys("hair"), ["hair"]);
+        assert_eq!(purpose_keys("ring"), ["ring"]);
     }
 
     #[test]
