@@ -202,11 +202,6 @@ impl Evidence {
         self.features().map(|f| label(schema, f)).collect()
     }
 
-    /// The one-of values as `type=value`, as [`Evidence::describe`] writes the pairs.
-    pub fn describe_one_of(&self, schema: &Schema) -> Vec<String> {
-        self.one_of.iter().map(|&f| label(schema, f)).collect()
-    }
-
     /// The ruled-out values as `type=value`, as [`Evidence::describe`] writes the pairs.
     pub fn describe_ruled_out(&self, schema: &Schema) -> Vec<String> {
         self.ruled_out.iter().map(|&f| label(schema, f)).collect()

@@ -176,6 +176,16 @@ impl Reader<'_> {
     }
 }
 
+/// The whole of a gzipped file (ConceptNet 4's graph), unpacked.
+pub(crate) fn read_gz(path: &Path) -> Result<Vec<u8>, String> {
+    let file = std::fs::File::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut gz = flate2::read::GzDecoder::new(std::io::BufReader::new(file));
+    let mut bytes = Vec::new();
+    gz.read_to_end(&mut bytes)
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(bytes)
+}
+
 /// Reads both files of `dir` that exist (at least one must).
 pub fn read(
     dir: &Path,
@@ -225,11 +235,7 @@ pub fn read(
         bar.finish();
     }
     if cn4.exists() {
-        let file = std::fs::File::open(&cn4).map_err(|e| format!("{}: {e}", cn4.display()))?;
-        let mut gz = flate2::read::GzDecoder::new(std::io::BufReader::new(file));
-        let mut bytes = Vec::new();
-        gz.read_to_end(&mut bytes)
-            .map_err(|e| format!("{}: {e}", cn4.display()))?;
+        let bytes = read_gz(&cn4)?;
         let bar = progress.spinner("conceptnet 4 edges");
         let mut bad = 0usize;
         for line in bytes.lines() {

@@ -295,8 +295,9 @@ pub fn load(spec: &ModelSpec) -> Result<Arc<dyn KnowledgeModel>, LoadError> {
         ModelKind::Ensemble => load_ensemble(path, spec)?,
     };
     // A description that names a kind of thing ("the toiletries") is evidence no model
-    // reads itself: each is asked about the kind's classes in turn. LLMs are left as they
-    // are, since they read the description's own words.
+    // reads itself: each is asked about the kind's classes in turn, also when called
+    // directly rather than through a dialogue (which wraps any model). LLMs are returned
+    // above unwrapped: they read the description's own words.
     Ok(clarifind_core::OneOfMixture::wrap(model))
 }
 

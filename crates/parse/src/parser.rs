@@ -369,6 +369,15 @@ struct Mention {
     negated: bool,
 }
 
+/// Whether the word right before the last `word` of `tokens` is one no list reads.
+fn follows_unread(tokens: &[String], unrecognized: &[String], word: &str) -> bool {
+    tokens
+        .iter()
+        .rposition(|t| t == word)
+        .and_then(|i| i.checked_sub(1))
+        .is_some_and(|i| unrecognized.contains(&tokens[i]))
+}
+
 /// The forms a purpose may take in ConceptNet: the word as folded and, for a verb's
 /// "-ing" form, its stem ("writing": write; "shaving": shave; "swimming": swim), since
 /// ConceptNet 4's concepts are lemmatised.
@@ -772,19 +781,16 @@ impl Parser {
         // One word, unless an unread word before it makes a compound of it: a modifier
         // narrows a kind to a thing that is none of its members (a power strip is no
         // ribbon, though a ribbon is a strip), left to the compound readings below.
-        let after_unread = |word: &str| {
-            tokens
-                .iter()
-                .rposition(|t| t == word)
-                .and_then(|i| i.checked_sub(1))
-                .is_some_and(|i| parsed.unrecognized.contains(&tokens[i]))
-        };
         let one_word = parsed
             .unrecognized
             .iter()
             .enumerate()
             .rev()
-            .filter(|(i, w)| guessable[*i] && !self.is_no_object(w) && !after_unread(w))
+            .filter(|(i, w)| {
+                guessable[*i]
+                    && !self.is_no_object(w)
+                    && !follows_unread(tokens, &parsed.unrecognized, w)
+            })
             .find_map(|(i, w)| self.conceptnet_kinds.get(&canon(w)).map(|v| (i, v.clone())));
         if let Some((i, values)) = one_word {
             let word = parsed.unrecognized.remove(i);
@@ -876,16 +882,9 @@ impl Parser {
         // head of a compound the schema does not know ("yoga mat" is no place mat), so it
         // is left as it was. A reference object is what the object is by, never the object:
         // in "the ipad on the desk" the desk is no reception desk.
-        let after_unknown = |word: &str| {
-            tokens
-                .iter()
-                .rposition(|t| t == word)
-                .and_then(|i| i.checked_sub(1))
-                .is_some_and(|i| parsed.unrecognized.contains(&tokens[i]))
-        };
         let head = if self.head_nouns {
             last_plain_word(parsed, self.reference, |w| {
-                if after_unknown(w) {
+                if follows_unread(tokens, &parsed.unrecognized, w) {
                     None
                 } else {
                     self.class_headed_by(class, w)
