@@ -394,6 +394,30 @@ fn bad_input_gives_clear_errors() {
     let m = fixture_model("bad");
     let m = m.to_str().unwrap();
     fails_with(&["ask", "", "--model", m], "", "description is empty");
+    // The ConceptNet kinds need the raw files, and say where they looked.
+    fails_with(
+        &[
+            "lexicon",
+            "conceptnet",
+            "--conceptnet-dir",
+            "/nonexistent/conceptnet",
+        ],
+        "",
+        "no ConceptNet folder at /nonexistent/conceptnet",
+    );
+    let empty = tmp("no-conceptnet-files");
+    fails_with(
+        &[
+            "lexicon",
+            "conceptnet",
+            "--conceptnet-dir",
+            empty.to_str().unwrap(),
+            "--out",
+            empty.join("kinds.tsv").to_str().unwrap(),
+        ],
+        "",
+        "conceptnet5-household-edges.tsv",
+    );
     fails_with(
         &["ask", "?!", "--model", m],
         "",
