@@ -42,6 +42,85 @@ impl OneOfMixture {
     }
 }
 
+/// What [`OneOfMixture`] answers, for a model held by reference: `inner`'s distributions,
+/// with each evidence set that names a kind asked once per class and averaged.
+pub fn mixed_distributions(
+    inner: &dyn KnowledgeModel,
+    evidence: &[Evidence],
+    query: TypeId,
+) -> Result<Vec<Distribution>, KnowledgeError> {
+    // Nearly every batch names no kind: asked as it is, without copying it.
+    if evidence.iter().all(|e| e.open_one_of().is_none()) {
+        return inner.distributions(evidence, query);
+    }
+    let n_values = inner.schema().feature_type(query).values.len();
+    let mut batch: Vec<Evidence> = Vec::with_capacity(evidence.len());
+    let mut plans = Vec::with_capacity(evidence.len());
+    for e in evidence {
+        match e.open_one_of() {
+            None => {
+                plans.push(Plan::Direct(batch.len()));
+                batch.push(e.clone());
+            }
+            Some((t, values)) if t == query => {
+                let mut scores = vec![0.0; n_values];
+                for f in &values {
+                    if let Some(s) = scores.get_mut(f.value.0) {
+                        *s = 1.0;
+                    }
+                }
+                let d = Distribution::from_scores(scores).map_err(|source| {
+                    KnowledgeError::Distribution {
+                        model: inner.name(),
+                        source,
+                    }
+                })?;
+                plans.push(Plan::Values(d));
+            }
+            Some((_, values)) => {
+                let start = batch.len();
+                for f in values {
+                    let mut one = e.with(f, Origin::Description);
+                    one.one_of.clear();
+                    batch.push(one);
+                }
+                plans.push(Plan::Mixed(start..batch.len()));
+            }
+        }
+    }
+    let answers = if batch.is_empty() {
+        Vec::new()
+    } else {
+        inner.distributions(&batch, query)?
+    };
+    if answers.len() != batch.len() {
+        return Err(KnowledgeError::BatchMismatch {
+            model: inner.name(),
+            asked: batch.len(),
+            got: answers.len(),
+        });
+    }
+    plans
+        .into_iter()
+        .map(|plan| match plan {
+            Plan::Direct(i) => Ok(answers[i].clone()),
+            Plan::Values(d) => Ok(d),
+            Plan::Mixed(rows) => {
+                let mut mixed = vec![0.0; n_values];
+                for d in &answers[rows] {
+                    for (m, p) in mixed.iter_mut().zip(d.probs()) {
+                        *m += p;
+                    }
+                }
+                Distribution::from_scores(mixed).map_err(|source| KnowledgeError::Distribution {
+                    model: inner.name(),
+                    source,
+                })
+            }
+        })
+        .collect()
+}
+
 /// How one evidence set of a batch is answered.
 enum Plan {
     /// Asked as it is: the index of its row in the inner batch.
@@ -70,78 +149,7 @@ impl KnowledgeModel for OneOfMixture {
         evidence: &[Evidence],
         query: TypeId,
     ) -> Result<Vec<Distribution>, KnowledgeError> {
-        // Nearly every batch names no kind: asked as it is, without copying it.
-        if evidence.iter().all(|e| e.open_one_of().is_none()) {
-            return self.inner.distributions(evidence, query);
-        }
-        let n_values = self.schema().feature_type(query).values.len();
-        let mut batch: Vec<Evidence> = Vec::with_capacity(evidence.len());
-        let mut plans = Vec::with_capacity(evidence.len());
-        for e in evidence {
-            match e.open_one_of() {
-                None => {
-                    plans.push(Plan::Direct(batch.len()));
-                    batch.push(e.clone());
-                }
-                Some((t, values)) if t == query => {
-                    let mut scores = vec![0.0; n_values];
-                    for f in &values {
-                        if let Some(s) = scores.get_mut(f.value.0) {
-                            *s = 1.0;
-                        }
-                    }
-                    let d = Distribution::from_scores(scores).map_err(|source| {
-                        KnowledgeError::Distribution {
-                            model: self.name(),
-                            source,
-                        }
-                    })?;
-                    plans.push(Plan::Values(d));
-                }
-                Some((_, values)) => {
-                    let start = batch.len();
-                    for f in values {
-                        let mut one = e.with(f, Origin::Description);
-                        one.one_of.clear();
-                        batch.push(one);
-                    }
-                    plans.push(Plan::Mixed(start..batch.len()));
-                }
-            }
-        }
-        let answers = if batch.is_empty() {
-            Vec::new()
-        } else {
-            self.inner.distributions(&batch, query)?
-        };
-        if answers.len() != batch.len() {
-            return Err(KnowledgeError::BatchMismatch {
-                model: self.name(),
-                asked: batch.len(),
-                got: answers.len(),
-            });
-        }
-        plans
-            .into_iter()
-            .map(|plan| match plan {
-                Plan::Direct(i) => Ok(answers[i].clone()),
-                Plan::Values(d) => Ok(d),
-                Plan::Mixed(rows) => {
-                    let mut mixed = vec![0.0; n_values];
-                    for d in &answers[rows] {
-                        for (m, p) in mixed.iter_mut().zip(d.probs()) {
-                            *m += p;
-                        }
-                    }
-                    Distribution::from_scores(mixed).map_err(|source| {
-                        KnowledgeError::Distribution {
-                            model: self.name(),
-                            source,
-                        }
-                    })
-                }
-            })
-            .collect()
+        mixed_distributions(self.inner.as_ref(), evidence, query)
     }
 
     fn reads_evidence(&self) -> bool {

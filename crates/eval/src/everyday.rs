@@ -187,7 +187,19 @@ pub fn run_probes(
             evidence.push(f.feature, clarifind_core::Origin::Description);
             next_to.push(schema.value_name(f.feature).to_string());
         }
-        let d = model.distribution(&evidence, room)?;
+        // A kind is read whatever model was given, wrapped or not.
+        let d = clarifind_core::one_of::mixed_distributions(
+            model,
+            std::slice::from_ref(&evidence),
+            room,
+        )?
+        .into_iter()
+        .next()
+        .ok_or_else(|| KnowledgeError::BatchMismatch {
+            model: model.name(),
+            asked: 1,
+            got: 0,
+        })?;
         let ranked = d
             .ranked()
             .into_iter()
@@ -334,6 +346,51 @@ mod tests {
                 }
             )
         );
+    }
+
+    /// A probe that names a kind of thing ("the toiletries") is asked of the model once
+    /// per class of the kind, even a model no wrapper reads kinds for: soap and a
+    /// toothbrush, each only in the bathroom here, put the kind there.
+    #[test]
+    fn a_kind_of_thing_is_asked_per_class_of_a_bare_model() {
+        use crate::test_support::inst;
+        use clarifind_core::corpus::Split;
+        let s = clarifind_core::Schema::default_schema();
+        let mut train = Vec::new();
+        for class in ["soap", "toothbrush"] {
+            for _ in 0..4 {
+                train.push(inst(
+                    &s,
+                    &[("class", class), ("room", "bathroom")],
+                    Split::Train,
+                ));
+            }
+        }
+        for _ in 0..12 {
+            train.push(inst(
+                &s,
+                &[("class", "cup"), ("room", "kitchen")],
+                Split::Train,
+            ));
+        }
+        let m =
+            clarifind_cooccur::CooccurModel::build(s.clone(), &train, Default::default()).unwrap();
+        let parser = Parser::new(&s);
+        let probe = Probe {
+            object: "toiletries".into(),
+            rooms: vec!["bathroom".into()],
+            category: "c".into(),
+        };
+        let r = run_probes(&m, &parser, &[probe]).unwrap();
+        assert_eq!(
+            r[0].read_as,
+            Some((
+                "any of deodorant, shampoo, soap, toilet paper, toothbrush".into(),
+                Some(clarifind_parse::ANY_OF_CONCEPTNET_KIND)
+            ))
+        );
+        // Without the kind the corpus's majority, the kitchen, would lead.
+        assert_eq!(r[0].ranked[0].0, "bathroom", "{r:?}");
     }
 
     /// A probe that names what the thing is next to is asked with it: "the cup next to the
