@@ -256,7 +256,7 @@ pub fn run(args: AskArgs) -> Result<()> {
                     f.value,
                     clarifind_parse::NOT_RULED_OUT
                 )
-            } else if let (false, Some(how)) = (f.one_of.is_empty(), &f.backoff) {
+            } else if let Some(how) = f.backoff.as_ref().filter(|_| !f.one_of.is_empty()) {
                 format!("{name} (read \"{}\" as {how})", f.text)
             } else if let Some(how) = &f.backoff {
                 format!("{name} (read \"{}\" as {} by {how})", f.text, f.value)

@@ -289,16 +289,11 @@ pub fn load(spec: &ModelSpec) -> Result<Arc<dyn KnowledgeModel>, LoadError> {
             expected,
         });
     }
-    let model: Arc<dyn KnowledgeModel> = match found {
-        ModelKind::Cooccur => Arc::new(CooccurModel::load(path).map_err(|e| backend(&e))?),
-        ModelKind::Network(_) => clarifind_neural::load(path).map_err(|e| backend(&e))?,
-        ModelKind::Ensemble => load_ensemble(path, spec)?,
-    };
-    // A description that names a kind of thing ("the toiletries") is evidence no model
-    // reads itself: each is asked about the kind's classes in turn, also when called
-    // directly rather than through a dialogue (which wraps any model). LLMs are returned
-    // above unwrapped: they read the description's own words.
-    Ok(clarifind_core::OneOfMixture::wrap(model))
+    match found {
+        ModelKind::Cooccur => Ok(Arc::new(CooccurModel::load(path).map_err(|e| backend(&e))?)),
+        ModelKind::Network(_) => clarifind_neural::load(path).map_err(|e| backend(&e)),
+        ModelKind::Ensemble => load_ensemble(path, spec),
+    }
 }
 
 /// Parses and loads in one step (`--model` on a command line).

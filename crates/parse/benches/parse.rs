@@ -18,7 +18,7 @@
 
 use clarifind_core::Schema;
 use clarifind_parse::lexicon::{
-    parse_conceptnet_kinds, LexiconSources, SHIPPED_ARTIFACTS, SHIPPED_CONCEPTNET_KINDS,
+    parse_conceptnet_members, LexiconSources, SHIPPED_ARTIFACTS, SHIPPED_CONCEPTNET_KINDS,
     SHIPPED_DESCRIBING, SHIPPED_KIN, SHIPPED_KINDS, SHIPPED_NOT_OBJECTS,
 };
 use clarifind_parse::wordnet::{parse_artifacts, parse_kin_tsv, parse_not_objects};
@@ -56,7 +56,7 @@ fn construction(c: &mut Criterion) {
     });
     // The kinds ConceptNet names members of (the 2026-12-24 night build).
     g.bench_function("conceptnet_kinds_alone", |b| {
-        b.iter(|| parse_conceptnet_kinds(black_box(SHIPPED_CONCEPTNET_KINDS), &schema))
+        b.iter(|| parse_conceptnet_members(black_box(SHIPPED_CONCEPTNET_KINDS), &schema))
     });
     g.finish();
 }

@@ -98,9 +98,10 @@ pub fn shipped_conceptnet_purposes(schema: &Schema) -> &'static str {
     }
 }
 
-/// The kinds file's members, by kind (`kind \t class \t votes`; a class the schema lacks
-/// is skipped), each kind's classes in file order.
-pub fn parse_conceptnet_kinds(
+/// The members of the ConceptNet kinds or purposes file, by kind or purpose (`kind \t
+/// class \t votes`; a class the schema lacks is skipped), each one's classes in file
+/// order; one with a single class left is dropped.
+pub fn parse_conceptnet_members(
     text: &str,
     schema: &Schema,
 ) -> std::collections::HashMap<String, Vec<clarifind_core::ValueId>> {

@@ -369,6 +369,22 @@ struct Mention {
     negated: bool,
 }
 
+/// The last of the unread words that `keep` lets through (by index and word) and `read`
+/// reads, with its index: the back-offs guess from the end of a description, where
+/// English puts the head noun.
+fn last_unread<T>(
+    unrecognized: &[String],
+    keep: impl Fn(usize, &String) -> bool,
+    read: impl Fn(&String) -> Option<T>,
+) -> Option<(usize, T)> {
+    unrecognized
+        .iter()
+        .enumerate()
+        .rev()
+        .filter(|(i, w)| keep(*i, w))
+        .find_map(|(i, w)| read(w).map(|r| (i, r)))
+}
+
 /// Whether the word right before the last `word` of `tokens` is one no list reads.
 fn follows_unread(tokens: &[String], unrecognized: &[String], word: &str) -> bool {
     tokens
@@ -490,7 +506,7 @@ impl Parser {
                 Default::default()
             }),
             conceptnet_kinds: std::sync::Arc::new(if sources.wordnet {
-                crate::lexicon::parse_conceptnet_kinds(
+                crate::lexicon::parse_conceptnet_members(
                     crate::lexicon::shipped_conceptnet_kinds(schema),
                     schema,
                 )
@@ -498,7 +514,7 @@ impl Parser {
                 Default::default()
             }),
             purposes: std::sync::Arc::new(if sources.wordnet {
-                crate::lexicon::parse_conceptnet_kinds(
+                crate::lexicon::parse_conceptnet_members(
                     crate::lexicon::shipped_conceptnet_purposes(schema),
                     schema,
                 )
@@ -757,66 +773,55 @@ impl Parser {
         // A kind of thing ConceptNet names members of ("the toiletries": soap, a
         // toothbrush, ...; "the kitchen utensils") is any of them: two words ending in an
         // unread head first, then one unread word.
-        let unread_at = |w: &String| parsed.unrecognized.iter().position(|u| u == w);
         let two_words = tokens.windows(2).rev().find_map(|w| {
             let (first, head) = (&w[0], &w[1]);
-            let i = unread_at(head).filter(|&i| guessable[i])?;
+            parsed
+                .unrecognized
+                .iter()
+                .position(|u| u == head)
+                .filter(|&i| guessable[i])?;
             let key = format!("{} {}", canon(first), canon(head));
             let values = self.conceptnet_kinds.get(&key)?;
-            Some((
-                i,
-                unread_at(first),
-                format!("{first} {head}"),
-                values.clone(),
-            ))
+            Some((first.clone(), head.clone(), values.clone()))
         });
-        if let Some((i, first, text, values)) = two_words {
-            parsed.unrecognized.remove(i);
-            if let Some(j) = first {
-                parsed.unrecognized.remove(if j > i { j - 1 } else { j });
-            }
-            read_as_kind(parsed, text, values);
+        if let Some((first, head, values)) = two_words {
+            parsed.unrecognized.retain(|w| *w != first && *w != head);
+            read_as_kind(parsed, format!("{first} {head}"), values);
             return;
         }
         // One word, unless an unread word before it makes a compound of it: a modifier
         // narrows a kind to a thing that is none of its members (a power strip is no
         // ribbon, though a ribbon is a strip), left to the compound readings below.
-        let one_word = parsed
-            .unrecognized
-            .iter()
-            .enumerate()
-            .rev()
-            .filter(|(i, w)| {
-                guessable[*i]
+        let one_word = last_unread(
+            &parsed.unrecognized,
+            |i, w| {
+                guessable[i]
                     && !self.is_no_object(w)
                     && !follows_unread(tokens, &parsed.unrecognized, w)
-            })
-            .find_map(|(i, w)| self.conceptnet_kinds.get(&canon(w)).map(|v| (i, v.clone())));
+            },
+            |w| self.conceptnet_kinds.get(&canon(w)).cloned(),
+        );
         if let Some((i, values)) = one_word {
             let word = parsed.unrecognized.remove(i);
             read_as_kind(parsed, word, values);
             return;
         }
-        let kin = parsed
-            .unrecognized
-            .iter()
-            .enumerate()
-            .rev()
-            .filter(|(i, _)| guessable[*i])
-            .find_map(|(i, w)| self.kin_of(w).map(|v| (i, v)));
+        let kin = last_unread(
+            &parsed.unrecognized,
+            |i, _| guessable[i],
+            |w| self.kin_of(w),
+        );
         if let Some((i, v)) = kin {
             let word = parsed.unrecognized.remove(i);
             read_as_class(parsed, word, v, WORDNET_KIN);
             return;
         }
         if let Some(n) = &self.nearest {
-            let found = parsed
-                .unrecognized
-                .iter()
-                .enumerate()
-                .rev()
-                .filter(|(i, w)| guessable[*i] && !self.is_no_object(w))
-                .find_map(|(i, w)| n.nearest(w).map(|(v, _)| (i, v)));
+            let found = last_unread(
+                &parsed.unrecognized,
+                |i, w| guessable[i] && !self.is_no_object(w),
+                |w| n.nearest(w).map(|(v, _)| v),
+            );
             if let Some((i, v)) = found {
                 let word = parsed.unrecognized.remove(i);
                 read_as_class(parsed, word, v, "word vectors");
@@ -861,13 +866,11 @@ impl Parser {
             // A word that names a kind too broad for kin ("ornament", WordNet's
             // decoration) and lies near no class is one of the kind's classes: the one
             // nearest to it, without a floor, since WordNet vouches for each.
-            let kind = parsed
-                .unrecognized
-                .iter()
-                .enumerate()
-                .rev()
-                .filter(|(i, w)| guessable[*i] && !self.is_no_object(w))
-                .find_map(|(i, w)| self.nearest_of_kind(w).map(|v| (i, v)));
+            let kind = last_unread(
+                &parsed.unrecognized,
+                |i, w| guessable[i] && !self.is_no_object(w),
+                |w| self.nearest_of_kind(w),
+            );
             if let Some((i, v)) = kind {
                 let word = parsed.unrecognized.remove(i);
                 read_as_class(parsed, word, v, WORDNET_KIND);
@@ -919,15 +922,11 @@ impl Parser {
         // makeup is lipstick's kin, and the remover is kept where the makeup is. The head
         // is a word of its own that no list reads (a place's or an attribute's word, as
         // the rack of "drying rack", keeps the compound its own thing).
-        let modifier = parsed
-            .unrecognized
-            .iter()
-            .enumerate()
-            .rev()
-            .filter(|(_, w)| {
-                !near_head(w) && !self.is_no_object(w) && next_of(w).is_some_and(next_unread)
-            })
-            .find_map(|(i, w)| self.kin_of(w).map(|v| (i, v)));
+        let modifier = last_unread(
+            &parsed.unrecognized,
+            |_, w| !near_head(w) && !self.is_no_object(w) && next_of(w).is_some_and(next_unread),
+            |w| self.kin_of(w),
+        );
         if let Some((i, v)) = modifier {
             let word = parsed.unrecognized.remove(i);
             read_as_class(parsed, word, v, WORDNET_KIN);
