@@ -770,6 +770,10 @@ impl Parser {
             .iter()
             .map(|w| !before_unknown(w) && !is_participle(w) && !near_head(w))
             .collect();
+        // A head that names a thing only by what it is for ("supplies", "stuff") is no
+        // guess at a class by itself: "the office supplies" are no essential oil. It may
+        // still head a compound the vectors read ("the pet supplies").
+        let alone = |w: &String| !self.generic_heads.contains(w.as_str());
         // A kind of thing ConceptNet names members of ("the toiletries": soap, a
         // toothbrush, ...; "the kitchen utensils") is any of them: two words ending in an
         // unread head first, then one unread word.
@@ -796,6 +800,7 @@ impl Parser {
             &parsed.unrecognized,
             |i, w| {
                 guessable[i]
+                    && alone(w)
                     && !self.is_no_object(w)
                     && !follows_unread(tokens, &parsed.unrecognized, w)
             },
@@ -808,7 +813,7 @@ impl Parser {
         }
         let kin = last_unread(
             &parsed.unrecognized,
-            |i, _| guessable[i],
+            |i, w| guessable[i] && alone(w),
             |w| self.kin_of(w),
         );
         if let Some((i, v)) = kin {
@@ -819,7 +824,7 @@ impl Parser {
         if let Some(n) = &self.nearest {
             let found = last_unread(
                 &parsed.unrecognized,
-                |i, w| guessable[i] && !self.is_no_object(w),
+                |i, w| guessable[i] && alone(w) && !self.is_no_object(w),
                 |w| n.nearest(w).map(|(v, _)| v),
             );
             if let Some((i, v)) = found {
@@ -868,7 +873,7 @@ impl Parser {
             // nearest to it, without a floor, since WordNet vouches for each.
             let kind = last_unread(
                 &parsed.unrecognized,
-                |i, w| guessable[i] && !self.is_no_object(w),
+                |i, w| guessable[i] && alone(w) && !self.is_no_object(w),
                 |w| self.nearest_of_kind(w),
             );
             if let Some((i, v)) = kind {
@@ -1259,29 +1264,33 @@ impl Parser {
     }
 
     /// A thing named only by what it is for, "the writing supplies", "the hair products":
-    /// the last head of `generic-heads.txt` right after a word no list reads, where no
-    /// other class is named, is any class ConceptNet says is used for that word (the
-    /// head's own reading as a class, "product", is dropped: it says nothing of the
-    /// thing). Whether it read one.
+    /// the last head of `generic-heads.txt` right after a word no list reads, or one they
+    /// read as a class ("the painting supplies", "the coffee things": no painting, no
+    /// coffee), where no other class is named, is any class ConceptNet says is used for
+    /// that word (the head's own reading as a class, "product", is dropped: it says nothing
+    /// of the thing). Whether it read one.
     fn read_purpose(&self, tokens: &[String], class: TypeId, parsed: &mut Parsed) -> bool {
         if self.purposes.is_empty() {
             return false;
         }
         let found = tokens.windows(2).rev().find_map(|w| {
             let (purpose, head) = (&w[0], &w[1]);
-            if !self.generic_heads.contains(head.as_str()) || !parsed.unrecognized.contains(purpose)
-            {
+            if !self.generic_heads.contains(head.as_str()) {
                 return None;
             }
-            let read_head = parsed
-                .features
-                .iter()
-                .position(|f| f.feature.type_id == class && f.text == *head);
-            let other_class = parsed
-                .features
-                .iter()
-                .enumerate()
-                .any(|(i, f)| f.feature.type_id == class && Some(i) != read_head);
+            let read_as_class = |word: &String| {
+                parsed
+                    .features
+                    .iter()
+                    .position(|f| f.feature.type_id == class && f.text == *word)
+            };
+            let (read_head, read_purpose) = (read_as_class(head), read_as_class(purpose));
+            if read_purpose.is_none() && !parsed.unrecognized.contains(purpose) {
+                return None;
+            }
+            let other_class = parsed.features.iter().enumerate().any(|(i, f)| {
+                f.feature.type_id == class && Some(i) != read_head && Some(i) != read_purpose
+            });
             if other_class || (read_head.is_none() && !parsed.unrecognized.contains(head)) {
                 return None;
             }
@@ -1293,12 +1302,14 @@ impl Parser {
                     }
                 }
             }
-            (values.len() > 1).then(|| (purpose.clone(), head.clone(), read_head, values))
+            let read: Vec<usize> = read_head.into_iter().chain(read_purpose).collect();
+            (values.len() > 1).then(|| (purpose.clone(), head.clone(), read, values))
         });
-        let Some((purpose, head, read_head, values)) = found else {
+        let Some((purpose, head, mut read, values)) = found else {
             return false;
         };
-        if let Some(i) = read_head {
+        read.sort_unstable();
+        for i in read.into_iter().rev() {
             parsed.features.remove(i);
         }
         parsed.unrecognized.retain(|w| *w != purpose && *w != head);
@@ -2858,6 +2869,22 @@ mod tests {
             kind_of("the hair products").expect("a purpose").0,
             ["brush", "comb", "gel", "hairpin", "shampoo"]
         );
+        // A purpose the word lists read as a class is the purpose all the same: the
+        // painting supplies are no painting, the coffee things no coffee.
+        for (text, purpose) in [
+            ("the painting supplies", "painting supplies"),
+            ("the coffee things", "coffee things"),
+        ] {
+            let (values, read, how) = kind_of(text).expect("a purpose");
+            assert_eq!((read.as_str(), how), (purpose, ANY_USED_FOR));
+            assert!(values.len() > 1, "{values:?}");
+            let parsed = p.parse(text).unwrap();
+            assert!(parsed.features.is_empty(), "{text}: {parsed:?}");
+        }
+        assert!(kind_of("the coffee things")
+            .expect("a purpose")
+            .0
+            .contains(&"cup".to_string()));
         // Another class named: the purpose is not the object's.
         assert!(kind_of("the cup by the cleaning supplies").is_none());
         // No purpose before the head.

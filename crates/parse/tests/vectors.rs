@@ -91,3 +91,38 @@ fn what_the_object_is_next_to_backs_off_too() {
     assert!(got[1].1.ends_with("fireplace"), "{got:?}");
     assert_eq!(read("the cup next to the cat").len(), 1);
 }
+
+/// A head that names a thing only by what it is for ("supplies", "stuff", "things") is no
+/// guess at a class by itself: the vectors put "supplies" 0.7 from an essential oil and
+/// "stuff" near a garbage can, which says nothing of the office supplies or the bathroom
+/// stuff. The room they name is read, and the head is reported as not understood.
+#[test]
+fn a_head_named_for_its_use_is_no_class_by_itself() {
+    let Some((s, p)) = parser_with_vectors() else {
+        return;
+    };
+    for (text, room, head) in [
+        ("the office supplies", "office", "supplies"),
+        ("the bathroom stuff", "bathroom", "stuff"),
+        ("the kitchen things", "kitchen", "things"),
+    ] {
+        let got = p.parse(text).unwrap();
+        let read: Vec<(&str, &str)> = got
+            .features
+            .iter()
+            .map(|f| (s.type_name(f.feature.type_id), s.value_name(f.feature)))
+            .collect();
+        assert_eq!(read, [("room", room)], "{text}");
+        assert!(got.kind.is_none(), "{text}");
+        assert_eq!(got.unrecognized, [head], "{text}");
+    }
+    // Alone it names nothing known.
+    for text in ["the supplies", "the stuff"] {
+        assert!(
+            matches!(p.parse(text), Err(ParseError::NothingKnown { .. })),
+            "{text}"
+        );
+    }
+    // With what it is for, it is still the things used for that ("the writing supplies").
+    assert!(p.parse("the writing supplies").unwrap().kind.is_some());
+}
