@@ -137,6 +137,28 @@ impl LlmModel {
     }
 }
 
+/// The distinct prompts of a batch, in first-seen order, and for each row the index of
+/// its prompt. Rows with the same prompt are scored once: the model reads the description
+/// as written, so evidence added as if the description had said it is not in the prompt,
+/// and a kind of thing asked about once per class
+/// (`clarifind_core::one_of::mixed_distributions`) would otherwise ask the engine the same
+/// question once per class ("the writing supplies": 24 times).
+fn distinct_prompts(rows: impl Iterator<Item = Prompt>) -> (Vec<Prompt>, Vec<usize>) {
+    let mut prompts: Vec<Prompt> = Vec::new();
+    let mut row_prompt = Vec::new();
+    for p in rows {
+        let i = match prompts.iter().position(|q| *q == p) {
+            Some(i) => i,
+            None => {
+                prompts.push(p);
+                prompts.len() - 1
+            }
+        };
+        row_prompt.push(i);
+    }
+    (prompts, row_prompt)
+}
+
 impl KnowledgeModel for LlmModel {
     fn name(&self) -> String {
         self.name.clone()
@@ -176,10 +198,8 @@ impl KnowledgeModel for LlmModel {
         // cache need.
         let mut per_order: Vec<Vec<LetterScores>> = Vec::with_capacity(orders.len());
         for o in &orders {
-            let prompts: Vec<Prompt> = evidence
-                .iter()
-                .map(|e| build(&self.schema, e, query, o))
-                .collect();
+            let (prompts, row_prompt) =
+                distinct_prompts(evidence.iter().map(|e| build(&self.schema, e, query, o)));
             let s = self
                 .engine
                 .letter_scores(&prompts, &letters)
@@ -191,7 +211,7 @@ impl KnowledgeModel for LlmModel {
                     got: s.len(),
                 });
             }
-            per_order.push(s);
+            per_order.push(row_prompt.into_iter().map(|i| s[i].clone()).collect());
         }
         (0..evidence.len())
             .map(|i| {

@@ -10,6 +10,8 @@ use clarifind_core::{Evidence, KnowledgeModel, Origin, Schema};
 use clarifind_llm::http::{letter_scores, parse_top_logprobs, request_body, Api, HttpConfig};
 use clarifind_llm::prompt::{build, build_choice, Message, Prompt, Role};
 use clarifind_llm::{LetterEngine, LetterScores, LlmConfig, LlmError, LlmModel};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Arc;
 use std::time::Duration;
 
 fn recorded(name: &str) -> serde_json::Value {
@@ -434,4 +436,77 @@ fn more_options_than_letters_is_a_clear_error() {
         .to_string();
     let n = s.num_values(class).to_string();
     assert!(e.contains("at most 26 options") && e.contains(&n), "{e}");
+}
+
+/// An engine that counts the prompts it is asked to score, and prefers letter A.
+struct Counting {
+    prompts: Arc<AtomicUsize>,
+}
+
+impl LetterEngine for Counting {
+    fn describe(&self) -> String {
+        "counting".into()
+    }
+    fn letter_scores(
+        &self,
+        prompts: &[Prompt],
+        letters: &[String],
+    ) -> Result<Vec<LetterScores>, LlmError> {
+        self.prompts.fetch_add(prompts.len(), Ordering::Relaxed);
+        Ok(prompts
+            .iter()
+            .map(|_| LetterScores {
+                probs: (0..letters.len())
+                    .map(|i| Some(if i == 0 { 0.5 } else { 0.1 }))
+                    .collect(),
+                bound: 0.0,
+                listed: letters.len(),
+            })
+            .collect())
+    }
+}
+
+/// A kind of thing is asked about once per class, each class added to the evidence as if
+/// the description had named it; the LLM reads the description as written, so those rows
+/// share one prompt, and the engine scores it once, not once per class.
+#[test]
+fn rows_with_the_same_prompt_are_scored_once() {
+    let s = Schema::default_schema();
+    let prompts = Arc::new(AtomicUsize::new(0));
+    let engine = Counting {
+        prompts: prompts.clone(),
+    };
+    let m = LlmModel::new(
+        s.clone(),
+        Box::new(engine),
+        LlmConfig::default(),
+        "llm:test".into(),
+    );
+    let mut e = Evidence::new().with_description("the toiletries");
+    e.set_one_of(
+        ["soap", "shampoo", "toothbrush"]
+            .iter()
+            .map(|c| s.feature("class", c).unwrap()),
+    );
+    let mixed = clarifind_core::one_of::mixed_distributions(&m, &[e], s.room()).unwrap();
+    assert_eq!(prompts.load(Ordering::Relaxed), 1);
+    // The same answer as the description asked alone.
+    let plain = m
+        .distribution(
+            &Evidence::new().with_description("the toiletries"),
+            s.room(),
+        )
+        .unwrap();
+    for (a, b) in mixed[0].probs().iter().zip(plain.probs()) {
+        assert!((a - b).abs() < 1e-12);
+    }
+    // Different prompts are still scored apart, each row with its own.
+    let batch = [
+        Evidence::new().with_description("a towel"),
+        Evidence::new().with_description("a pan"),
+        Evidence::new().with_description("a towel"),
+    ];
+    prompts.store(0, Ordering::Relaxed);
+    assert_eq!(m.distributions(&batch, s.room()).unwrap().len(), 3);
+    assert_eq!(prompts.load(Ordering::Relaxed), 2);
 }
