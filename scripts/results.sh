@@ -56,7 +56,8 @@ for m in ensemble cooccur cooccur-mean transformer; do
 done
 # next-to: the thing named with what it is next to ("the blanket next to the car").
 # kinds: kinds of things named where no one thing is ("the condiments", "the hand tools").
-lists=(everyday everyday-second everyday-third everyday-fourth everyday-fifth everyday-sixth everyday-seventh everyday-eighth next-to kinds)
+# everyday-ninth: the ten kinds of everyday things the knowledge issue names.
+lists=(everyday everyday-second everyday-third everyday-fourth everyday-fifth everyday-sixth everyday-seventh everyday-eighth next-to kinds everyday-ninth)
 for list in "${lists[@]}"; do
   $bin eval everyday --probes "data/probes/$list.tsv" "${probed[@]}" --out "target/$list.md" >/dev/null
 done
