@@ -328,7 +328,7 @@ fn run_compounds(a: CompoundsArgs) -> Result<()> {
     let mut md = String::new();
     let _ = writeln!(
         md,
-        "{}: each class named \"X Y\" whose words are classes and whose X the parser reads as a compound's modifier (an artifact), predicted from its head noun Y alone and with its modifier X as reference object; the mean over compounds of each one's weighted HIT@k.\n",
+        "{}: each class named \"X Y\" whose words are classes and whose X the parser reads as a compound's modifier (an artifact), predicted from its head noun Y alone, with its modifier X as reference object (the parser's reading) and, for comparison, from X alone as the class (where the thing it serves is); the mean over compounds of each one's weighted HIT@k.\n",
         split_command("compounds", &a.corpus, split, &a.model)
     );
     let _ = writeln!(
@@ -345,6 +345,7 @@ fn run_compounds(a: CompoundsArgs) -> Result<()> {
         for (reading, s) in [
             ("head noun alone", &r.head_alone),
             ("head noun + modifier as reference object", &r.with_modifier),
+            ("modifier alone as the class", &r.modifier_as_class),
         ] {
             let _ = writeln!(
                 md,
@@ -361,17 +362,18 @@ fn run_compounds(a: CompoundsArgs) -> Result<()> {
         if i == 0 {
             let _ = writeln!(
                 list,
-                "\n{}: each compound (room HIT@1, head noun alone → with the modifier)\n\n| compound | instances | R_H@1 |\n|---|---:|---|",
+                "\n{}: each compound (room HIT@1, head noun alone → with the modifier; the modifier alone as the class)\n\n| compound | instances | R_H@1 | modifier as class |\n|---|---:|---|---:|",
                 r.model
             );
             for c in r.compounds.iter().filter(|c| c.head_alone.room.n > 0) {
                 let _ = writeln!(
                     list,
-                    "| {} | {} | {:.2} → {:.2} |",
+                    "| {} | {} | {:.2} → {:.2} | {:.2} |",
                     c.compound.name,
                     c.head_alone.room.n,
                     c.head_alone.room.hit1,
-                    c.with_modifier.room.hit1
+                    c.with_modifier.room.hit1,
+                    c.modifier_as_class.room.hit1
                 );
             }
         }

@@ -840,6 +840,10 @@ fn eval_compounds_reads_held_out_compounds_both_ways() {
         out.contains("| cooccur-product | head noun + modifier as reference object | 1 |"),
         "{out}"
     );
+    assert!(
+        out.contains("| cooccur-product | modifier alone as the class | 1 |"),
+        "{out}"
+    );
     assert!(out.contains("| towel holder | 1 |"), "{out}");
     assert!(!out.contains("apple pie"), "{out}");
     let v: serde_json::Value =

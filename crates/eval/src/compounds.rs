@@ -3,8 +3,10 @@
 //! as a reference object (`clarifind_parse::COMPOUND_MODIFIER`). This measures that reading
 //! on the compounds the schema *has*: every class named "X Y" whose X and Y are classes
 //! too (a "towel holder", a "soap bar") is held out by name, and its instances of a split
-//! are predicted from its head noun alone (class Y) and from the head noun with its
-//! modifier as reference object (class Y, reference object X), beside each other.
+//! are predicted from its head noun alone (class Y), from the head noun with its
+//! modifier as reference object (class Y, reference object X), the parser's reading, and,
+//! for comparison, from the modifier alone as the class (class X: the thing is where what
+//! it serves is, as a laptop charger is where the laptop is), beside each other.
 //!
 //! Each compound counts once (the mean over compounds of its weighted HIT@k), so a common
 //! compound does not speak for the rest. The compound's own instances never state class Y
@@ -27,14 +29,18 @@ pub struct Compound {
     pub head: Feature,
     #[serde(skip)]
     pub modifier: Feature,
+    /// The modifier as a class ("towel" of "towel holder").
+    #[serde(skip)]
+    pub modifier_class: Feature,
 }
 
-/// The two readings of one compound, over its scored instances.
+/// The three readings of one compound, over its scored instances.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CompoundResult {
     pub compound: Compound,
     pub head_alone: StageScores,
     pub with_modifier: StageScores,
+    pub modifier_as_class: StageScores,
 }
 
 /// Every compound, and the mean over compounds of each reading.
@@ -45,6 +51,7 @@ pub struct CompoundEval {
     pub compounds: Vec<CompoundResult>,
     pub head_alone: StageScores,
     pub with_modifier: StageScores,
+    pub modifier_as_class: StageScores,
 }
 
 /// The compounds of the schema that the parser would read by their modifier: class names
@@ -82,14 +89,15 @@ pub fn compounds(schema: &Schema, parser: &clarifind_parse::Parser) -> Vec<Compo
         ) else {
             continue;
         };
-        if schema.value_id(class, first).is_none() {
+        let Some(modifier_class) = schema.value_id(class, first) else {
             continue;
-        }
+        };
         out.push(Compound {
             name: v.name.clone(),
             class: Feature::new(class, clarifind_core::ValueId(i)),
             head: Feature::new(class, head),
             modifier: Feature::new(reference, modifier),
+            modifier_class: Feature::new(class, modifier_class),
         });
     }
     out
@@ -114,7 +122,8 @@ pub fn evaluate_compounds(
             .collect();
         let head = Evidence::from_features([c.head]);
         let both = Evidence::from_features([c.head, c.modifier]);
-        let mut scores = [StageScores::default(), StageScores::default()];
+        let served = Evidence::from_features([c.modifier_class]);
+        let mut scores = [StageScores::default(); 3];
         let mut any = false;
         for target in [room, location] {
             let rows: Vec<(Vec<_>, f64)> = own
@@ -126,7 +135,7 @@ pub fn evaluate_compounds(
                 continue;
             }
             any = true;
-            let d = model.distributions(&[head.clone(), both.clone()], target)?;
+            let d = model.distributions(&[head.clone(), both.clone(), served.clone()], target)?;
             for (k, dist) in d.iter().enumerate() {
                 let mut hits = HitCounter::new();
                 for (truths, w) in &rows {
@@ -141,11 +150,12 @@ pub fn evaluate_compounds(
             }
         }
         if any {
-            let [head_alone, with_modifier] = scores;
+            let [head_alone, with_modifier, modifier_as_class] = scores;
             results.push(CompoundResult {
                 compound: c,
                 head_alone,
                 with_modifier,
+                modifier_as_class,
             });
         }
     }
@@ -168,6 +178,10 @@ pub fn evaluate_compounds(
         with_modifier: StageScores {
             room: mean(&|r| r.with_modifier.room),
             location: mean(&|r| r.with_modifier.location),
+        },
+        modifier_as_class: StageScores {
+            room: mean(&|r| r.modifier_as_class.room),
+            location: mean(&|r| r.modifier_as_class.location),
         },
         compounds: results,
     })
@@ -257,6 +271,9 @@ mod tests {
         assert_eq!(r.head_alone.room.hit1, 0.0);
         assert_eq!(r.with_modifier.room.hit1, 1.0);
         assert_eq!(r.head_alone.location.n, 1);
+        // The towel as a class: no instance names one, so the rooms tie and only the count
+        // is certain.
+        assert_eq!(r.modifier_as_class.room.n, 1);
         // Nothing of the validation split is on the training split.
         let none = evaluate_compounds(&model, &parser, &instances, Split::Test).unwrap();
         assert!(none.compounds.is_empty());
