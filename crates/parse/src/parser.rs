@@ -1308,7 +1308,9 @@ impl Parser {
         let Some((purpose, head, mut read, values)) = found else {
             return false;
         };
+        // The same reading twice when the purpose repeats the head ("the kit kit").
         read.sort_unstable();
+        read.dedup();
         for i in read.into_iter().rev() {
             parsed.features.remove(i);
         }
