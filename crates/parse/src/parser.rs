@@ -369,6 +369,12 @@ struct Mention {
     negated: bool,
 }
 
+/// `read()` in an `Arc` for a parser that reads the derived lists (WordNet's and
+/// ConceptNet's), else the empty value: the corpus readers' parser reads none of them.
+fn derived<T: Default>(on: bool, read: impl FnOnce() -> T) -> std::sync::Arc<T> {
+    std::sync::Arc::new(if on { read() } else { T::default() })
+}
+
 /// The last of the unread words that `keep` lets through (by index and word) and `read`
 /// reads, with its index: the back-offs guess from the end of a description, where
 /// English puts the head noun.
@@ -495,61 +501,41 @@ impl Parser {
             colour,
             attributes,
             nearest: None,
-            kin: std::sync::Arc::new(if sources.wordnet {
+            kin: derived(sources.wordnet, || {
                 crate::wordnet::parse_kin_tsv(crate::lexicon::shipped_kin(schema), schema)
-            } else {
-                Default::default()
             }),
-            kinds: std::sync::Arc::new(if sources.wordnet {
+            kinds: derived(sources.wordnet, || {
                 crate::wordnet::parse_kin_tsv(crate::lexicon::shipped_kinds(schema), schema)
-            } else {
-                Default::default()
             }),
-            conceptnet_kinds: std::sync::Arc::new(if sources.wordnet {
+            conceptnet_kinds: derived(sources.wordnet, || {
                 crate::lexicon::parse_conceptnet_members(
                     crate::lexicon::shipped_conceptnet_kinds(schema),
                     schema,
                 )
-            } else {
-                Default::default()
             }),
-            purposes: std::sync::Arc::new(if sources.wordnet {
+            purposes: derived(sources.wordnet, || {
                 crate::lexicon::parse_conceptnet_members(
                     crate::lexicon::shipped_conceptnet_purposes(schema),
                     schema,
                 )
-            } else {
-                Default::default()
             }),
-            generic_heads: std::sync::Arc::new(if sources.wordnet {
+            generic_heads: derived(sources.wordnet, || {
                 crate::wordnet::parse_not_objects(crate::lexicon::SHIPPED_GENERIC_HEADS)
-            } else {
-                Default::default()
             }),
-            not_objects: std::sync::Arc::new(if sources.wordnet {
+            not_objects: derived(sources.wordnet, || {
                 crate::wordnet::parse_not_objects(crate::lexicon::SHIPPED_NOT_OBJECTS)
-            } else {
-                Default::default()
             }),
-            describing: std::sync::Arc::new(if sources.wordnet {
+            describing: derived(sources.wordnet, || {
                 crate::wordnet::parse_not_objects(crate::lexicon::SHIPPED_DESCRIBING)
-            } else {
-                Default::default()
             }),
-            artifacts: std::sync::Arc::new(if sources.wordnet {
+            artifacts: derived(sources.wordnet, || {
                 crate::wordnet::parse_artifacts(crate::lexicon::SHIPPED_ARTIFACTS)
-            } else {
-                Default::default()
             }),
-            things: std::sync::Arc::new(if sources.wordnet {
+            things: derived(sources.wordnet, || {
                 crate::wordnet::parse_artifacts(crate::lexicon::SHIPPED_THINGS)
-            } else {
-                Default::default()
             }),
-            adjectival: std::sync::Arc::new(if sources.wordnet {
+            adjectival: derived(sources.wordnet, || {
                 crate::wordnet::parse_artifacts(crate::lexicon::SHIPPED_ADJECTIVAL)
-            } else {
-                Default::default()
             }),
             head_nouns: sources.wordnet,
             spellings: sources.wordnet,
