@@ -244,6 +244,11 @@ pub fn run(args: AskArgs) -> Result<()> {
                     "{name} (read from \"{}\": a thing named for another is kept by it)",
                     f.text
                 )
+            } else if f.backoff.as_deref() == Some(clarifind_parse::ACCESSORY_OF) {
+                format!(
+                    "{name} (read from \"{}\": a thing made for another is looked for where that is)",
+                    f.text
+                )
             } else if f.backoff.as_deref() == Some(clarifind_parse::NEAR_PLACE) {
                 format!(
                     "{name} (read \"{}\" as the place to look: the object is beside it)",

@@ -328,7 +328,7 @@ fn run_compounds(a: CompoundsArgs) -> Result<()> {
     let mut md = String::new();
     let _ = writeln!(
         md,
-        "{}: each class named \"X Y\" whose words are classes and whose X the parser reads as a compound's modifier (an artifact), predicted from its head noun Y alone, with its modifier X as reference object (the parser's reading) and, for comparison, from X alone as the class (where the thing it serves is); the mean over compounds of each one's weighted HIT@k.\n",
+        "{}: each class named \"X Y\" whose words are classes and whose X the parser reads as a compound's modifier (an artifact), predicted from its head noun Y alone, with its modifier X as reference object, and from X alone as the class (where the thing it serves is); the parser's reading is the last for a head of a kind made for another thing (an accessory: a holder, a stand, a case; `data/lexicon/wordnet-accessories.tsv`), else the second. The mean over compounds of each one's weighted HIT@k; the last two rows of a model are the compounds with an accessory head alone.\n",
         split_command("compounds", &a.corpus, split, &a.model)
     );
     let _ = writeln!(
@@ -346,6 +346,15 @@ fn run_compounds(a: CompoundsArgs) -> Result<()> {
             ("head noun alone", &r.head_alone),
             ("head noun + modifier as reference object", &r.with_modifier),
             ("modifier alone as the class", &r.modifier_as_class),
+            ("the parser's reading", &r.parsers_reading),
+            (
+                "accessory heads: head noun + modifier as reference object",
+                &r.accessory_with_modifier,
+            ),
+            (
+                "accessory heads: modifier alone as the class",
+                &r.accessory_modifier_as_class,
+            ),
         ] {
             let _ = writeln!(
                 md,
@@ -362,18 +371,19 @@ fn run_compounds(a: CompoundsArgs) -> Result<()> {
         if i == 0 {
             let _ = writeln!(
                 list,
-                "\n{}: each compound (room HIT@1, head noun alone → with the modifier; the modifier alone as the class)\n\n| compound | instances | R_H@1 | modifier as class |\n|---|---:|---|---:|",
+                "\n{}: each compound (room HIT@1, head noun alone → with the modifier; the modifier alone as the class; whether the head is an accessory)\n\n| compound | instances | R_H@1 | modifier as class | accessory head |\n|---|---:|---|---:|---|",
                 r.model
             );
             for c in r.compounds.iter().filter(|c| c.head_alone.room.n > 0) {
                 let _ = writeln!(
                     list,
-                    "| {} | {} | {:.2} → {:.2} | {:.2} |",
+                    "| {} | {} | {:.2} → {:.2} | {:.2} | {} |",
                     c.compound.name,
                     c.head_alone.room.n,
                     c.head_alone.room.hit1,
                     c.with_modifier.room.hit1,
-                    c.modifier_as_class.room.hit1
+                    c.modifier_as_class.room.hit1,
+                    if c.compound.accessory { "yes" } else { "no" }
                 );
             }
         }

@@ -5,9 +5,10 @@ use anyhow::{Context, Result};
 use clarifind_core::Schema;
 use clarifind_parse::lexicon::PAPER_SCHEMA_NAME;
 use clarifind_parse::wordnet::{
-    adjectival_to_text, artifacts_to_text, derive_adjectival, derive_artifacts, derive_describing,
-    derive_kin_and_kinds, derive_lexicon, derive_not_objects, derive_things, describing_to_text,
-    kin_to_tsv, kinds_to_tsv, not_objects_to_text, things_to_text, to_tsv, SenseOverrides, WordNet,
+    accessories_to_tsv, adjectival_to_text, artifacts_to_text, derive_accessories,
+    derive_adjectival, derive_artifacts, derive_describing, derive_kin_and_kinds, derive_lexicon,
+    derive_not_objects, derive_things, describing_to_text, kin_to_tsv, kinds_to_tsv,
+    not_objects_to_text, things_to_text, to_tsv, SenseOverrides, WordNet,
 };
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -47,7 +48,9 @@ pub struct WordNetArgs {
     pub wordnet_dir: PathBuf,
     /// The derived lexicon. The words never guessed as objects (animals and body parts
     /// first) are written beside it, as wordnet-not-objects.txt, and the artifact words
-    /// (compound modifiers read as reference objects) as wordnet-artifacts.txt.
+    /// (compound modifiers read as reference objects) as wordnet-artifacts.txt; for the open
+    /// schema also the accessory classes (things made for another thing, looked for where
+    /// it is) as wordnet-accessories.tsv.
     #[arg(long, default_value = "data/lexicon/wordnet.tsv")]
     pub out: PathBuf,
     /// Where the kin back-off goes (words read as a class of the same WordNet kind; not
@@ -213,6 +216,15 @@ fn wordnet(a: WordNetArgs) -> Result<()> {
             kin.len(),
             words.len(),
             kin_out.display()
+        );
+        let accessories = derive_accessories(&wn, &schema, &senses)?;
+        let accessories_out = a.out.with_file_name("wordnet-accessories.tsv");
+        std::fs::write(&accessories_out, accessories_to_tsv(&accessories, &source))
+            .with_context(|| format!("cannot write {}", accessories_out.display()))?;
+        println!(
+            "{} accessory classes (kept where what they serve is) written to {}",
+            accessories.len(),
+            accessories_out.display()
         );
         let kinds_out = a
             .kinds_out

@@ -628,6 +628,27 @@ fn unknown_words_are_read_through_wordnet_and_the_output_says_so() {
 }
 
 #[test]
+fn a_thing_made_for_another_is_looked_for_where_that_is() {
+    let m = fixture_model("accessory");
+    let m = m.to_str().unwrap();
+    // A charger is a kind of thing made for another (data/lexicon/wordnet-accessories.tsv):
+    // named by what it serves, it is looked for where that is, and `ask` says so.
+    let out = ask_without_questions(m, "the toothbrush charger");
+    assert!(
+        out.contains(
+            r#"Understood: class=toothbrush (read from "toothbrush charger": a thing made for another is looked for where that is)"#
+        ),
+        "{out}"
+    );
+    // Beside a toothbrush, a charger is still a charger.
+    let out = ask_without_questions(m, "the charger next to the toothbrush");
+    assert!(
+        out.contains("class=battery charger") && out.contains("reference object=toothbrush"),
+        "{out}"
+    );
+}
+
+#[test]
 fn furniture_the_object_is_next_to_is_where_to_look() {
     let m = fixture_model("near-place");
     let out = ask_without_questions(m.to_str().unwrap(), "the fork next to the coffee table");

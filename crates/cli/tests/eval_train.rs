@@ -844,11 +844,27 @@ fn eval_compounds_reads_held_out_compounds_both_ways() {
         out.contains("| cooccur-product | modifier alone as the class | 1 |"),
         "{out}"
     );
+    // A holder is made for another thing: the parser reads the towel holder as the towel,
+    // and the accessory rows are that one compound.
+    assert!(
+        out.contains("| cooccur-product | the parser's reading | 1 |"),
+        "{out}"
+    );
+    assert!(
+        out.contains("| cooccur-product | accessory heads: modifier alone as the class | 1 |"),
+        "{out}"
+    );
     assert!(out.contains("| towel holder | 1 |"), "{out}");
+    assert!(out.contains("| yes |"), "{out}");
     assert!(!out.contains("apple pie"), "{out}");
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert_eq!(v[0]["compounds"][0]["compound"]["name"], "towel holder");
+    assert_eq!(v[0]["compounds"][0]["compound"]["accessory"], true);
+    assert_eq!(
+        v[0]["parsers_reading"]["room"],
+        v[0]["compounds"][0]["modifier_as_class"]["room"]
+    );
     let o = bin()
         .args(["eval", "compounds", "--corpus"])
         .arg(tmp.path().join("nosuch"))

@@ -5,8 +5,11 @@
 //! too (a "towel holder", a "soap bar") is held out by name, and its instances of a split
 //! are predicted from its head noun alone (class Y), from the head noun with its
 //! modifier as reference object (class Y, reference object X), the parser's reading, and,
-//! for comparison, from the modifier alone as the class (class X: the thing is where what
-//! it serves is, as a laptop charger is where the laptop is), beside each other.
+//! from the modifier alone as the class (class X: the thing is where what it serves is, as
+//! a laptop charger is where the laptop is), beside each other. The parser reads a compound
+//! the second way when its head is of a kind made for another thing (a holder, a stand, a
+//! case: `clarifind_parse::ACCESSORY_OF`), else the first; the rows for those compounds
+//! alone say whether that choice holds on the corpus.
 //!
 //! Each compound counts once (the mean over compounds of its weighted HIT@k), so a common
 //! compound does not speak for the rest. The compound's own instances never state class Y
@@ -32,6 +35,10 @@ pub struct Compound {
     /// The modifier as a class ("towel" of "towel holder").
     #[serde(skip)]
     pub modifier_class: Feature,
+    /// Whether the head is of a kind made for another thing
+    /// ([`clarifind_parse::Parser::is_accessory`]): the parser reads such a compound by its
+    /// modifier as the class.
+    pub accessory: bool,
 }
 
 /// The three readings of one compound, over its scored instances.
@@ -43,6 +50,18 @@ pub struct CompoundResult {
     pub modifier_as_class: StageScores,
 }
 
+impl CompoundResult {
+    /// The reading the parser gives the compound's name: the modifier as the class for
+    /// an accessory head, else the head with the modifier as reference object.
+    pub fn parsers_reading(&self) -> &StageScores {
+        if self.compound.accessory {
+            &self.modifier_as_class
+        } else {
+            &self.with_modifier
+        }
+    }
+}
+
 /// Every compound, and the mean over compounds of each reading.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CompoundEval {
@@ -52,6 +71,11 @@ pub struct CompoundEval {
     pub head_alone: StageScores,
     pub with_modifier: StageScores,
     pub modifier_as_class: StageScores,
+    /// [`CompoundResult::parsers_reading`], over every compound.
+    pub parsers_reading: StageScores,
+    /// The two readings over the compounds with an accessory head only.
+    pub accessory_with_modifier: StageScores,
+    pub accessory_modifier_as_class: StageScores,
 }
 
 /// The compounds of the schema that the parser would read by their modifier: class names
@@ -98,6 +122,7 @@ pub fn compounds(schema: &Schema, parser: &clarifind_parse::Parser) -> Vec<Compo
             head: Feature::new(class, head),
             modifier: Feature::new(reference, modifier),
             modifier_class: Feature::new(class, modifier_class),
+            accessory: parser.is_accessory(Feature::new(class, head)),
         });
     }
     out
@@ -159,14 +184,24 @@ pub fn evaluate_compounds(
             });
         }
     }
-    let mean = |pick: &dyn Fn(&CompoundResult) -> HitScores| {
-        let xs: Vec<HitScores> = results.iter().map(pick).filter(|s| s.n > 0).collect();
+    let mean_of = |only: bool, pick: &dyn Fn(&CompoundResult) -> HitScores| {
+        let xs: Vec<HitScores> = results
+            .iter()
+            .filter(|r| !only || r.compound.accessory)
+            .map(pick)
+            .filter(|s| s.n > 0)
+            .collect();
         let n = xs.len().max(1) as f64;
         HitScores {
             n: xs.len(),
             hit1: xs.iter().map(|s| s.hit1).sum::<f64>() / n,
             hit3: xs.iter().map(|s| s.hit3).sum::<f64>() / n,
         }
+    };
+    let mean = |pick: &dyn Fn(&CompoundResult) -> HitScores| mean_of(false, pick);
+    let stage = |only: bool, pick: &dyn Fn(&CompoundResult) -> &StageScores| StageScores {
+        room: mean_of(only, &|r| pick(r).room),
+        location: mean_of(only, &|r| pick(r).location),
     };
     Ok(CompoundEval {
         model: model.name(),
@@ -183,6 +218,9 @@ pub fn evaluate_compounds(
             room: mean(&|r| r.modifier_as_class.room),
             location: mean(&|r| r.modifier_as_class.location),
         },
+        parsers_reading: stage(false, &|r| r.parsers_reading()),
+        accessory_with_modifier: stage(true, &|r| &r.with_modifier),
+        accessory_modifier_as_class: stage(true, &|r| &r.modifier_as_class),
         compounds: results,
     })
 }

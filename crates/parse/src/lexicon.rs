@@ -62,6 +62,20 @@ pub const SHIPPED_THINGS: &str = include_str!("../../../data/lexicon/wordnet-thi
 /// ([`crate::wordnet::derive_adjectival`]), for every schema.
 pub const SHIPPED_ADJECTIVAL: &str = include_str!("../../../data/lexicon/wordnet-adjectival.txt");
 
+/// Classes of a kind of things for another thing (a container, a holder, a support, a
+/// covering, a charger), for the open schema ([`crate::wordnet::derive_accessories`]):
+/// named by what they serve, they are looked for where it is. None for the paper's.
+pub const SHIPPED_ACCESSORIES: &str = include_str!("../../../data/lexicon/wordnet-accessories.tsv");
+
+/// The shipped accessory classes for `schema` (empty for the paper's).
+pub fn shipped_accessories(schema: &Schema) -> &'static str {
+    if schema.name() == PAPER_SCHEMA_NAME {
+        ""
+    } else {
+        SHIPPED_ACCESSORIES
+    }
+}
+
 /// The shipped kin back-off for `schema` (empty for the paper's).
 pub fn shipped_kin(schema: &Schema) -> &'static str {
     if schema.name() == PAPER_SCHEMA_NAME {

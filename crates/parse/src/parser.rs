@@ -143,6 +143,12 @@ const SUBJECT_PRONOUNS: &[&str] = &["you", "i", "we", "he", "she", "they", "it",
 /// "dish" of "dish soap".
 pub const COMPOUND_MODIFIER: &str = "compound modifier";
 
+/// The [`Found::backoff`] of a class read from what a thing of a kind made for another
+/// thing serves (`data/lexicon/wordnet-accessories.tsv`): "the toothbrush charger", "the
+/// charger for the toothbrush" are looked for where the toothbrush is; `text` is then the
+/// whole name.
+pub const ACCESSORY_OF: &str = "what it serves";
+
 /// The [`Found::backoff`] of a class read as a word's or a compound's WordNet kin ("mop":
 /// a broom; "nail polish": lipstick).
 const WORDNET_KIN: &str = "WordNet kin";
@@ -459,6 +465,9 @@ pub struct Parser {
     /// Words that, right before the head noun, name what the object is kept by or used
     /// with (`data/lexicon/wordnet-artifacts.txt`; empty without the WordNet word lists).
     artifacts: std::sync::Arc<std::collections::HashSet<String>>,
+    /// Classes of a kind of things for another thing (`data/lexicon/wordnet-accessories.tsv`):
+    /// a charger, a case, a cover, a stand named by what it serves is where that is.
+    accessories: std::sync::Arc<std::collections::HashSet<ValueId>>,
     /// Words with a made-thing, food or substance sense (`data/lexicon/wordnet-things.txt`),
     /// never read as a typo of a schema word: "cutter" is no butter.
     things: std::sync::Arc<std::collections::HashSet<String>>,
@@ -531,6 +540,14 @@ impl Parser {
             artifacts: derived(sources.wordnet, || {
                 crate::wordnet::parse_artifacts(crate::lexicon::SHIPPED_ARTIFACTS)
             }),
+            accessories: derived(sources.wordnet, || {
+                let names =
+                    crate::wordnet::parse_accessories(crate::lexicon::shipped_accessories(schema));
+                names
+                    .iter()
+                    .filter_map(|n| schema.value_id(class?, n))
+                    .collect()
+            }),
             things: derived(sources.wordnet, || {
                 crate::wordnet::parse_artifacts(crate::lexicon::SHIPPED_THINGS)
             }),
@@ -550,6 +567,12 @@ impl Parser {
             std::sync::Arc::new(crate::vectors::NearestClass::new(vectors, &self.schema, c))
         });
         self
+    }
+
+    /// Whether a class is of a kind made for another thing (a charger, a case, a cover:
+    /// [`ACCESSORY_OF`]); none is without the WordNet word lists.
+    pub fn is_accessory(&self, class: Feature) -> bool {
+        Some(class.type_id) == self.class && self.accessories.contains(&class.value)
     }
 
     /// Whether the word-vector back-off is loaded.
@@ -1564,6 +1587,7 @@ impl Parser {
         // Read after the rest, so that the object comes first in what was understood.
         let mut modifiers: Vec<Found> = Vec::new();
         let mut near_places: Vec<Found> = Vec::new();
+        let mut served_for: Option<(Feature, String)> = None;
         for (si, seg) in segments.iter().enumerate() {
             for (mi, m) in seg.mentions.iter().enumerate() {
                 let ignore = |out: &mut Parsed, why: &str| {
@@ -1599,6 +1623,7 @@ impl Parser {
                         {
                             if let Some(f) = m.readings.iter().copied().find(is_ref) {
                                 push(out, f, m);
+                                served_for.get_or_insert((f, m.text.clone()));
                                 continue;
                             }
                         }
@@ -1755,6 +1780,7 @@ impl Parser {
                 }
             }
         }
+        self.read_accessory(out, &mut modifiers, served_for);
         for f in modifiers {
             if !out.features.iter().any(|x| x.feature == f.feature) {
                 out.features.push(f);
@@ -1781,6 +1807,63 @@ impl Parser {
             } else {
                 out.features.push(f);
             }
+        }
+    }
+
+    /// A thing of a kind made for another thing (a charger, a case, a cover, a stand:
+    /// [`crate::wordnet::derive_accessories`]) that the description names by what it
+    /// serves, as a compound's modifier ("the toothbrush charger") or after "for" ("the
+    /// charger for the toothbrush"), is looked for where that thing is: the class is the
+    /// thing served ([`ACCESSORY_OF`]), not the head noun, whose own rooms are those of
+    /// chargers and cases of every kind. Measured on the corpus's compound classes held
+    /// out by name (`clarifind eval compounds`), not on the Expression Dataset. A compound
+    /// the schema folds into its head's class keeps its modifier the same way
+    /// ([`Parser::synonym_modifier`]): "the shampoo bottle" is looked for where the shampoo
+    /// is. A head read as a typo keeps its reading, and so does a thing for another such
+    /// thing ("the bag case").
+    fn read_accessory(
+        &self,
+        out: &mut Parsed,
+        modifiers: &mut Vec<Found>,
+        served_for: Option<(Feature, String)>,
+    ) {
+        let Some(class) = self.class else {
+            return;
+        };
+        let Some(ci) = out.features.iter().position(|x| x.feature.type_id == class) else {
+            return;
+        };
+        let head = &out.features[ci];
+        if head.corrected || !self.accessories.contains(&head.feature.value) {
+            return;
+        }
+        let served = match modifiers
+            .iter()
+            .position(|m| m.backoff == Some(COMPOUND_MODIFIER))
+        {
+            Some(i) => Some((Some(i), modifiers[i].feature, modifiers[i].text.clone())),
+            None => served_for.map(|(f, text)| (None, f, format!("{} for {text}", head.text))),
+        };
+        let Some((at, r, text)) = served else {
+            return;
+        };
+        let Some(v) = self.schema.value_id(class, self.schema.value_name(r)) else {
+            return;
+        };
+        if self.accessories.contains(&v) {
+            return;
+        }
+        out.features[ci] = Found {
+            feature: Feature::new(class, v),
+            text,
+            corrected: false,
+            backoff: Some(ACCESSORY_OF),
+        };
+        match at {
+            Some(i) => {
+                modifiers.remove(i);
+            }
+            None => out.features.retain(|x| x.feature != r),
         }
     }
 }
@@ -2284,6 +2367,61 @@ mod tests {
         assert_eq!(read("I need the red cup"), ["class=cup", "colour=red"]);
     }
 
+    /// A thing of a kind made for another thing, named by what it serves, is looked for
+    /// where that thing is: the toothbrush charger is read as the toothbrush, and so is the
+    /// charger for it, with the whole name kept; a charger next to a laptop stays a charger.
+    /// A head that is no accessory keeps the modifier as what it is kept by (shower gel),
+    /// a class of its own stays one (soap dispenser), a covering worn is no accessory (a
+    /// ski jacket is kept with clothes), nor a vehicle (WordNet's cars are containers). The
+    /// corpus readers' parser, without the WordNet lists, reads compounds as before.
+    #[test]
+    fn a_thing_made_for_another_is_read_as_what_it_serves() {
+        let s = Schema::default_schema();
+        let p = Parser::new(&s);
+        let read = |text: &str| p.parse(text).unwrap().features;
+        let charger = read("the toothbrush charger");
+        assert_eq!(charger.len(), 1, "{charger:?}");
+        assert_eq!(s.value_name(charger[0].feature), "toothbrush");
+        assert_eq!(charger[0].backoff, Some(ACCESSORY_OF));
+        assert_eq!(charger[0].text, "toothbrush charger");
+        assert_eq!(parse("the keyboard cover"), ["class=keyboard"]);
+        assert_eq!(parse("the phone case"), ["class=cell phone"]);
+        let for_it = read("the charger for the laptop");
+        assert_eq!(for_it.len(), 1, "{for_it:?}");
+        assert_eq!(s.value_name(for_it[0].feature), "laptop");
+        assert_eq!(for_it[0].text, "charger for laptop");
+        assert_eq!(
+            parse("the charger next to the laptop"),
+            ["class=battery charger", "reference object=laptop"]
+        );
+        assert_eq!(
+            parse("the shower gel"),
+            ["class=gel", "reference object=shower"]
+        );
+        assert_eq!(parse("the soap dispenser"), ["class=soap dispenser"]);
+        assert_eq!(parse("the ski jacket"), ["class=ski jacket"]);
+        assert!(p.is_accessory(s.feature("class", "battery charger").unwrap()));
+        assert!(!p.is_accessory(s.feature("class", "car").unwrap()));
+        assert!(!p.is_accessory(s.feature("class", "jacket").unwrap()));
+        let plain = Parser::with_sources(&s, LexiconSources::SCHEMA);
+        assert!(!plain.is_accessory(s.feature("class", "battery charger").unwrap()));
+        let corpus: Vec<String> = plain
+            .parse("the toothbrush case")
+            .unwrap()
+            .features
+            .iter()
+            .map(|f| {
+                format!(
+                    "{}={}",
+                    s.type_name(f.feature.type_id),
+                    s.value_name(f.feature)
+                )
+            })
+            .collect();
+        assert_eq!(corpus, ["class=case"]);
+        assert_eq!(parse("the toothbrush case"), ["class=toothbrush"]);
+    }
+
     /// An artifact word people mostly use as an adjective describes the head noun and
     /// names nothing it is kept by: the spare batteries are no batteries by a spare tire,
     /// the portable heater none by a portable typewriter; "shower gel" keeps its shower.
@@ -2359,10 +2497,17 @@ mod tests {
             parse("the toilet brush"),
             vec!["class=brush", "reference object=toilet"]
         );
+        // A bottle is made for another thing: a shampoo bottle is looked for where the
+        // shampoo is (a_thing_made_for_another_is_read_as_what_it_serves), and what is said
+        // of it stays evidence.
         assert_eq!(
             parse("the dirty shampoo bottle"),
+            vec!["class=shampoo", "cleanliness=dirty"]
+        );
+        assert_eq!(
+            parse("the dirty shampoo brush"),
             vec![
-                "class=bottle",
+                "class=brush",
                 "cleanliness=dirty",
                 "reference object=shampoo"
             ]

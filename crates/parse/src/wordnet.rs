@@ -873,6 +873,94 @@ pub fn things_to_text(words: &[String], wordnet_dir: &str) -> String {
     )
 }
 
+/// The WordNet kinds of things that are *for another thing*: a container holds it, a
+/// holding device or a support bears it, a covering covers it, a charger charges it. A
+/// thing of such a kind named by what it serves ("the toothbrush charger", "the keyboard
+/// cover", "the laptop stand") is kept where that thing is, so the parser reads the
+/// compound's modifier as the class ([`derive_accessories`]).
+pub const ACCESSORY_ROOTS: &[&str] = &[
+    "container#1",
+    "holding_device#1",
+    "support#10",
+    "covering#2",
+    "charger#2",
+];
+
+/// Kinds below those that serve nothing they are named by: coverings worn by a person (a
+/// ski jacket or a baseball cap is kept with clothes, not where the skis or the ball are),
+/// coatings (a paint covers a wall; "the car paint" is no car), and vehicles, which
+/// WordNet puts below container as wheeled things that carry.
+pub const NOT_ACCESSORY_ROOTS: &[&str] = &["clothing#1", "footwear#2", "coating#1", "vehicle#1"];
+
+/// One accessory class: its name and the hypernym path from its sense up to the kind of
+/// [`ACCESSORY_ROOTS`] it lies below.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord)]
+pub struct AccessoryEntry {
+    pub class: String,
+    pub path: String,
+}
+
+/// The classes of `schema` whose WordNet sense (the value's chosen or household sense, as
+/// for the derived lexicon) lies below one of [`ACCESSORY_ROOTS`] and below none of
+/// [`NOT_ACCESSORY_ROOTS`] (`data/lexicon/wordnet-accessories.tsv`). The reading was
+/// checked on the corpus, not on the Expression Dataset: `clarifind eval compounds` scores
+/// each compound class held out from its head with the modifier as reference object and
+/// from the modifier alone as the class.
+pub fn derive_accessories(
+    wn: &WordNet,
+    schema: &Schema,
+    senses: &SenseOverrides,
+) -> Result<Vec<AccessoryEntry>, WordNetError> {
+    // A root this WordNet lacks holds nothing (a test's small WordNet); the shipped file's
+    // test compares the list with the installed WordNet 3.0's.
+    let keys =
+        |ks: &[&str]| -> Vec<u64> { ks.iter().filter_map(|k| wn.sense_key(k).ok()).collect() };
+    let (roots, not_roots) = (keys(ACCESSORY_ROOTS), keys(NOT_ACCESSORY_ROOTS));
+    let Some(class) = schema.type_id("class") else {
+        return Ok(Vec::new());
+    };
+    let mut out: BTreeMap<String, String> = BTreeMap::new();
+    for (synset, values) in value_roots(wn, schema, senses)? {
+        let up = wn.ancestors(synset, 24);
+        let below = |rs: &[u64]| rs.iter().copied().find(|r| up.iter().any(|(a, _)| a == r));
+        let (Some(root), None) = (below(&roots), below(&not_roots)) else {
+            continue;
+        };
+        for f in values.iter().filter(|f| f.type_id == class) {
+            let name = schema.value_name(*f).to_string();
+            out.entry(name)
+                .or_insert_with(|| path_between(wn, synset, root));
+        }
+    }
+    Ok(out
+        .into_iter()
+        .map(|(class, path)| AccessoryEntry { class, path })
+        .collect())
+}
+
+/// The accessories file as shipped: one class a line, with its path.
+pub fn accessories_to_tsv(entries: &[AccessoryEntry], wordnet_dir: &str) -> String {
+    generated_file(
+        &[
+            "Classes of a WordNet kind of things for another thing (a container, a holding device,",
+            "a support, a covering not worn, a charger): named by what they serve (\"the toothbrush",
+            "charger\"), they are looked for where that thing is.",
+        ],
+        wordnet_dir,
+        Some("class\tpath (up to the kind)"),
+        entries.iter().map(|e| format!("{}\t{}", e.class, e.path)),
+    )
+}
+
+/// The class names of an accessories file.
+pub fn parse_accessories(text: &str) -> HashSet<String> {
+    text.lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .filter_map(|l| l.split('\t').next())
+        .map(str::to_string)
+        .collect()
+}
+
 /// The `tagsense_cnt` field of an index line split at whitespace (wndb(5): lemma, pos,
 /// synset_cnt, p_cnt, p_cnt pointer symbols, sense_cnt, tagsense_cnt, offsets).
 fn tagsense_count(fields: &[&str]) -> Option<u32> {
@@ -1371,6 +1459,67 @@ mod tests {
         wn
     }
 
+    /// A class is an accessory when its sense lies below a kind of things for another
+    /// thing: a box (a container) and a lid (the second, artifact sense of "covering")
+    /// are; a chair is not, nor a car, which WordNet puts below container as a vehicle,
+    /// nor a jacket, a covering worn. The file lists each with its path, and reads back.
+    #[test]
+    fn accessories_are_classes_of_kinds_made_for_another_thing() {
+        let syn = |off: u32, lexfile: u32, lemma: &str, hyper: Option<u32>| match hyper {
+            Some(h) => format!("{off:08} {lexfile:02} n 01 {lemma} 0 001 @ {h:08} n 0000 | x"),
+            None => format!("{off:08} {lexfile:02} n 01 {lemma} 0 000 | x"),
+        };
+        let data = [
+            syn(1, 6, "artifact", None),
+            syn(2, 6, "container", Some(1)),
+            syn(3, 6, "box", Some(2)),
+            syn(4, 6, "vehicle", Some(2)),
+            syn(5, 6, "car", Some(4)),
+            syn(6, 6, "chair", Some(1)),
+            syn(7, 17, "covering", None),
+            syn(8, 6, "covering", Some(1)),
+            syn(9, 6, "lid", Some(8)),
+            syn(10, 6, "clothing", Some(8)),
+            syn(11, 6, "jacket", Some(10)),
+        ];
+        let idx = |lemma: &str, offs: &[u32]| {
+            let o: Vec<String> = offs.iter().map(|o| format!("{o:08}")).collect();
+            format!(
+                "{lemma} n {} 1 @ {} 0 {}",
+                offs.len(),
+                offs.len(),
+                o.join(" ")
+            )
+        };
+        let mut index = vec![
+            idx("artifact", &[1]),
+            idx("container", &[2]),
+            idx("box", &[3]),
+            idx("vehicle", &[4]),
+            idx("car", &[5]),
+            idx("chair", &[6]),
+            idx("covering", &[7, 8]),
+            idx("lid", &[9]),
+            idx("clothing", &[10]),
+            idx("jacket", &[11]),
+        ];
+        index.sort();
+        let mut wn = WordNet::default();
+        wn.parse_data(&data.join("\n")).unwrap();
+        wn.parse_index(&index.join("\n")).unwrap();
+        let schema = Schema::default_schema();
+        let got = derive_accessories(&wn, &schema, &SenseOverrides::default()).unwrap();
+        let names: Vec<&str> = got.iter().map(|e| e.class.as_str()).collect();
+        assert_eq!(names, ["box", "container", "lid"]);
+        assert_eq!(got[0].path, "box > container");
+        assert_eq!(got[2].path, "lid > covering");
+        let back = parse_accessories(&accessories_to_tsv(&got, "test"));
+        assert_eq!(
+            back,
+            ["box".to_string(), "container".into(), "lid".into()].into()
+        );
+    }
+
     /// Adjectives that name no thing are never guessed as objects: one with no noun sense
     /// ("snorfy"), one whose noun is an attribute ("murk"); not one whose second noun sense
     /// is an artifact ("plonk": a person, then a seat).
@@ -1682,6 +1831,13 @@ mod shipped {
                 "/usr/share/wordnet"
             ) == crate::lexicon::SHIPPED_ADJECTIVAL,
             "data/lexicon/wordnet-adjectival.txt is stale: run `clarifind lexicon wordnet` (scripts/regenerate.sh)"
+        );
+        assert!(
+            accessories_to_tsv(
+                &derive_accessories(&wn, &schema, &senses).unwrap(),
+                "/usr/share/wordnet"
+            ) == crate::lexicon::SHIPPED_ACCESSORIES,
+            "data/lexicon/wordnet-accessories.tsv is stale: run `clarifind lexicon wordnet` (scripts/regenerate.sh)"
         );
         assert!(
             kin_to_tsv(&readings.kin, "/usr/share/wordnet") == crate::lexicon::SHIPPED_KIN,
