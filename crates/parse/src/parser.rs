@@ -2405,19 +2405,7 @@ mod tests {
         assert!(!p.is_accessory(s.feature("class", "jacket").unwrap()));
         let plain = Parser::with_sources(&s, LexiconSources::SCHEMA);
         assert!(!plain.is_accessory(s.feature("class", "battery charger").unwrap()));
-        let corpus: Vec<String> = plain
-            .parse("the toothbrush case")
-            .unwrap()
-            .features
-            .iter()
-            .map(|f| {
-                format!(
-                    "{}={}",
-                    s.type_name(f.feature.type_id),
-                    s.value_name(f.feature)
-                )
-            })
-            .collect();
+        let corpus = named(&s, &plain.parse("the toothbrush case").unwrap().features);
         assert_eq!(corpus, ["class=case"]);
         assert_eq!(parse("the toothbrush case"), ["class=toothbrush"]);
     }

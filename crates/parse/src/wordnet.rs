@@ -1405,13 +1405,29 @@ mod tests {
             .collect()
     }
 
+    /// A data.noun line: synset `off` of lexicographer file `lexfile`, one lemma, at most
+    /// one hypernym.
+    fn syn(off: u32, lexfile: u32, lemma: &str, hyper: Option<u32>) -> String {
+        match hyper {
+            Some(h) => format!("{off:08} {lexfile:02} n 01 {lemma} 0 001 @ {h:08} n 0000 | x"),
+            None => format!("{off:08} {lexfile:02} n 01 {lemma} 0 000 | x"),
+        }
+    }
+
+    /// An index.noun line: `lemma`'s senses, most frequent first.
+    fn idx(lemma: &str, offs: &[u32]) -> String {
+        let o: Vec<String> = offs.iter().map(|o| format!("{o:08}")).collect();
+        format!(
+            "{lemma} n {} 1 @ {} 0 {}",
+            offs.len(),
+            offs.len(),
+            o.join(" ")
+        )
+    }
+
     /// A WordNet for the kin back-off: seats (chair a class), a kind of ware with seven
     /// classes under it, and made-up words placed among them.
     fn kin_wordnet() -> WordNet {
-        let syn = |off: u32, lexfile: u32, lemma: &str, hyper: Option<u32>| match hyper {
-            Some(h) => format!("{off:08} {lexfile:02} n 01 {lemma} 0 001 @ {h:08} n 0000 | x"),
-            None => format!("{off:08} {lexfile:02} n 01 {lemma} 0 000 | x"),
-        };
         let ware = ["cup", "bowl", "fork", "knife", "spoon", "bottle", "vase"];
         let mut data = vec![
             syn(1, 6, "artifact", None),
@@ -1429,15 +1445,6 @@ mod tests {
         for (i, w) in ware.iter().enumerate() {
             data.push(syn(20 + i as u32, 6, w, Some(5)));
         }
-        let idx = |lemma: &str, offs: &[u32]| {
-            let o: Vec<String> = offs.iter().map(|o| format!("{o:08}")).collect();
-            format!(
-                "{lemma} n {} 1 @ {} 0 {}",
-                offs.len(),
-                offs.len(),
-                o.join(" ")
-            )
-        };
         let mut index = vec![
             idx("artifact", &[1]),
             idx("seat", &[2]),
@@ -1465,10 +1472,6 @@ mod tests {
     /// nor a jacket, a covering worn. The file lists each with its path, and reads back.
     #[test]
     fn accessories_are_classes_of_kinds_made_for_another_thing() {
-        let syn = |off: u32, lexfile: u32, lemma: &str, hyper: Option<u32>| match hyper {
-            Some(h) => format!("{off:08} {lexfile:02} n 01 {lemma} 0 001 @ {h:08} n 0000 | x"),
-            None => format!("{off:08} {lexfile:02} n 01 {lemma} 0 000 | x"),
-        };
         let data = [
             syn(1, 6, "artifact", None),
             syn(2, 6, "container", Some(1)),
@@ -1482,15 +1485,6 @@ mod tests {
             syn(10, 6, "clothing", Some(8)),
             syn(11, 6, "jacket", Some(10)),
         ];
-        let idx = |lemma: &str, offs: &[u32]| {
-            let o: Vec<String> = offs.iter().map(|o| format!("{o:08}")).collect();
-            format!(
-                "{lemma} n {} 1 @ {} 0 {}",
-                offs.len(),
-                offs.len(),
-                o.join(" ")
-            )
-        };
         let mut index = vec![
             idx("artifact", &[1]),
             idx("container", &[2]),
