@@ -244,9 +244,14 @@ pub fn run(args: AskArgs) -> Result<()> {
                     "{name} (read from \"{}\": a thing named for another is kept by it)",
                     f.text
                 )
-            } else if f.backoff.as_deref() == Some(clarifind_parse::ACCESSORY_OF) {
+            } else if let Some(object) = &f.object {
+                let a = if object.starts_with(['a', 'e', 'i', 'o', 'u']) {
+                    "an"
+                } else {
+                    "a"
+                };
                 format!(
-                    "{name} (read from \"{}\": a thing made for another is looked for where that is)",
+                    "{name} (read from \"{}\": {a} {object}, made for another thing, is looked for where that is)",
                     f.text
                 )
             } else if f.backoff.as_deref() == Some(clarifind_parse::NEAR_PLACE) {

@@ -636,7 +636,7 @@ fn a_thing_made_for_another_is_looked_for_where_that_is() {
     let out = ask_without_questions(m, "the toothbrush charger");
     assert!(
         out.contains(
-            r#"Understood: class=toothbrush (read from "toothbrush charger": a thing made for another is looked for where that is)"#
+            r#"Understood: class=toothbrush (read from "toothbrush charger": a battery charger, made for another thing, is looked for where that is)"#
         ),
         "{out}"
     );

@@ -266,6 +266,12 @@ pub struct Found {
     /// the schema lacks ([`COMPOUND_MODIFIER`]; `text` is then the whole compound).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub backoff: Option<&'static str>,
+    /// The thing itself, when the class is what it serves ([`ACCESSORY_OF`]: "the
+    /// toothbrush charger" is a battery charger, looked for where the toothbrush is): what
+    /// a robot's perception should look for, while the knowledge models are asked about the
+    /// class.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub object: Option<Feature>,
 }
 
 /// A kind of thing the description names instead of a thing ("the toiletries"): the
@@ -696,6 +702,7 @@ impl Parser {
                     text,
                     corrected: false,
                     backoff: Some(NOT_RULED_OUT),
+                    object: None,
                 });
             }
         }
@@ -723,6 +730,7 @@ impl Parser {
                     text,
                     corrected: false,
                     backoff: Some(how),
+                    object: None,
                 },
             );
         };
@@ -1020,6 +1028,7 @@ impl Parser {
                 text: word,
                 corrected: false,
                 backoff: Some(how),
+                object: None,
             });
         }
     }
@@ -1080,6 +1089,7 @@ impl Parser {
             text: m.text.clone(),
             corrected: false,
             backoff: Some(COMPOUND_MODIFIER),
+            object: None,
         })
     }
 
@@ -1557,6 +1567,7 @@ impl Parser {
                     text: m.text.clone(),
                     corrected: m.corrected,
                     backoff: m.backoff,
+                    object: None,
                 });
             }
         };
@@ -1693,6 +1704,7 @@ impl Parser {
                                         text: format!("{} {}", m.text, h.text),
                                         corrected: m.corrected,
                                         backoff: Some(COMPOUND_MODIFIER),
+                                        object: None,
                                     });
                                 }
                             } else {
@@ -1747,6 +1759,7 @@ impl Parser {
                                 text: m.text.clone(),
                                 corrected: m.corrected,
                                 backoff: Some(NEAR_PLACE),
+                                object: None,
                             });
                             continue;
                         }
@@ -1853,11 +1866,13 @@ impl Parser {
         if self.accessories.contains(&v) {
             return;
         }
+        let object = Some(head.feature);
         out.features[ci] = Found {
             feature: Feature::new(class, v),
             text,
             corrected: false,
             backoff: Some(ACCESSORY_OF),
+            object,
         };
         match at {
             Some(i) => {

@@ -28,6 +28,28 @@ async fn a_kind_of_thing_is_understood_as_any_of_its_classes() {
     assert_eq!(kind["text"], "toiletries");
 }
 
+/// A thing made for another is looked for where that is, and `understood` says what the
+/// thing itself is, for the robot to look for once there.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_thing_made_for_another_says_what_to_look_for() {
+    let server = start(memory_state(Duration::from_secs(60), 100)).await;
+    let c = reqwest::Client::new();
+    let body = create(
+        &c,
+        &server.base,
+        r#"{"description": "the toothbrush charger"}"#,
+    )
+    .await;
+    let read = &body["understood"][0];
+    assert_eq!(read["value"], "toothbrush", "{body}");
+    assert_eq!(read["backoff"], "what it serves", "{body}");
+    assert_eq!(read["object"], "battery charger", "{body}");
+    assert_eq!(read["text"], "toothbrush charger", "{body}");
+    // A plain reading has no object of its own.
+    let body = create(&c, &server.base, r#"{"description": "the toothbrush"}"#).await;
+    assert!(body["understood"][0].get("object").is_none(), "{body}");
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_whole_dialogue_over_http() {
     let server = start(memory_state(Duration::from_secs(60), 100)).await;

@@ -79,6 +79,11 @@ pub struct Understood {
     /// says them in short ("any of deodorant, hair gel, ...").
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub one_of: Vec<String>,
+    /// The thing itself when `value` is what it serves (backoff
+    /// [`clarifind_parse::ACCESSORY_OF`]: "the toothbrush charger" is a battery charger,
+    /// looked for where the toothbrush is): what to look for once there.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub object: Option<String>,
 }
 
 /// At most this many of a kind's classes are named in [`Understood::value`]; the rest are
@@ -111,6 +116,7 @@ impl Understood {
             corrected: false,
             backoff: Some(kind.backoff.to_string()),
             one_of,
+            object: None,
         }
     }
 }
@@ -252,6 +258,7 @@ impl Session {
                     corrected: false,
                     backoff: Some(GIVEN_BY_CALLER.to_string()),
                     one_of: Vec::new(),
+                    object: None,
                 });
             }
         }
@@ -600,6 +607,7 @@ fn understood(found: &[Found], parser: &Parser) -> Vec<Understood> {
             corrected: f.corrected,
             backoff: f.backoff.map(str::to_string),
             one_of: Vec::new(),
+            object: f.object.map(|o| schema.value_name(o).to_string()),
         })
         .collect()
 }
