@@ -80,6 +80,10 @@ fn parsing(c: &mut Criterion) {
     g.bench_function("compound_kin", |b| {
         b.iter(|| parser.parse(black_box("the nail polish next to the sink")))
     });
+    // A thing made for another, read as what it serves (the third 2026-12-24 build).
+    g.bench_function("accessory_compound", |b| {
+        b.iter(|| parser.parse(black_box("the toothbrush charger next to the sink")))
+    });
     g.bench_function("compound_synonym", |b| {
         b.iter(|| parser.parse(black_box("the toilet brush next to the sink")))
     });
