@@ -412,7 +412,7 @@ fn run_everyday(a: EverydayArgs) -> Result<()> {
     let mut md = String::new();
     let _ = writeln!(
         md,
-        "Probe list `{}` (`clarifind eval everyday`): \"the <object>\" with the class alone as evidence (and the reference object a compound's modifier names, \"dish soap\", or the probe names, \"mug next to the car\"; furniture the schema has only as a location, \"the nightstand\", by that location); a room counts when the list calls it plausible. Word vectors {}.\n",
+        "Probe list `{}` (`clarifind eval everyday`): \"the <object>\" with the class alone as evidence (and the reference object a compound's modifier names, \"dish soap\", or the probe names, \"mug next to the car\"; a thing made for another, \"toothbrush charger\", by the class it serves; furniture the schema has only as a location, \"the nightstand\", by that location); a room counts when the list calls it plausible. Word vectors {}.\n",
         a.probes.display(),
         if vectors.is_some() { "loaded" } else { "not fetched (scripts/fetch-glove.sh)" }
     );

@@ -106,8 +106,10 @@ pub const FURNITURE_AS_PLACE: &str = "a location";
 /// Asks `model` for the room of "the <object>" of every probe, with only the class the
 /// parser reads as evidence, and the reference object it reads from a compound's modifier
 /// (the "dish" of "dish soap": what the name says the thing is kept by) or from the probe
-/// itself ("mug next to the car": what the thing is next to); a colour or other word in
-/// the name is dropped: the probe is about the kind of thing and what it is by.
+/// itself ("mug next to the car": what the thing is next to); a thing made for another
+/// ("toothbrush charger") is asked by the class it serves, as the parser reads it
+/// ([`clarifind_parse::ACCESSORY_OF`]); a colour or other word in the name is dropped: the
+/// probe is about the kind of thing and what it is by.
 pub fn run_probes(
     model: &dyn KnowledgeModel,
     parser: &Parser,
