@@ -1634,7 +1634,9 @@ impl Parser {
                         {
                             if let Some(f) = m.readings.iter().copied().find(is_ref) {
                                 push(out, f, m);
-                                served_for.get_or_insert((f, m.text.clone()));
+                                if !m.negated {
+                                    served_for.get_or_insert((f, m.text.clone()));
+                                }
                                 continue;
                             }
                         }
@@ -2409,6 +2411,10 @@ mod tests {
             parse("the charger next to the laptop"),
             ["class=battery charger", "reference object=laptop"]
         );
+        // What it is not for stays ruled out, and the charger a charger.
+        let not_for = p.parse("the charger, not for the laptop").unwrap();
+        assert_eq!(named(&s, &not_for.features), ["class=battery charger"]);
+        assert_eq!(named(&s, &not_for.ruled_out), ["reference object=laptop"]);
         assert_eq!(
             parse("the shower gel"),
             ["class=gel", "reference object=shower"]
