@@ -920,7 +920,11 @@ pub fn derive_accessories(
         return Ok(Vec::new());
     };
     let mut out: BTreeMap<String, String> = BTreeMap::new();
-    for (synset, values) in value_roots(wn, schema, senses)? {
+    // In synset order, so that a class with two accessory senses always gets the same path.
+    let mut roots_of_values: Vec<(u64, Vec<Feature>)> =
+        value_roots(wn, schema, senses)?.into_iter().collect();
+    roots_of_values.sort_by_key(|(s, _)| *s);
+    for (synset, values) in roots_of_values {
         let up = wn.ancestors(synset, 24);
         let below = |rs: &[u64]| rs.iter().copied().find(|r| up.iter().any(|(a, _)| a == r));
         let (Some(root), None) = (below(&roots), below(&not_roots)) else {
