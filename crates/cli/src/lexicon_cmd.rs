@@ -158,44 +158,44 @@ fn wordnet(a: WordNetArgs) -> Result<()> {
     // Schema-independent: the same file whichever schema is derived for.
     // The word lists beside the lexicon: each written, and counted on stdout.
     let source = a.wordnet_dir.display().to_string();
-    let write_list = |name: &str, words: &[String], text: String, what: &str| -> Result<()> {
+    let write_list = |name: &str, count: usize, text: String, what: &str| -> Result<()> {
         let out = a.out.with_file_name(name);
         std::fs::write(&out, text).with_context(|| format!("cannot write {}", out.display()))?;
-        println!("{} {what} written to {}", words.len(), out.display());
+        println!("{count} {what} written to {}", out.display());
         Ok(())
     };
     let not_objects = derive_not_objects(&wn);
     write_list(
         "wordnet-not-objects.txt",
-        &not_objects,
+        not_objects.len(),
         not_objects_to_text(&not_objects, &source),
         "words never guessed as objects",
     )?;
     let describing = derive_describing(&wn);
     write_list(
         "wordnet-describing.txt",
-        &describing,
+        describing.len(),
         describing_to_text(&describing, &source),
         "of them adjectives that name no thing (no compound's modifier)",
     )?;
     let artifacts = derive_artifacts(&wn);
     write_list(
         "wordnet-artifacts.txt",
-        &artifacts,
+        artifacts.len(),
         artifacts_to_text(&artifacts, &source),
         "artifact words (compound modifiers read as reference objects)",
     )?;
     let adjectival = derive_adjectival(&wn, &artifacts);
     write_list(
         "wordnet-adjectival.txt",
-        &adjectival,
+        adjectival.len(),
         adjectival_to_text(&adjectival, &source),
         "of them mostly adjectives (never read as a compound's modifier)",
     )?;
     let things = derive_things(&wn);
     write_list(
         "wordnet-things.txt",
-        &things,
+        things.len(),
         things_to_text(&things, &source),
         "words with a thing sense (never read as typos)",
     )?;
@@ -218,14 +218,12 @@ fn wordnet(a: WordNetArgs) -> Result<()> {
             kin_out.display()
         );
         let accessories = derive_accessories(&wn, &schema, &senses)?;
-        let accessories_out = a.out.with_file_name("wordnet-accessories.tsv");
-        std::fs::write(&accessories_out, accessories_to_tsv(&accessories, &source))
-            .with_context(|| format!("cannot write {}", accessories_out.display()))?;
-        println!(
-            "{} accessory classes (kept where what they serve is) written to {}",
+        write_list(
+            "wordnet-accessories.tsv",
             accessories.len(),
-            accessories_out.display()
-        );
+            accessories_to_tsv(&accessories, &source),
+            "accessory classes (kept where what they serve is)",
+        )?;
         let kinds_out = a
             .kinds_out
             .clone()

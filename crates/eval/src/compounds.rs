@@ -198,7 +198,6 @@ pub fn evaluate_compounds(
             hit3: xs.iter().map(|s| s.hit3).sum::<f64>() / n,
         }
     };
-    let mean = |pick: &dyn Fn(&CompoundResult) -> HitScores| mean_of(false, pick);
     let stage = |only: bool, pick: &dyn Fn(&CompoundResult) -> &StageScores| StageScores {
         room: mean_of(only, &|r| pick(r).room),
         location: mean_of(only, &|r| pick(r).location),
@@ -206,18 +205,9 @@ pub fn evaluate_compounds(
     Ok(CompoundEval {
         model: model.name(),
         split: split.name().to_string(),
-        head_alone: StageScores {
-            room: mean(&|r| r.head_alone.room),
-            location: mean(&|r| r.head_alone.location),
-        },
-        with_modifier: StageScores {
-            room: mean(&|r| r.with_modifier.room),
-            location: mean(&|r| r.with_modifier.location),
-        },
-        modifier_as_class: StageScores {
-            room: mean(&|r| r.modifier_as_class.room),
-            location: mean(&|r| r.modifier_as_class.location),
-        },
+        head_alone: stage(false, &|r| &r.head_alone),
+        with_modifier: stage(false, &|r| &r.with_modifier),
+        modifier_as_class: stage(false, &|r| &r.modifier_as_class),
         parsers_reading: stage(false, &|r| r.parsers_reading()),
         accessory_with_modifier: stage(true, &|r| &r.with_modifier),
         accessory_modifier_as_class: stage(true, &|r| &r.modifier_as_class),

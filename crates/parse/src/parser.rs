@@ -1849,7 +1849,7 @@ impl Parser {
             return;
         };
         let head = &out.features[ci];
-        if head.corrected || !self.accessories.contains(&head.feature.value) {
+        if head.corrected || !self.is_accessory(head.feature) {
             return;
         }
         let served = match modifiers
@@ -1865,7 +1865,7 @@ impl Parser {
         let Some(v) = self.schema.value_id(class, self.schema.value_name(r)) else {
             return;
         };
-        if self.accessories.contains(&v) {
+        if self.is_accessory(Feature::new(class, v)) {
             return;
         }
         let object = Some(head.feature);
